@@ -4,19 +4,43 @@
 //!
 //! Determinism: run i draws from a ChaCha8 generator seeded with the campaign seed on stream i,
 //! always in the same order and for every quantity (a disabled draw is discarded, so enabling
-//! one does not change the others); results are collected in run order. The outcome is therefore
-//! bit-identical whatever the thread count.
+//! one does not change the others). A run's result therefore depends only on (campaign, i),
+//! whatever the thread count, the shard or the machine.
+//!
+//! Past one machine ([`shard`], [`merge`]): a campaign is split into shards `K/N` (run i belongs
+//! to shard `i mod N + 1`); each shard streams its finished runs to a JSON Lines file as they
+//! complete (so an interrupted shard keeps them and `--resume` continues it), and merging the
+//! shards' streams gives the campaign's `campaign.json` and summary, identical to the unsharded
+//! run's, which is itself the merge of its single shard.
+
+mod merge;
+mod shard;
+
+pub use merge::{
+    merge, read_stream, CampaignOutput, MergeError, ShardStream, StreamReader, StreamTail,
+};
+pub use shard::{
+    run_shard_to_file, shard_records, Progress, Shard, ShardReport, StreamHeader, STREAM_FILE,
+    STREAM_FORMAT,
+};
 
 use crate::disturbance::SinusoidalDisturbance;
 use crate::metrics::Axes;
-use crate::run::simulate;
-use crate::scenario::{self, Scenario, ScenarioError};
-use indicatif::{ProgressBar, ProgressStyle};
+use crate::run::RunOutcome;
+use crate::scenario::{self, Scenario, ScenarioError, ScenarioFile};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::io::Read;
 use std::path::Path;
+
+/// Most runs a campaign may have (`--runs` or `runs`): 10⁸, a hundred times the largest
+/// campaign the project plans (10⁶). Shards stream their runs, so a shard's memory does not grow
+/// with the count; [`merge`] holds every record (≈ 200 bytes each).
+pub const MAX_RUNS: usize = 100_000_000;
+
+/// Largest campaign file, and largest scenario file named as its `base`, read [bytes].
+pub const MAX_FILE_BYTES: u64 = 1 << 20;
 
 /// Ranges of the per-run draws (each uniform); `None` keeps the base scenario's value.
 #[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
@@ -64,6 +88,10 @@ struct CampaignFile {
     draws: Option<Draws>,
 }
 
+/// The top-level keys of a campaign file that a scenario file never has (how a campaign file
+/// given as a `base` is recognised).
+const CAMPAIGN_ONLY_KEYS: [&str; 5] = ["base", "set", "runs", "seed", "draws"];
+
 /// A resolved campaign.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Campaign {
@@ -77,6 +105,34 @@ pub struct Campaign {
     pub seed: u64,
     /// What is drawn per run.
     pub draws: Draws,
+}
+
+/// What identifies a campaign: two shard streams with equal fingerprints are parts of one
+/// campaign, and [`merge`] refuses any others. `base_digest` covers the resolved base scenario
+/// (every value, after the overrides), so a base file edited between shards is caught too.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Fingerprint {
+    /// Base scenario name.
+    pub base: String,
+    /// FNV-1a (64 bit, hex) of the resolved base scenario's `Debug` text (floats in it are
+    /// printed shortest-round-trip, so equal text means equal values).
+    pub base_digest: String,
+    /// Overrides applied to the base.
+    pub overrides: Vec<String>,
+    /// What is drawn per run.
+    pub draws: Draws,
+    /// Master seed.
+    pub seed: u64,
+    /// Number of runs.
+    pub runs: usize,
+}
+
+/// FNV-1a, 64 bit: a stable digest (no dependency, same value on every platform and build).
+fn fnv1a64(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    })
 }
 
 /// Default base scenario: the paper's feedback-linearized perturbed run ...
@@ -98,22 +154,92 @@ fn default_overrides() -> Vec<String> {
     DEFAULT_OVERRIDES.iter().map(|o| o.to_string()).collect()
 }
 
-fn check_range(key: &str, r: Option<[f64; 2]>, min: f64) -> Result<(), ScenarioError> {
+/// A draw range `[low, high]`: finite, `low <= high`, and `low > 0` (`positive`) or `low >= 0`.
+/// Numbers are printed shortest-round-trip (`{:?}`).
+fn check_range(key: &str, r: Option<[f64; 2]>, positive: bool) -> Result<(), ScenarioError> {
+    let low_ok = |lo: f64| if positive { lo > 0.0 } else { lo >= 0.0 };
     match r {
-        Some([lo, hi]) if !(lo.is_finite() && hi.is_finite() && lo >= min && lo <= hi) => {
+        Some([lo, hi]) if !(lo.is_finite() && hi.is_finite() && low_ok(lo) && lo <= hi) => {
             Err(ScenarioError::Invalid {
                 key: key.to_string(),
-                value: format!("[{lo}, {hi}]"),
-                expected: format!("[low, high] with {min} <= low <= high, finite"),
+                value: format!("[{lo:?}, {hi:?}]"),
+                expected: format!(
+                    "[low, high], finite, with {} low <= high",
+                    if positive { "0 <" } else { "0 <=" }
+                ),
             })
         }
         _ => Ok(()),
     }
 }
 
+/// The run count, checked against [1, [`MAX_RUNS`]]; `source` names where it came from
+/// (`--runs`, or the file's key `runs`).
+fn check_runs(runs: usize, source: &str) -> Result<usize, ScenarioError> {
+    if (1..=MAX_RUNS).contains(&runs) {
+        Ok(runs)
+    } else {
+        Err(ScenarioError::Invalid {
+            key: source.to_string(),
+            value: runs.to_string(),
+            expected: format!("1 <= runs <= {MAX_RUNS}"),
+        })
+    }
+}
+
+/// Reads a UTF-8 text file of at most [`MAX_FILE_BYTES`]; `what` names it in errors.
+fn read_text(path: &Path, what: &str) -> Result<String, ScenarioError> {
+    let cannot =
+        |why: String| ScenarioError::Parse(format!("cannot read {what} {}: {why}", path.display()));
+    let file = std::fs::File::open(path).map_err(|e| cannot(e.to_string()))?;
+    let mut bytes = Vec::new();
+    file.take(MAX_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| cannot(e.to_string()))?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(cannot(format!("larger than {MAX_FILE_BYTES} bytes")));
+    }
+    String::from_utf8(bytes).map_err(|_| cannot("not UTF-8 text".to_string()))
+}
+
+/// 1-based line of byte `offset` in `text`.
+fn line_of(text: &str, offset: usize) -> usize {
+    1 + text.as_bytes()[..offset.min(text.len())]
+        .iter()
+        .filter(|&&b| b == b'\n')
+        .count()
+}
+
+/// Checks that `path`, named as `base` by `campaign_file`, is a scenario file, without echoing
+/// any of its text: a campaign file is said to be one, and a file that is not a scenario gets
+/// the schema's message (which names keys, never quotes lines) and a line number.
+fn check_base_file(campaign_file: &Path, base: &str, path: &Path) -> Result<(), ScenarioError> {
+    let text = read_text(path, "base scenario")?;
+    let Err(e) = toml::from_str::<ScenarioFile>(&text) else {
+        return Ok(());
+    };
+    let table = toml::from_str::<toml::Table>(&text).ok();
+    let head = format!(
+        "{}: `base` = {base:?} ({})",
+        campaign_file.display(),
+        path.display()
+    );
+    let at = e.span().map_or(String::new(), |s| {
+        format!(" (line {})", line_of(&text, s.start))
+    });
+    Err(ScenarioError::Parse(match table {
+        Some(t) if CAMPAIGN_ONLY_KEYS.iter().any(|k| t.contains_key(*k)) => format!(
+            "{head} is a campaign file, not a scenario: a campaign's `base` is a paper scenario \
+             name or a scenario file"
+        ),
+        Some(_) => format!("{head} is not a scenario file: {}{at}", e.message()),
+        None => format!("{head} is not a TOML scenario file{at}"),
+    }))
+}
+
 impl Campaign {
     /// The default campaign (no file): [`DEFAULT_BASE`] with [`DEFAULT_OVERRIDES`] and the
-    /// default draws.
+    /// default draws; `runs` is checked as `--runs`.
     pub fn default_with(runs: usize, seed: u64) -> Result<Self, ScenarioError> {
         let overrides = default_overrides();
         let base =
@@ -121,22 +247,26 @@ impl Campaign {
         Ok(Campaign {
             base,
             overrides,
-            runs,
+            runs: check_runs(runs, "--runs")?,
             seed,
             draws: Draws::standard(),
         })
     }
 
     /// Reads a campaign file; `runs` / `seed` given on the command line override the file's.
+    /// Errors name their source: the file and key, or the flag.
     pub fn load(
         path: &Path,
         runs: Option<usize>,
         seed: Option<u64>,
     ) -> Result<Self, ScenarioError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| ScenarioError::Parse(format!("cannot read {}: {e}", path.display())))?;
+        let text = read_text(path, "campaign file")?;
         let file: CampaignFile = toml::from_str(&text)
             .map_err(|e| ScenarioError::Parse(format!("{}: {e}", path.display())))?;
+        // An error of one of the file's own keys names the file.
+        let in_file = |r: Result<(), ScenarioError>| {
+            r.map_err(|e| ScenarioError::Parse(format!("{}: {e}", path.display())))
+        };
         // Without `base`, the default base and, unless `set` says otherwise, its overrides; a
         // named base is taken as it is unless `set` is given.
         let overrides = match (&file.base, file.set) {
@@ -149,25 +279,55 @@ impl Campaign {
             Some(s) => s?,
             None => {
                 let dir = path.parent().unwrap_or_else(|| Path::new("."));
-                scenario::load_with_overrides(&dir.join(&base_name), &overrides)?
+                let base_path = dir.join(&base_name);
+                check_base_file(path, &base_name, &base_path)?;
+                scenario::load_with_overrides(&base_path, &overrides)?
             }
         };
         let draws = file.draws.unwrap_or_else(Draws::standard);
-        check_range("draws.mass_factor", draws.mass_factor, f64::MIN_POSITIVE)?;
-        check_range(
+        in_file(check_range("draws.mass_factor", draws.mass_factor, true))?;
+        in_file(check_range(
             "draws.inertia_factor",
             draws.inertia_factor,
-            f64::MIN_POSITIVE,
-        )?;
-        check_range("draws.force_amplitude", draws.force_amplitude, 0.0)?;
-        check_range("draws.moment_amplitude", draws.moment_amplitude, 0.0)?;
+            true,
+        ))?;
+        in_file(check_range(
+            "draws.force_amplitude",
+            draws.force_amplitude,
+            false,
+        ))?;
+        in_file(check_range(
+            "draws.moment_amplitude",
+            draws.moment_amplitude,
+            false,
+        ))?;
+        let runs = match (runs, file.runs) {
+            (Some(r), _) => check_runs(r, "--runs")?,
+            (None, Some(r)) => {
+                in_file(check_runs(r, "runs").map(drop))?;
+                r
+            }
+            (None, None) => 100,
+        };
         Ok(Campaign {
             base,
             overrides,
-            runs: runs.or(file.runs).unwrap_or(100),
+            runs,
             seed: seed.or(file.seed).unwrap_or(0),
             draws,
         })
+    }
+
+    /// What identifies this campaign (see [`Fingerprint`]).
+    pub fn fingerprint(&self) -> Fingerprint {
+        Fingerprint {
+            base: self.base.name.clone(),
+            base_digest: format!("{:016x}", fnv1a64(format!("{:?}", self.base).as_bytes())),
+            overrides: self.overrides.clone(),
+            draws: self.draws.clone(),
+            seed: self.seed,
+            runs: self.runs,
+        }
     }
 
     /// The scenario of run `index` and what was drawn for it.
@@ -233,7 +393,8 @@ impl Campaign {
 }
 
 /// What run i drew.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct RunDraw {
     /// Plant mass / nominal.
     pub mass_factor: f64,
@@ -247,8 +408,10 @@ pub struct RunDraw {
     pub phases: [f64; 6],
 }
 
-/// The result of one campaign run.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+/// The result of one campaign run: one line of a shard's JSON Lines stream, one element of
+/// `campaign.json`'s `runs`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct RunResult {
     /// Run index.
     pub index: usize,
@@ -264,6 +427,21 @@ pub struct RunResult {
     pub isi: Option<f64>,
     /// Max |error| per axis over the window; `None` when the run diverged.
     pub max_abs_error: Option<Axes>,
+}
+
+impl RunResult {
+    /// The record of run `index` from its draws and its outcome.
+    pub fn new(index: usize, draw: RunDraw, o: RunOutcome) -> Self {
+        RunResult {
+            index,
+            draw,
+            diverged: o.divergence.is_some(),
+            divergence: o.divergence.map(|d| (d.time, d.cause.to_string())),
+            ise: o.metrics.map(|m| m.ise),
+            isi: o.metrics.map(|m| m.isi),
+            max_abs_error: o.metrics.map(|m| m.max_abs),
+        }
+    }
 }
 
 /// Summary statistics of one quantity over the runs that did not diverge.
@@ -339,55 +517,11 @@ pub struct Summary {
     pub stats: Vec<(String, Option<Stats>)>,
 }
 
-/// Runs every campaign run on `threads` worker threads (None: rayon's default) with a progress
-/// bar, and returns the results in run order.
-pub fn run_campaign(
-    campaign: &Campaign,
-    threads: Option<usize>,
-    progress: bool,
-) -> Result<Vec<RunResult>, String> {
-    let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(t) = threads {
-        builder = builder.num_threads(t);
-    }
-    let pool = builder.build().map_err(|e| e.to_string())?;
-    let bar = if progress {
-        ProgressBar::new(campaign.runs as u64)
-    } else {
-        ProgressBar::hidden()
-    };
-    bar.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} runs [{elapsed_precise} < {eta}]")
-            .map_err(|e| e.to_string())?,
-    );
-    let results = pool.install(|| {
-        (0..campaign.runs)
-            .into_par_iter()
-            .map(|index| {
-                let (scenario, draw) = campaign.run_scenario(index);
-                let outcome = simulate(&scenario).map_err(|e| e.to_string());
-                bar.inc(1);
-                outcome.map(|o| RunResult {
-                    index,
-                    draw,
-                    diverged: o.divergence.is_some(),
-                    divergence: o.divergence.map(|d| (d.time, d.cause.to_string())),
-                    ise: o.metrics.map(|m| m.ise),
-                    isi: o.metrics.map(|m| m.isi),
-                    max_abs_error: o.metrics.map(|m| m.max_abs),
-                })
-            })
-            .collect::<Result<Vec<_>, _>>()
-    });
-    bar.finish_and_clear();
-    results
-}
-
 /// A named scalar of a run result (`None` for a diverged run).
 type Quantity = (&'static str, fn(&RunResult) -> Option<f64>);
 
-/// Summary statistics of a campaign's results.
-pub fn summarize(campaign: &Campaign, results: &[RunResult]) -> Summary {
+/// Summary statistics of a campaign's results (in run order: the sums are taken in that order).
+pub fn summarize(campaign: &Fingerprint, results: &[RunResult]) -> Summary {
     let diverged = results.iter().filter(|r| r.diverged).count();
     let column = |f: fn(&RunResult) -> Option<f64>| {
         Stats::of(&results.iter().filter_map(f).collect::<Vec<_>>())
@@ -404,7 +538,7 @@ pub fn summarize(campaign: &Campaign, results: &[RunResult]) -> Summary {
         ("max_abs_psi", |r| r.max_abs_error.map(|a| a.psi)),
     ];
     Summary {
-        base: campaign.base.name.clone(),
+        base: campaign.base.clone(),
         overrides: campaign.overrides.clone(),
         runs: results.len(),
         seed: campaign.seed,

@@ -1,6 +1,7 @@
-//! The `quadsim` subcommands: `paper`, `run` and `campaign`, writing their outputs to a directory.
+//! The `quadsim` subcommands: `paper`, `run`, `campaign` and `merge`, writing their outputs to a
+//! directory.
 
-use crate::campaign::{run_campaign, summarize, summary_markdown, Campaign};
+use crate::campaign::{self, Campaign, Progress, Shard};
 use crate::figures::{comparison_figure, run_figure, Trace};
 use crate::output::{tables_latex, tables_markdown, write_csv, PaperTables, ResultEntry};
 use crate::run::{simulate, RunOutcome};
@@ -197,38 +198,115 @@ pub struct CampaignOptions {
     pub seed: Option<u64>,
     /// Worker threads.
     pub threads: Option<usize>,
+    /// The shard to run ([`Shard::WHOLE`]: the whole campaign, merged at the end).
+    pub shard: Shard,
+    /// Continue the stream in `out` instead of refusing it.
+    pub resume: bool,
     /// Output directory.
     pub out: PathBuf,
 }
 
-/// `quadsim campaign`: a seeded Monte Carlo campaign with summary statistics.
+/// Writes `path` through a temporary file in its directory renamed over it, so that `path` is
+/// either absent, its earlier version, or complete.
+fn write_replacing(
+    path: &Path,
+    write: impl FnOnce(&mut BufWriter<fs::File>) -> Result<(), CommandError>,
+) -> Result<(), CommandError> {
+    let name = path
+        .file_name()
+        .map_or_else(|| "output".into(), |n| n.to_string_lossy().into_owned());
+    let tmp = path.with_file_name(format!(".{name}.tmp"));
+    let result = (|| {
+        let mut w = BufWriter::new(fs::File::create(&tmp).map_err(io_err(&tmp))?);
+        write(&mut w)?;
+        let file = w.into_inner().map_err(|e| io_err(&tmp)(e.into_error()))?;
+        file.sync_all().map_err(io_err(&tmp))?;
+        fs::rename(&tmp, path).map_err(io_err(path))
+    })();
+    if result.is_err() {
+        let _ = fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// Writes a merged campaign's `campaign.json` and `campaign_summary.md` into `out` and prints
+/// the summary.
+fn write_campaign(out: &Path, merged: &campaign::CampaignOutput) -> Result<(), CommandError> {
+    prepare(out)?;
+    let md = merged.summary_markdown();
+    write_replacing(&out.join("campaign_summary.md"), |w| {
+        w.write_all(md.as_bytes()).map_err(|e| e.to_string())
+    })?;
+    // campaign.json last: its presence means the campaign is complete.
+    write_replacing(&out.join("campaign.json"), |w| merged.write_json(w))?;
+    say(&md);
+    Ok(())
+}
+
+/// `quadsim campaign`: a seeded Monte Carlo campaign, or one shard of it, streamed run by run to
+/// `OUT/runs.jsonl`; the whole campaign (shard 1/1) is then merged into campaign.json and its
+/// summary.
 pub fn campaign(opts: &CampaignOptions, progress: bool) -> Result<(), CommandError> {
     let c = match &opts.file {
         Some(f) => Campaign::load(f, opts.runs, opts.seed),
         None => Campaign::default_with(opts.runs.unwrap_or(100), opts.seed.unwrap_or(0)),
     }
     .map_err(|e| e.to_string())?;
-    if c.runs == 0 {
-        return Err("--runs must be at least 1".to_string());
-    }
-    prepare(&opts.out)?;
     let start = Instant::now();
-    let results = run_campaign(&c, opts.threads, progress)?;
+    let report = campaign::run_shard_to_file(
+        &c,
+        opts.shard,
+        &opts.out,
+        opts.resume,
+        opts.threads,
+        if progress {
+            Progress::Bar
+        } else {
+            Progress::Lines
+        },
+    )?;
     let wall = start.elapsed().as_secs_f64();
-    let summary = summarize(&c, &results);
-    let json = serde_json::to_string_pretty(&serde_json::json!({
-        "summary": summary,
-        "runs": results,
-    }))
-    .map_err(|e| e.to_string())?;
-    write_file(&opts.out.join("campaign.json"), json.as_bytes())?;
-    let md = summary_markdown(&summary);
-    write_file(&opts.out.join("campaign_summary.md"), md.as_bytes())?;
-    say(&md);
+    let kept = match (report.kept, report.cut_bytes) {
+        (0, 0) => String::new(),
+        (k, 0) => format!(" ({k} kept from the earlier stream)"),
+        (k, cut) => format!(
+            " ({k} kept from the earlier stream, a partial last line of {cut} bytes cut off)"
+        ),
+    };
     say(&format!(
-        "{} runs in {wall:.2} s (wall); outputs in {}",
-        results.len(),
-        opts.out.display()
+        "shard {}: {} runs in {wall:.2} s (wall){kept}; stream {}",
+        opts.shard,
+        report.ran,
+        report.stream.display()
+    ));
+    if opts.shard == Shard::WHOLE {
+        let merged = campaign::merge(vec![
+            campaign::read_stream(&report.stream).map_err(|e| e.to_string())?
+        ])
+        .map_err(|e| e.to_string())?;
+        write_campaign(&opts.out, &merged)?;
+        say(&format!("outputs in {}", opts.out.display()));
+    } else {
+        say("merge the shards' output directories with `quadsim merge DIR... --out DIR`");
+    }
+    Ok(())
+}
+
+/// `quadsim merge`: the shard streams in `inputs` (directories or stream files) merged into
+/// `out`'s campaign.json and summary, as the unsharded campaign writes them.
+pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<(), CommandError> {
+    let streams = inputs
+        .iter()
+        .map(|p| campaign::read_stream(p))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| e.to_string())?;
+    let merged = campaign::merge(streams).map_err(|e| e.to_string())?;
+    write_campaign(out, &merged)?;
+    say(&format!(
+        "{} runs from {} streams; outputs in {}",
+        merged.runs.len(),
+        inputs.len(),
+        out.display()
     ));
     Ok(())
 }

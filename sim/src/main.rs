@@ -1,6 +1,7 @@
 //! `quadsim`: command-line front end (see `quadsim --help`).
 
 use clap::{Parser, Subcommand};
+use quadsim::campaign::{Shard, MAX_RUNS};
 use quadsim::commands::{self, CampaignOptions};
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -46,7 +47,7 @@ enum Command {
         /// scale 2 with ±10 % errors, 50–150 % amplitudes, random phases).
         file: Option<PathBuf>,
         /// Number of runs (overrides the file; default 100).
-        #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+        #[arg(long, value_parser = clap::value_parser!(u64).range(1..=MAX_RUNS as u64))]
         runs: Option<u64>,
         /// Master seed (overrides the file; default 0).
         #[arg(long)]
@@ -54,8 +55,28 @@ enum Command {
         /// Worker threads (default: one per core).
         #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
         threads: Option<u64>,
-        /// Output directory.
+        /// Run only shard K of N (1-based): the runs i with i mod N = K − 1. Its runs are
+        /// streamed to OUT/runs.jsonl; combine the shards with `quadsim merge`.
+        #[arg(long, value_name = "K/N", default_value = "1/1")]
+        shard: Shard,
+        /// Continue the stream OUT/runs.jsonl of an interrupted run of the same campaign and
+        /// shard: its complete runs are kept, the others run.
+        #[arg(long)]
+        resume: bool,
+        /// Output directory (the stream runs.jsonl; for the whole campaign also campaign.json
+        /// and campaign_summary.md).
         #[arg(long, default_value = "out/campaign")]
+        out: PathBuf,
+    },
+    /// Merge the streams of a campaign's shards into campaign.json and campaign_summary.md,
+    /// identical to the unsharded campaign's; refuses shards of different campaigns and reports
+    /// missing or repeated runs.
+    Merge {
+        /// Shard output directories (or their runs.jsonl files).
+        #[arg(required = true)]
+        inputs: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(long)]
         out: PathBuf,
     },
 }
@@ -75,6 +96,8 @@ fn main() -> ExitCode {
             runs,
             seed,
             threads,
+            shard,
+            resume,
             out,
         } => commands::campaign(
             &CampaignOptions {
@@ -82,10 +105,13 @@ fn main() -> ExitCode {
                 runs: runs.map(|r| r as usize),
                 seed,
                 threads: threads.map(|t| t as usize),
+                shard,
+                resume,
                 out,
             },
             progress,
         ),
+        Command::Merge { inputs, out } => commands::merge(&inputs, &out),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -4,10 +4,10 @@
 //! The paper computes both "considering only the steady state evolution, i.e., skipping the first
 //! ten seconds"; the window start is configurable, the window ends with the run.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Per-axis values for x, y, z, ψ.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Axes {
     /// x axis.
     pub x: f64,

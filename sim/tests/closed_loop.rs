@@ -1,7 +1,6 @@
-//! Short closed-loop runs: tracking on a hover, divergence reported with its cause, and the
-//! campaign's determinism across thread counts.
+//! Short closed-loop runs: tracking on a hover, divergence reported with its cause (the
+//! campaign's determinism is tested in `campaign.rs`).
 
-use quadsim::campaign::{run_campaign, Campaign, Draws};
 use quadsim::run::{simulate, DivergenceCause};
 use quadsim::scenario;
 
@@ -75,39 +74,4 @@ fn a_plant_far_heavier_than_the_model_diverges_with_the_cause() {
     assert!(o.samples.last().unwrap().t <= d.time);
     // The window (from 1 s) was cut short: no indexes rather than a misleading partial sum.
     assert!(o.metrics.is_none(), "{:?}", o.metrics);
-}
-
-#[test]
-fn campaign_results_do_not_depend_on_the_thread_count() {
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::write(
-        dir.path().join("base.toml"),
-        r#"
-        [simulation]
-        end_time = 0.4
-        [reference]
-        kind = "hover"
-        position = [0.0, 0.0, 1.0]
-        [plant]
-        mass_factor = 1.1
-        inertia_factor = 1.1
-        [disturbance]
-        force_amplitude = 0.3
-        moment_amplitude = 0.005
-        [metrics]
-        skip = 0.1
-        "#,
-    )
-    .unwrap();
-    let file = dir.path().join("campaign.toml");
-    std::fs::write(&file, "base = \"base.toml\"\nseed = 9\n").unwrap();
-    let c = Campaign::load(&file, Some(6), None).unwrap();
-    assert_eq!(c.draws, Draws::standard());
-    let one = run_campaign(&c, Some(1), false).unwrap();
-    let two = run_campaign(&c, Some(2), false).unwrap();
-    assert_eq!(one, two);
-    assert_eq!(one.len(), 6);
-    // Different draws give different indexes (the campaign is not a constant).
-    assert!(one[0].ise.is_some() && one[1].ise.is_some(), "{one:?}");
-    assert_ne!(one[0].ise, one[1].ise);
 }
