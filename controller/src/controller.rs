@@ -11,7 +11,7 @@ use crate::guards::{finite, ControlError, Guards};
 use crate::hosm::SlidingLaw;
 
 /// What to apply during the next Ts, and how it was obtained.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Command {
     /// Total thrust [N]: ξ at the start of the sample (after allocation clipping if allocation is on).
     pub u1: f64,
@@ -25,7 +25,7 @@ pub struct Command {
 }
 
 /// Internal signals of the sample, for plots.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Diagnostics {
     /// The z the linearizing law used (z_meas for feedback, z* for feedforward).
     pub z: [f64; 14],
@@ -217,6 +217,21 @@ impl Controller {
         chi: &[f64; 12],
         reference: &[f64; 18],
     ) -> Result<Command, ControlError> {
+        let mut command = Command::default();
+        self.step_into(t, chi, reference, &mut command)?;
+        Ok(command)
+    }
+
+    /// [`Controller::step`] writing the command into `command` (no copy of the ~300-byte
+    /// result per sample: a loop keeps one `Command` and reads it after each call). On error the
+    /// internal state is left unchanged and `command`'s contents are unspecified.
+    pub fn step_into(
+        &mut self,
+        t: f64,
+        chi: &[f64; 12],
+        reference: &[f64; 18],
+        command: &mut Command,
+    ) -> Result<(), ControlError> {
         let memory = self.memory.as_ref().ok_or(ControlError::NotReset)?;
         finite("t", &[t])?;
         finite("state", chi)?;
@@ -226,16 +241,11 @@ impl Controller {
         self.guards.state(chi, ext.xi)?;
 
         let feedback = self.config.linearization == Linearization::Feedback;
-        // Built in place: the z the law uses, the sliding vectors, v, and the extension's ξ̈.
-        let mut diagnostics = Diagnostics {
-            z: [0.0; 14],
-            sliding: [[0.0; 4]; 4],
-            v: [0.0; 4],
-            xi: ext.xi,
-            xi_dot: ext.xi_dot,
-            xi_ddot: 0.0,
-        };
-        let d = &mut diagnostics;
+        // Built in place: the z the law uses, the sliding vectors, v, and the extension's ξ̈
+        // (every field is written below).
+        let d = &mut command.diagnostics;
+        d.xi = ext.xi;
+        d.xi_dot = ext.xi_dot;
         // z_meas, needed by the feedback law and by model-based sliding variables.
         if feedback || memory.estimators.is_none() {
             d.z = maps::state_to_flat(chi, ext.xi, ext.xi_dot, &self.params).z;
@@ -256,7 +266,12 @@ impl Controller {
         d.xi_ddot = law.xi_ddot;
         let (u1, u2) = (ext.xi, law.u2);
         finite("command", &[law.xi_ddot, u2[0], u2[1], u2[2]])?;
-        let (u1, u2, rotor_thrusts, saturated) = match &self.config.allocation {
+        (
+            command.u1,
+            command.u2,
+            command.rotor_thrusts,
+            command.saturated,
+        ) = match &self.config.allocation {
             None => (u1, u2, None, false),
             Some(a) => {
                 let alloc = allocate(u1, &u2, a);
@@ -281,12 +296,6 @@ impl Controller {
                 est.channels[3].update(est.yaw_unwrapped);
             }
         }
-        Ok(Command {
-            u1,
-            u2,
-            rotor_thrusts,
-            saturated,
-            diagnostics,
-        })
+        Ok(())
     }
 }

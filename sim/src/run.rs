@@ -8,7 +8,7 @@ use crate::disturbance::NoiseSource;
 use crate::metrics::{Metrics, MetricsAccumulator};
 use crate::plant::Plant;
 use crate::scenario::{DivergenceLimits, InitialState, Scenario};
-use quad_controller::Controller;
+use quad_controller::{Command, Controller};
 use std::fmt;
 
 /// One recorded (decimated) instant.
@@ -187,6 +187,7 @@ pub fn simulate(scenario: &Scenario) -> Result<RunOutcome, SetupError> {
             cause: DivergenceCause::Controller(e.to_string()),
         });
     }
+    let mut command = Command::default();
     let mut k = 0u64;
     // Samples k with k % decimation == 0 are recorded; this counts down to the next one.
     let mut until_recorded = 0u64;
@@ -199,18 +200,14 @@ pub fn simulate(scenario: &Scenario) -> Result<RunOutcome, SetupError> {
             break;
         }
         metrics.add_error(t, error);
-        // Borrowed from the result, not moved out of it (no copy of the command).
-        let result = controller.step(t, &measure(&chi), &jet);
-        let command = match &result {
-            Ok(c) => c,
-            Err(e) => {
-                divergence = Some(Divergence {
-                    time: t,
-                    cause: DivergenceCause::Controller(e.to_string()),
-                });
-                break;
-            }
-        };
+        // Written in place into the loop's one command (no copy of the result per sample).
+        if let Err(e) = controller.step_into(t, &measure(&chi), &jet, &mut command) {
+            divergence = Some(Divergence {
+                time: t,
+                cause: DivergenceCause::Controller(e.to_string()),
+            });
+            break;
+        }
         let input = [command.u1, command.u2[0], command.u2[1], command.u2[2]];
         saturated_steps += u64::from(command.saturated);
         if until_recorded == 0 {
