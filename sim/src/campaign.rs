@@ -36,7 +36,7 @@ use std::path::Path;
 
 /// Most runs a campaign may have (`--runs` or `runs`): 10⁸, a hundred times the largest
 /// campaign the project plans (10⁶). Shards stream their runs, so a shard's memory does not grow
-/// with the count; [`merge`] holds every record (≈ 200 bytes each).
+/// with the count; [`merge`] holds every record (≈ 350 bytes each: 349 MB for 10⁶ runs).
 pub const MAX_RUNS: usize = 100_000_000;
 
 /// Largest campaign file, and largest scenario file named as its `base`, read [bytes].
@@ -316,6 +316,19 @@ impl Campaign {
             seed: seed.or(file.seed).unwrap_or(0),
             draws,
         })
+    }
+
+    /// The campaign of `quadsim campaign [FILE] [--runs N] [--seed S]`: the file's (flags
+    /// overriding it), or without a file the default one (100 runs, seed 0 unless given).
+    pub fn resolve(
+        file: Option<&Path>,
+        runs: Option<usize>,
+        seed: Option<u64>,
+    ) -> Result<Self, ScenarioError> {
+        match file {
+            Some(f) => Campaign::load(f, runs, seed),
+            None => Campaign::default_with(runs.unwrap_or(100), seed.unwrap_or(0)),
+        }
     }
 
     /// What identifies this campaign (see [`Fingerprint`]).

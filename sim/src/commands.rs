@@ -247,11 +247,8 @@ fn write_campaign(out: &Path, merged: &campaign::CampaignOutput) -> Result<(), C
 /// `OUT/runs.jsonl`; the whole campaign (shard 1/1) is then merged into campaign.json and its
 /// summary.
 pub fn campaign(opts: &CampaignOptions, progress: bool) -> Result<(), CommandError> {
-    let c = match &opts.file {
-        Some(f) => Campaign::load(f, opts.runs, opts.seed),
-        None => Campaign::default_with(opts.runs.unwrap_or(100), opts.seed.unwrap_or(0)),
-    }
-    .map_err(|e| e.to_string())?;
+    let c = Campaign::resolve(opts.file.as_deref(), opts.runs, opts.seed)
+        .map_err(|e| e.to_string())?;
     let start = Instant::now();
     let report = campaign::run_shard_to_file(
         &c,

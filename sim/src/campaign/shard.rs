@@ -147,7 +147,7 @@ pub enum Progress {
 }
 
 /// Interval of [`Progress::Lines`].
-pub const PROGRESS_INTERVAL: Duration = Duration::from_secs(30);
+pub const PROGRESS_INTERVAL: Duration = Duration::from_secs(10);
 
 /// Counts finished runs and reports them.
 struct Reporter {
