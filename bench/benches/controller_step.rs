@@ -108,7 +108,7 @@ fn controller_step(c: &mut Criterion) {
         ("model", DerivativeSource::Model),
         (
             "differentiator",
-            DerivativeSource::Differentiator(DifferentiatorConfig::PAPER_GAINS),
+            DerivativeSource::Differentiator(DifferentiatorConfig::PAPER),
         ),
     ];
     for (linearization_name, linearization) in [

@@ -6,6 +6,11 @@ pub use quadflat::model::Params;
 
 /// Which state the linearizing law (7) is evaluated on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "snake_case")
+)]
 pub enum Linearization {
     /// Fig. 2: z from the measured state χ and the extension (ξ, ξ̇) through the inverse map.
     Feedback,
@@ -13,8 +18,23 @@ pub enum Linearization {
     Feedforward,
 }
 
+impl Linearization {
+    /// Its name in files and results: `"feedback"`, `"feedforward"` (equal to the serde name).
+    pub const fn name(self) -> &'static str {
+        match self {
+            Linearization::Feedback => "feedback",
+            Linearization::Feedforward => "feedforward",
+        }
+    }
+}
+
 /// Law of the three position channels x, y, z (ρ = 4). ψ always uses the SOSM of Eq. (11).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "snake_case")
+)]
 pub enum PositionLaw {
     /// Levant's nested 4-SMC, Eq. (11).
     Nested,
@@ -38,7 +58,7 @@ impl DifferentiatorConfig {
     /// Orders 3 (positions) and 1 (ψ): the lowest that deliver the derivatives the laws need, so L
     /// bounds v itself. With the paper's gains (|v_sm| = 800, 400) plus reference and disturbance
     /// terms, L = 1000 m/s⁴ and 500 rad/s² bound |x⁗| and |ψ̈|.
-    pub const PAPER_GAINS: DifferentiatorConfig = DifferentiatorConfig {
+    pub const PAPER: DifferentiatorConfig = DifferentiatorConfig {
         lipschitz: [1000.0, 1000.0, 1000.0, 500.0],
         position_order: 3,
         yaw_order: 1,
@@ -326,8 +346,7 @@ mod tests {
         for lin in [Linearization::Feedback, Linearization::Feedforward] {
             let mut c = ControllerConfig::paper(lin);
             assert_eq!(c.validate(), Ok(()));
-            c.derivative_source =
-                DerivativeSource::Differentiator(DifferentiatorConfig::PAPER_GAINS);
+            c.derivative_source = DerivativeSource::Differentiator(DifferentiatorConfig::PAPER);
             c.allocation = Some(AllocationConfig {
                 arm_length: 8.84e-2,
                 yaw_moment_coefficient: 0.016,
@@ -340,7 +359,7 @@ mod tests {
 
     fn rejected(edit: impl FnOnce(&mut ControllerConfig)) -> ConfigError {
         let mut c = ControllerConfig::paper(Linearization::Feedback);
-        c.derivative_source = DerivativeSource::Differentiator(DifferentiatorConfig::PAPER_GAINS);
+        c.derivative_source = DerivativeSource::Differentiator(DifferentiatorConfig::PAPER);
         c.allocation = Some(AllocationConfig {
             arm_length: 0.1,
             yaw_moment_coefficient: 0.01,

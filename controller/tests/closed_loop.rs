@@ -126,7 +126,7 @@ fn with_source(
 const SCHEMES: [Linearization; 2] = [Linearization::Feedback, Linearization::Feedforward];
 const LAWS: [PositionLaw; 2] = [PositionLaw::Nested, PositionLaw::QuasiContinuous];
 const DIFFERENTIATOR: DerivativeSource =
-    DerivativeSource::Differentiator(DifferentiatorConfig::PAPER_GAINS);
+    DerivativeSource::Differentiator(DifferentiatorConfig::PAPER);
 
 #[test]
 fn on_the_reference_the_error_stays_below_a_micrometre() {

@@ -19,7 +19,7 @@ fn controllers() -> Vec<Controller> {
     for lin in [Linearization::Feedback, Linearization::Feedforward] {
         for source in [
             DerivativeSource::Model,
-            DerivativeSource::Differentiator(DifferentiatorConfig::PAPER_GAINS),
+            DerivativeSource::Differentiator(DifferentiatorConfig::PAPER),
         ] {
             let mut c = ControllerConfig::paper(lin);
             c.derivative_source = source;

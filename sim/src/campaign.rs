@@ -204,7 +204,7 @@ impl Campaign {
             *slot = uniform(range, current);
         }
         let mut s = self.base.clone();
-        s.name = format!("{}_run{index:05}", self.base.name);
+        s.name = self.base.name.numbered(index);
         s.plant.mass = nominal.mass * mass_factor;
         s.plant.inertia = nominal.inertia.map(|i| i * inertia_factor);
         let disturbance_drawn = self.draws.force_amplitude.is_some()
@@ -404,7 +404,7 @@ pub fn summarize(campaign: &Campaign, results: &[RunResult]) -> Summary {
         ("max_abs_psi", |r| r.max_abs_error.map(|a| a.psi)),
     ];
     Summary {
-        base: campaign.base.name.clone(),
+        base: campaign.base.name.to_string(),
         overrides: campaign.overrides.clone(),
         runs: results.len(),
         seed: campaign.seed,

@@ -1,91 +1,194 @@
-//! The `quadsim` subcommands: `paper`, `run` and `campaign`, writing their outputs to a directory.
+//! The `quadsim` subcommands: `paper`, `run` and `campaign`, writing their outputs to a claimed
+//! [`OutputDir`] (every file atomic, the completion file — `results.json`, `campaign.json` —
+//! last) and their report to stdout. Nothing is simulated before every scenario parsed and the
+//! directory was claimed.
 
 use crate::campaign::{run_campaign, summarize, summary_markdown, Campaign};
 use crate::figures::{comparison_figure, run_figure, Trace};
+use crate::name::ScenarioName;
 use crate::output::{tables_latex, tables_markdown, write_csv, PaperTables, ResultEntry};
-use crate::run::{simulate, RunOutcome};
-use crate::scenario::{self, Scenario};
+use crate::output_dir::{OutputDir, OutputError};
+use crate::run::{simulate_observed, RunError, RunOutcome};
+use crate::scenario::{self, Scenario, ScenarioError};
 use indicatif::{ProgressBar, ProgressStyle};
 use quad_controller::Linearization;
 use rayon::prelude::*;
-use std::fs;
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
 
-/// An error of a subcommand, printed by `main` (no panic).
-pub type CommandError = String;
-
-fn io_err(path: &Path) -> impl Fn(std::io::Error) -> CommandError + '_ {
-    move |e| format!("cannot write {}: {e}", path.display())
+/// An error of a subcommand, printed by `main` (exit status 1).
+#[derive(Debug, thiserror::Error)]
+pub enum CommandError {
+    /// A scenario (file, `--set`, names) is invalid.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// The output directory was refused or a file could not be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// A run could not start.
+    #[error("{name}: {source}")]
+    Run {
+        /// The scenario.
+        name: ScenarioName,
+        /// Why.
+        source: RunError,
+    },
+    /// The report could not be written to standard output (closed or full).
+    #[error("cannot write the report to standard output: {0}")]
+    Stdout(std::io::Error),
+    /// Results could not be serialized.
+    #[error("cannot serialize the results: {0}")]
+    Json(#[from] serde_json::Error),
+    /// A campaign error (its own messages).
+    #[error("{0}")]
+    Campaign(String),
 }
 
-fn write_file(path: &Path, contents: &[u8]) -> Result<(), CommandError> {
-    fs::write(path, contents).map_err(io_err(path))
+/// What a finished command reports to `main`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Completed {
+    /// Runs that diverged (a result, not an error; `--fail-on-divergence` makes it one).
+    pub diverged: usize,
 }
 
-fn bar(len: u64, what: &str, progress: bool) -> ProgressBar {
-    let b = if progress {
-        ProgressBar::new(len)
-    } else {
-        ProgressBar::hidden()
-    };
-    if let Ok(style) = ProgressStyle::with_template(&format!(
-        "{{bar:40}} {{pos}}/{{len}} {what} [{{elapsed_precise}}] {{msg}}"
-    )) {
-        b.set_style(style);
+/// Options shared by `paper` and `run`.
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    /// Output directory.
+    pub out: PathBuf,
+    /// `--set KEY=VALUE` overrides.
+    pub overrides: Vec<String>,
+    /// Draw a progress bar (stderr is a terminal); otherwise long runs print progress lines.
+    pub progress_bar: bool,
+}
+
+/// Progress of long runs on stderr: a bar on a terminal, else a line every
+/// [`Progress::LINE_EVERY`] once a run lasts over [`Progress::QUIET_FOR`]. Write errors are
+/// ignored (progress is not the result).
+struct Progress {
+    bar: ProgressBar,
+    lines: bool,
+    total: u64,
+    done: AtomicU64,
+    started: Instant,
+    next_line: Mutex<Duration>,
+}
+
+impl Progress {
+    const QUIET_FOR: Duration = Duration::from_secs(3);
+    const LINE_EVERY: Duration = Duration::from_secs(10);
+
+    fn new(total_samples: u64, bar: bool) -> Progress {
+        let b = if bar {
+            ProgressBar::new(total_samples)
+        } else {
+            ProgressBar::hidden()
+        };
+        if let Ok(style) = ProgressStyle::with_template(
+            "{bar:40} {percent:>3}% of the controller samples [{elapsed_precise} < {eta}]",
+        ) {
+            b.set_style(style);
+        }
+        Progress {
+            bar: b,
+            lines: !bar,
+            total: total_samples,
+            done: AtomicU64::new(0),
+            started: Instant::now(),
+            next_line: Mutex::new(Self::QUIET_FOR),
+        }
     }
-    b
+
+    fn advance(&self, samples: u64) {
+        self.bar.inc(samples);
+        let done = self.done.fetch_add(samples, Ordering::Relaxed) + samples;
+        if !self.lines {
+            return;
+        }
+        let elapsed = self.started.elapsed();
+        let mut next = self.next_line.lock().unwrap_or_else(|e| e.into_inner());
+        if elapsed >= *next {
+            *next = elapsed + Self::LINE_EVERY;
+            let _ = writeln!(
+                std::io::stderr(),
+                "progress: {:.0} % of {} controller samples, {:.0} s elapsed",
+                100.0 * done as f64 / self.total.max(1) as f64,
+                self.total,
+                elapsed.as_secs_f64()
+            );
+        }
+    }
+
+    fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
 }
 
 /// Simulates scenarios in parallel; results in input order.
 fn simulate_all(
     scenarios: &[Scenario],
-    progress: bool,
+    progress_bar: bool,
 ) -> Result<Vec<(RunOutcome, f64)>, CommandError> {
-    let b = bar(scenarios.len() as u64, "scenarios", progress);
+    let mut total = 0u64;
+    for s in scenarios {
+        let size = s.timing().size().map_err(|e| CommandError::Run {
+            name: s.name.clone(),
+            source: e.into(),
+        })?;
+        total += size.steps;
+    }
+    let progress = Progress::new(total, progress_bar);
     let out = scenarios
         .par_iter()
         .map(|s| {
             let start = Instant::now();
-            let outcome = simulate(s).map_err(|e| format!("{}: {e}", s.name));
-            b.inc(1);
+            let outcome =
+                simulate_observed(s, &|n| progress.advance(n)).map_err(|e| CommandError::Run {
+                    name: s.name.clone(),
+                    source: e,
+                });
             outcome.map(|o| (o, start.elapsed().as_secs_f64()))
         })
         .collect::<Result<Vec<_>, _>>();
-    b.finish_and_clear();
+    progress.finish();
     out
 }
 
-/// CSV and figure of one run.
-fn write_run_artifacts(dir: &Path, s: &Scenario, o: &RunOutcome) -> Result<(), CommandError> {
-    let csv_path = dir.join(format!("{}.csv", s.name));
-    let file = fs::File::create(&csv_path).map_err(io_err(&csv_path))?;
-    let mut w = BufWriter::new(file);
-    write_csv(&mut w, o).map_err(io_err(&csv_path))?;
-    w.flush().map_err(io_err(&csv_path))?;
+/// CSV and figure of one run: `NAME.csv`, `NAME.png`, `NAME.svg`.
+fn write_run_artifacts(
+    dir: &mut OutputDir,
+    s: &Scenario,
+    o: &RunOutcome,
+) -> Result<(), OutputError> {
+    dir.write(&s.name.file("csv"), |w| write_csv(w, o))?;
     let title = format!(
         "{} — {} linearization, {}{}{}",
         s.name,
-        crate::output::linearization_name(s.controller.linearization),
-        s.condition(),
+        s.controller.linearization.name(),
+        s.condition().name(),
         if s.saturation() { ", saturated" } else { "" },
         match &o.divergence {
             Some(d) => format!(" — diverged at {:.3} s", d.time),
             None => String::new(),
         }
     );
-    run_figure(&dir.join(&s.name), &title, &o.samples)
-        .map_err(|e| format!("figure for {}: {e}", s.name))
+    dir.write_with_paths(&[&s.name.file("png"), &s.name.file("svg")], |p| {
+        run_figure(&p[0], &p[1], &title, &o.samples)
+    })
 }
 
-/// Prints a report line on stdout; a closed pipe (e.g. `quadsim paper | head`) is not an error.
-fn say(text: &str) {
+/// Prints a report line on stdout.
+fn say(text: &str) -> Result<(), CommandError> {
     let mut out = std::io::stdout().lock();
-    let _ = writeln!(out, "{text}");
+    writeln!(out, "{text}")
+        .and_then(|()| out.flush())
+        .map_err(CommandError::Stdout)
 }
 
-fn print_entry(e: &ResultEntry, wall: f64) {
+fn print_entry(e: &ResultEntry, wall: f64) -> Result<(), CommandError> {
     let indexes = match (&e.ise, e.isi) {
         (Some(ise), Some(isi)) => format!(
             "ISE x {:.3e} y {:.3e} z {:.3e} psi {:.3e}  ISI {isi:.2}",
@@ -100,24 +203,28 @@ fn print_entry(e: &ResultEntry, wall: f64) {
     say(&format!(
         "{:<16} {indexes}  ({wall:.2} s wall)  {status}",
         e.scenario
-    ));
+    ))
 }
 
-fn write_results(dir: &Path, entries: &[ResultEntry]) -> Result<(), CommandError> {
-    let json = serde_json::to_string_pretty(entries).map_err(|e| e.to_string())?;
-    write_file(&dir.join("results.json"), json.as_bytes())
+/// Writes the tables, then `results.json` last.
+fn write_tables_and_results(
+    mut dir: OutputDir,
+    entries: &[ResultEntry],
+) -> Result<(), CommandError> {
+    let tables = PaperTables::from_entries(entries);
+    dir.write_bytes("tables.md", tables_markdown(&tables).as_bytes())?;
+    dir.write_bytes("tables.tex", tables_latex(&tables).as_bytes())?;
+    let json = serde_json::to_string_pretty(entries)?;
+    dir.finish("results.json", json.as_bytes())?;
+    Ok(())
 }
 
-fn prepare(dir: &Path) -> Result<(), CommandError> {
-    fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))
-}
-
-/// `quadsim paper`: every paper scenario, then results.json, Tables II–III, figures, CSVs.
-pub fn paper(out: &Path, overrides: &[String], progress: bool) -> Result<(), CommandError> {
-    let scenarios = scenario::paper_scenarios(overrides).map_err(|e| e.to_string())?;
-    prepare(out)?;
+/// `quadsim paper`: every paper scenario, then CSVs, figures, Tables II–III and results.json.
+pub fn paper(opts: &RunOptions) -> Result<Completed, CommandError> {
+    let scenarios = scenario::paper_scenarios(&opts.overrides)?;
+    let mut dir = OutputDir::claim(&opts.out)?;
     let started = Instant::now();
-    let outcomes = simulate_all(&scenarios, progress)?;
+    let outcomes = simulate_all(&scenarios, opts.progress_bar)?;
     let simulated = started.elapsed().as_secs_f64();
     let entries: Vec<ResultEntry> = scenarios
         .iter()
@@ -125,18 +232,10 @@ pub fn paper(out: &Path, overrides: &[String], progress: bool) -> Result<(), Com
         .map(|(s, (o, _))| ResultEntry::new(s, o))
         .collect();
     for (e, (_, wall)) in entries.iter().zip(&outcomes) {
-        print_entry(e, *wall);
+        print_entry(e, *wall)?;
     }
-    write_results(out, &entries)?;
-    let tables = PaperTables::from_entries(&entries);
-    let md = tables_markdown(&tables);
-    write_file(&out.join("tables.md"), md.as_bytes())?;
-    write_file(&out.join("tables.tex"), tables_latex(&tables).as_bytes())?;
-    let b = bar(scenarios.len() as u64 + 1, "figures", progress);
     for (s, (o, _)) in scenarios.iter().zip(&outcomes) {
-        b.set_message(s.name.clone());
-        write_run_artifacts(out, s, o)?;
-        b.inc(1);
+        write_run_artifacts(&mut dir, s, o)?;
     }
     let saturated = |lin: Linearization| {
         scenarios
@@ -152,39 +251,44 @@ pub fn paper(out: &Path, overrides: &[String], progress: bool) -> Result<(), Com
         saturated(Linearization::Feedforward),
         saturated(Linearization::Feedback),
     ) {
-        comparison_figure(
-            &out.join("fig6_saturation"),
-            "Tracking errors with actuator saturation: feedforward (black) vs feedback (gray dashed)",
-            ff,
-            fb,
-        )?;
+        dir.write_with_paths(&["fig6_saturation.png", "fig6_saturation.svg"], |p| {
+            comparison_figure(
+                &p[0],
+                &p[1],
+                "Tracking errors with actuator saturation: feedforward (black) vs feedback (gray dashed)",
+                ff,
+                fb,
+            )
+        })?;
     }
-    b.finish_and_clear();
-    say(&format!("\n{md}"));
+    say(&format!(
+        "\n{}",
+        tables_markdown(&PaperTables::from_entries(&entries))
+    ))?;
     say(&format!(
         "simulated {} scenarios in {simulated:.2} s (wall, parallel); outputs in {}",
         scenarios.len(),
-        out.display()
-    ));
-    Ok(())
+        opts.out.display()
+    ))?;
+    write_tables_and_results(dir, &entries)?;
+    Ok(Completed {
+        diverged: entries.iter().filter(|e| e.diverged).count(),
+    })
 }
 
 /// `quadsim run FILE`: one scenario, same outputs.
-pub fn run(file: &Path, out: &Path, overrides: &[String]) -> Result<(), CommandError> {
-    let s = scenario::load_with_overrides(file, overrides).map_err(|e| e.to_string())?;
-    prepare(out)?;
-    let start = Instant::now();
-    let o = simulate(&s).map_err(|e| e.to_string())?;
-    let wall = start.elapsed().as_secs_f64();
-    let entry = ResultEntry::new(&s, &o);
-    print_entry(&entry, wall);
-    write_results(out, std::slice::from_ref(&entry))?;
-    let tables = PaperTables::from_entries(std::slice::from_ref(&entry));
-    write_file(&out.join("tables.md"), tables_markdown(&tables).as_bytes())?;
-    write_file(&out.join("tables.tex"), tables_latex(&tables).as_bytes())?;
-    write_run_artifacts(out, &s, &o)?;
-    say(&format!("outputs in {}", out.display()));
-    Ok(())
+pub fn run(file: &Path, opts: &RunOptions) -> Result<Completed, CommandError> {
+    let s = scenario::load_with_overrides(file, &opts.overrides)?;
+    let mut dir = OutputDir::claim(&opts.out)?;
+    let outcomes = simulate_all(std::slice::from_ref(&s), opts.progress_bar)?;
+    let (o, wall) = &outcomes[0];
+    let entry = ResultEntry::new(&s, o);
+    print_entry(&entry, *wall)?;
+    write_run_artifacts(&mut dir, &s, o)?;
+    say(&format!("outputs in {}", opts.out.display()))?;
+    let diverged = usize::from(entry.diverged);
+    write_tables_and_results(dir, &[entry])?;
+    Ok(Completed { diverged })
 }
 
 /// Options of `quadsim campaign`.
@@ -201,34 +305,37 @@ pub struct CampaignOptions {
     pub out: PathBuf,
 }
 
-/// `quadsim campaign`: a seeded Monte Carlo campaign with summary statistics.
-pub fn campaign(opts: &CampaignOptions, progress: bool) -> Result<(), CommandError> {
+/// `quadsim campaign`: a seeded Monte Carlo campaign with summary statistics; `campaign.json`
+/// is written last.
+pub fn campaign(opts: &CampaignOptions, progress: bool) -> Result<Completed, CommandError> {
     let c = match &opts.file {
         Some(f) => Campaign::load(f, opts.runs, opts.seed),
         None => Campaign::default_with(opts.runs.unwrap_or(100), opts.seed.unwrap_or(0)),
-    }
-    .map_err(|e| e.to_string())?;
+    }?;
     if c.runs == 0 {
-        return Err("--runs must be at least 1".to_string());
+        return Err(CommandError::Campaign(
+            "--runs must be at least 1".to_string(),
+        ));
     }
-    prepare(&opts.out)?;
+    let mut dir = OutputDir::claim(&opts.out)?;
     let start = Instant::now();
-    let results = run_campaign(&c, opts.threads, progress)?;
+    let results = run_campaign(&c, opts.threads, progress).map_err(CommandError::Campaign)?;
     let wall = start.elapsed().as_secs_f64();
     let summary = summarize(&c, &results);
     let json = serde_json::to_string_pretty(&serde_json::json!({
         "summary": summary,
         "runs": results,
-    }))
-    .map_err(|e| e.to_string())?;
-    write_file(&opts.out.join("campaign.json"), json.as_bytes())?;
+    }))?;
     let md = summary_markdown(&summary);
-    write_file(&opts.out.join("campaign_summary.md"), md.as_bytes())?;
-    say(&md);
+    dir.write_bytes("campaign_summary.md", md.as_bytes())?;
+    say(&md)?;
     say(&format!(
         "{} runs in {wall:.2} s (wall); outputs in {}",
         results.len(),
         opts.out.display()
-    ));
-    Ok(())
+    ))?;
+    dir.finish("campaign.json", json.as_bytes())?;
+    Ok(Completed {
+        diverged: results.iter().filter(|r| r.diverged).count(),
+    })
 }

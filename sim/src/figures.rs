@@ -287,9 +287,9 @@ fn series<'a>(
     }
 }
 
-/// Fig. 4/5 analogue of one run, written to `stem.png` and `stem.svg`.
-pub fn run_figure(stem: &Path, title: &str, samples: &[Sample]) -> DrawResult {
-    write_both(stem, &Figure::Run { title, samples })
+/// Fig. 4/5 analogue of one run, written to `png` and `svg`.
+pub fn run_figure(png: &Path, svg: &Path, title: &str, samples: &[Sample]) -> DrawResult {
+    write_both(png, svg, &Figure::Run { title, samples })
 }
 
 fn draw_run<DB: DrawingBackend>(
@@ -356,15 +356,17 @@ impl Trace<'_> {
 
 /// Fig. 6 analogue: tracking errors of the feedforward run (solid black) and the feedback run
 /// (dashed gray), each up to its divergence (stated in the legend and the title), written to
-/// `stem.png` and `stem.svg`.
+/// `png` and `svg`.
 pub fn comparison_figure(
-    stem: &Path,
+    png: &Path,
+    svg: &Path,
     title: &str,
     feedforward: Trace,
     feedback: Trace,
 ) -> DrawResult {
     write_both(
-        stem,
+        png,
+        svg,
         &Figure::Comparison {
             title,
             feedforward,
@@ -447,12 +449,10 @@ fn render<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, figure: &Figure) ->
 }
 
 /// Writes `stem.png` and `stem.svg` of the same figure.
-fn write_both(stem: &Path, figure: &Figure) -> DrawResult {
+fn write_both(png: &Path, svg: &Path, figure: &Figure) -> DrawResult {
     ensure_font();
-    let png = stem.with_extension("png");
-    render(&BitMapBackend::new(&png, SIZE).into_drawing_area(), figure)?;
-    let svg = stem.with_extension("svg");
-    let area = SVGBackend::new(&svg, SIZE).into_drawing_area();
+    render(&BitMapBackend::new(png, SIZE).into_drawing_area(), figure)?;
+    let area = SVGBackend::new(svg, SIZE).into_drawing_area();
     render(&area, figure)
 }
 

@@ -5,19 +5,24 @@
 //! - [`reference`]: step + helix, hover, smooth blend, with analytic derivatives (the 18-jet);
 //! - [`plant`]: model (1) with its own parameters, additive disturbances, RK4;
 //! - [`disturbance`]: the paper's sinusoidal input disturbances, measurement noise;
-//! - [`scenario`]: TOML scenario files (schema in `scenarios/README.md`);
+//! - [`scenario`]: TOML scenario files (schema in `scenarios/README.md`), [`name`]: validated
+//!   scenario names, [`bounds`]: the run bounds;
 //! - [`run`]: the sampled-data loop and divergence detection;
 //! - [`metrics`]: ISE, ISI, RMS and max errors;
 //! - [`output`], [`figures`]: `results.json`, CSV, Tables II–III, Figures 4–6;
+//! - [`output_dir`]: claimed output directories, atomic files, `results.json` last;
 //! - [`campaign`]: seeded parallel Monte Carlo campaigns;
 //! - [`commands`]: the `quadsim` subcommands.
 
+pub mod bounds;
 pub mod campaign;
 pub mod commands;
 pub mod disturbance;
 pub mod figures;
 pub mod metrics;
+pub mod name;
 pub mod output;
+pub mod output_dir;
 pub mod plant;
 pub mod reference;
 pub mod run;

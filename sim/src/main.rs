@@ -1,15 +1,32 @@
 //! `quadsim`: command-line front end (see `quadsim --help`).
 
 use clap::{Parser, Subcommand};
-use quadsim::commands::{self, CampaignOptions};
-use std::io::IsTerminal;
+use quadsim::commands::{self, CampaignOptions, RunOptions};
+use quadsim::output_dir;
+use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
+
+/// Exit status of a command whose runs diverged under `--fail-on-divergence`.
+const EXIT_DIVERGED: u8 = 3;
+
+const EXIT_CODES: &str = "\
+Exit status:
+  0         success; a diverged run is a result (reported, outputs written)
+  1         error: invalid scenario, --set or campaign file, output directory refused, a file
+            not written, stdout closed or full; no results.json (campaign.json) is left
+  2         usage error (unknown option, missing or malformed argument)
+  3         --fail-on-divergence was given and a run diverged (outputs written)
+  130, 143  interrupted by SIGINT, SIGTERM: temporary files removed, no results.json
+
+Output directories: a new or empty directory, or one quadsim wrote before (its earlier outputs
+are removed as a whole first); any other directory is refused. results.json (campaign.json) is
+written last: its presence means the command finished. Limits: scenarios/README.md.";
 
 /// Simulator and case study of the flatness-based HOSM quadrotor controller
 /// (Bascetta & Incremona, ECC 2021).
 #[derive(Parser)]
-#[command(version, about, long_about = None)]
+#[command(version, about, long_about = None, after_help = EXIT_CODES)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -19,28 +36,39 @@ struct Cli {
 enum Command {
     /// Run every paper scenario (FB/FF × nominal/perturbed, FB/FF saturated) and write
     /// results.json, Tables II–III (Markdown + LaTeX), figures (PNG + SVG) and CSVs.
+    #[command(after_help = EXIT_CODES)]
     Paper {
         /// Output directory.
         #[arg(long, default_value = "out/paper")]
         out: PathBuf,
         /// Override a scenario key in every paper scenario, e.g.
-        /// `--set controller.time_scales=[2,2,2,2]` or `--set simulation.substeps=4` (repeatable).
+        /// `--set controller.time_scales=[2,2,2,2]` or `--set simulation.substeps=4` (repeatable;
+        /// VALUE is one TOML value, strings quoted).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         overrides: Vec<String>,
+        /// Exit with status 3 if any run diverged.
+        #[arg(long)]
+        fail_on_divergence: bool,
     },
     /// Run one scenario file (schema: scenarios/README.md) with the same outputs.
+    #[command(after_help = EXIT_CODES)]
     Run {
         /// Scenario file (TOML).
         file: PathBuf,
         /// Output directory.
         #[arg(long, default_value = "out/run")]
         out: PathBuf,
-        /// Override a scenario key, e.g. `--set plant.mass_factor=0.9` (repeatable).
+        /// Override a scenario key, e.g. `--set plant.mass_factor=0.9` (repeatable; VALUE is
+        /// one TOML value, strings quoted).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         overrides: Vec<String>,
+        /// Exit with status 3 if the run diverged.
+        #[arg(long)]
+        fail_on_divergence: bool,
     },
     /// Monte Carlo campaign: seeded per-run draws of mass/inertia errors and disturbance
     /// amplitudes/phases, run in parallel, with summary statistics.
+    #[command(after_help = EXIT_CODES)]
     Campaign {
         /// Campaign file (TOML, schema in scenarios/README.md; default: fb_perturbed at time
         /// scale 2 with ±10 % errors, 50–150 % amplitudes, random phases).
@@ -60,37 +88,93 @@ enum Command {
     },
 }
 
+/// SIGINT and SIGTERM end the process with 128 + the signal number after removing the
+/// temporaries in flight (see [`output_dir::remove_temporaries_and_exit`]).
+fn exit_on_signals() -> std::io::Result<()> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])?;
+    std::thread::Builder::new()
+        .name("signals".to_string())
+        .spawn(move || {
+            if let Some(signal) = signals.forever().next() {
+                output_dir::remove_temporaries_and_exit(128 + signal);
+            }
+        })?;
+    Ok(())
+}
+
+/// An error message on stderr; a closed or full stderr is ignored (the exit status tells).
+fn report_error(message: &str) {
+    let _ = writeln!(std::io::stderr().lock(), "error: {message}");
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let progress = std::io::stderr().is_terminal();
-    let result = match cli.command {
-        Command::Paper { out, overrides } => commands::paper(&out, &overrides, progress),
+    if let Err(e) = exit_on_signals() {
+        report_error(&format!("cannot install the SIGINT/SIGTERM handler: {e}"));
+        return ExitCode::FAILURE;
+    }
+    let progress_bar = std::io::stderr().is_terminal();
+    let (result, fail_on_divergence) = match cli.command {
+        Command::Paper {
+            out,
+            overrides,
+            fail_on_divergence,
+        } => (
+            commands::paper(&RunOptions {
+                out,
+                overrides,
+                progress_bar,
+            }),
+            fail_on_divergence,
+        ),
         Command::Run {
             file,
             out,
             overrides,
-        } => commands::run(&file, &out, &overrides),
+            fail_on_divergence,
+        } => (
+            commands::run(
+                &file,
+                &RunOptions {
+                    out,
+                    overrides,
+                    progress_bar,
+                },
+            ),
+            fail_on_divergence,
+        ),
         Command::Campaign {
             file,
             runs,
             seed,
             threads,
             out,
-        } => commands::campaign(
-            &CampaignOptions {
-                file,
-                runs: runs.map(|r| r as usize),
-                seed,
-                threads: threads.map(|t| t as usize),
-                out,
-            },
-            progress,
+        } => (
+            commands::campaign(
+                &CampaignOptions {
+                    file,
+                    runs: runs.map(|r| r as usize),
+                    seed,
+                    threads: threads.map(|t| t as usize),
+                    out,
+                },
+                progress_bar,
+            ),
+            false,
         ),
     };
     match result {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(done) if fail_on_divergence && done.diverged > 0 => {
+            report_error(&format!(
+                "{} run(s) diverged (--fail-on-divergence)",
+                done.diverged
+            ));
+            ExitCode::from(EXIT_DIVERGED)
+        }
+        Ok(_) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e}");
+            report_error(&e.to_string());
             ExitCode::FAILURE
         }
     }

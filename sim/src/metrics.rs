@@ -4,7 +4,22 @@
 //! The paper computes both "considering only the steady state evolution, i.e., skipping the first
 //! ten seconds"; the window start is configurable, the window ends with the run.
 
+use crate::bounds::{MIN_WINDOW_SAMPLES, WINDOW_SLACK};
 use serde::Serialize;
+
+/// A metrics window with fewer than [`MIN_WINDOW_SAMPLES`] error samples: its integrals would
+/// be zero and look perfect, so it has no indexes.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+#[error(
+    "the metrics window from {window_start} s holds {samples} error sample(s); at least \
+     {MIN_WINDOW_SAMPLES} are needed"
+)]
+pub struct DegenerateWindow {
+    /// Start of the window [s].
+    pub window_start: f64,
+    /// Error samples in it.
+    pub samples: u64,
+}
 
 /// Per-axis values for x, y, z, ψ.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
@@ -64,6 +79,7 @@ pub struct MetricsAccumulator {
     /// Time and squared error of the previous sample in the window.
     previous: Option<(f64, [f64; 4])>,
     first_time: Option<f64>,
+    samples: u64,
     last_time: f64,
     ise: [f64; 4],
     isi: f64,
@@ -77,6 +93,7 @@ impl MetricsAccumulator {
             window_start,
             previous: None,
             first_time: None,
+            samples: 0,
             last_time: window_start,
             ise: [0.0; 4],
             isi: 0.0,
@@ -86,7 +103,7 @@ impl MetricsAccumulator {
 
     fn in_window(&self, t: f64) -> bool {
         // Sample times are k·Ts; the slack absorbs their rounding (≈1e-15 s), not a sample.
-        t >= self.window_start - 1e-9
+        t >= self.window_start - WINDOW_SLACK
     }
 
     /// The tracking error e = σ − σ* (x, y, z, ψ) sampled at time `t` (increasing).
@@ -108,6 +125,7 @@ impl MetricsAccumulator {
         }
         self.previous = Some((t, squared));
         self.last_time = t;
+        self.samples += 1;
     }
 
     /// The input u = (u1, u21, u22, u23) applied (held) over [t, t + duration).
@@ -118,25 +136,25 @@ impl MetricsAccumulator {
         self.isi += duration * input.iter().map(|u| u * u).sum::<f64>();
     }
 
-    /// The indexes so far.
-    pub fn finish(&self) -> Metrics {
-        let start = self.first_time.unwrap_or(self.window_start);
+    /// The indexes so far; an error when the window holds fewer than two error samples.
+    pub fn finish(&self) -> Result<Metrics, DegenerateWindow> {
+        let (Some(start), true) = (self.first_time, self.samples >= MIN_WINDOW_SAMPLES) else {
+            return Err(DegenerateWindow {
+                window_start: self.window_start,
+                samples: self.samples,
+            });
+        };
+        // Two samples at increasing times: a positive length.
         let length = self.last_time - start;
-        let rms = self.ise.map(|v| {
-            if length > 0.0 {
-                (v / length).sqrt()
-            } else {
-                0.0
-            }
-        });
-        Metrics {
+        let rms = self.ise.map(|v| (v / length).sqrt());
+        Ok(Metrics {
             window_start: self.window_start,
             window_end: self.last_time,
             ise: Axes::from_array(self.ise),
             isi: self.isi,
             rms: Axes::from_array(rms),
             max_abs: Axes::from_array(self.max_abs),
-        }
+        })
     }
 }
 
@@ -156,7 +174,7 @@ mod tests {
             let t = k as f64 * dt;
             acc.add_error(t, [t, t.sin(), 1.0, 0.0]);
         }
-        let m = acc.finish();
+        let m = acc.finish().unwrap();
         assert_relative_eq!(m.ise.x, (1728.0 - 1000.0) / 3.0, epsilon = 1e-4);
         let sin_sq = 1.0 - (24f64.sin() - 20f64.sin()) / 4.0;
         assert_relative_eq!(m.ise.y, sin_sq, epsilon = 1e-4);
@@ -176,6 +194,19 @@ mod tests {
             acc.add_held_input(t, 0.1, [k as f64, 1.0, 0.0, 2.0]);
         }
         let expected: f64 = (10..20).map(|k| 0.1 * (f64::from(k).powi(2) + 5.0)).sum();
-        assert_relative_eq!(acc.finish().isi, expected, max_relative = 1e-12);
+        acc.add_error(1.0, [0.0; 4]);
+        acc.add_error(2.0, [0.0; 4]);
+        assert_relative_eq!(acc.finish().unwrap().isi, expected, max_relative = 1e-12);
+    }
+
+    #[test]
+    fn a_window_of_fewer_than_two_samples_has_no_indexes() {
+        let mut acc = MetricsAccumulator::new(1.0);
+        acc.add_error(0.5, [1.0; 4]); // before the window
+        assert_eq!(acc.finish().unwrap_err().samples, 0);
+        acc.add_error(1.0, [1.0; 4]);
+        assert_eq!(acc.finish().unwrap_err().samples, 1);
+        acc.add_error(1.5, [1.0; 4]);
+        assert_relative_eq!(acc.finish().unwrap().ise.x, 0.5);
     }
 }

@@ -2,8 +2,9 @@
 //! with the paper's values beside ours, in Markdown and LaTeX.
 
 use crate::metrics::{Axes, Metrics};
+use crate::name::ScenarioName;
 use crate::run::RunOutcome;
-use crate::scenario::Scenario;
+use crate::scenario::{Condition, Scenario};
 use quad_controller::Linearization;
 use serde::Serialize;
 use std::io::{self, Write};
@@ -13,9 +14,9 @@ use std::io::{self, Write};
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ResultEntry {
     /// "feedback" or "feedforward".
-    pub linearization: &'static str,
+    pub linearization: Linearization,
     /// "nominal" or "perturbed".
-    pub condition: &'static str,
+    pub condition: Condition,
     /// Actuator limits on.
     pub saturation: bool,
     /// The run ended early (see `divergence`).
@@ -25,7 +26,7 @@ pub struct ResultEntry {
     /// ISI over the metrics window; `null` when the run diverged.
     pub isi: Option<f64>,
     /// Scenario name.
-    pub scenario: String,
+    pub scenario: ScenarioName,
     /// RMS error per axis over the window; `null` when the run diverged.
     pub rms: Option<Axes>,
     /// Max |error| per axis over the window; `null` when the run diverged.
@@ -53,20 +54,12 @@ pub struct DivergenceEntry {
     pub cause: String,
 }
 
-/// The contract's name of a linearization.
-pub fn linearization_name(l: Linearization) -> &'static str {
-    match l {
-        Linearization::Feedback => "feedback",
-        Linearization::Feedforward => "feedforward",
-    }
-}
-
 impl ResultEntry {
     /// The entry of one run.
     pub fn new(scenario: &Scenario, outcome: &RunOutcome) -> Self {
         let m: Option<&Metrics> = outcome.metrics.as_ref();
         ResultEntry {
-            linearization: linearization_name(scenario.controller.linearization),
+            linearization: scenario.controller.linearization,
             condition: scenario.condition(),
             saturation: scenario.saturation(),
             diverged: outcome.divergence.is_some(),
@@ -91,7 +84,7 @@ impl ResultEntry {
 /// Writes the decimated time series of a run as CSV with a header row (plain numbers, `.` as the
 /// decimal separator, no quoting: readable by pandas `read_csv` and MATLAB `readtable`). Rotor
 /// thrust columns appear only when the allocation is on.
-pub fn write_csv(out: &mut impl Write, outcome: &RunOutcome) -> io::Result<()> {
+pub fn write_csv(out: &mut (impl Write + ?Sized), outcome: &RunOutcome) -> io::Result<()> {
     let rotors = outcome.samples.iter().any(|s| s.rotor_thrusts.is_some());
     write!(
         out,
@@ -187,8 +180,8 @@ impl PaperTables {
     pub fn from_entries(entries: &[ResultEntry]) -> Self {
         let mut t = PaperTables::default();
         for e in entries.iter().filter(|e| !e.saturation) {
-            let row = usize::from(e.linearization == "feedforward");
-            let col = usize::from(e.condition == "perturbed");
+            let row = usize::from(e.linearization == Linearization::Feedforward);
+            let col = usize::from(e.condition == Condition::Perturbed);
             t.ise[row][col] = Cell::of(e.ise.map(Axes::to_array), e);
             t.isi[row][col] = Cell::of(e.isi, e);
         }

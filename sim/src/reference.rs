@@ -40,6 +40,19 @@ pub struct Helix {
 }
 
 impl Helix {
+    /// The helix of Section V: R = 5 m, ω = 0.4π rad/s, νz = 0.2 m/s, from t = 5 s at z̄ = 4 m,
+    /// ψ̄ = π/2, centred on the origin, yaw rate ω.
+    pub const PAPER: Helix = Helix {
+        start_time: 5.0,
+        center: [0.0, 0.0],
+        radius: 5.0,
+        angular_rate: 0.4 * core::f64::consts::PI,
+        climb_rate: 0.2,
+        altitude: 4.0,
+        yaw: core::f64::consts::FRAC_PI_2,
+        yaw_rate: 0.4 * core::f64::consts::PI,
+    };
+
     /// The jet of the helix at time `t` (the helix formula is used for any `t`, also before its start).
     pub fn jet(&self, t: f64) -> [f64; JET_LEN] {
         let tau = t - self.start_time;
@@ -87,6 +100,16 @@ pub struct StepHelix {
 }
 
 impl StepHelix {
+    /// The take-off step of Section V (origin to (2.5, 0, 4) at 0.2 s, ψ̄ = π/2), then
+    /// [`Helix::PAPER`].
+    pub const PAPER: StepHelix = StepHelix {
+        start: [0.0; 3],
+        step_time: 0.2,
+        target: [2.5, 0.0, 4.0],
+        yaw: core::f64::consts::FRAC_PI_2,
+        helix: Helix::PAPER,
+    };
+
     /// The jet at time `t`; the unit step h is taken right-continuous (h(0) = 1).
     pub fn jet(&self, t: f64) -> [f64; JET_LEN] {
         if t >= self.helix.start_time {
@@ -290,15 +313,7 @@ pub enum Reference {
 
 impl Reference {
     /// The paper's step + helix with every number of Section V.
-    pub fn paper() -> Reference {
-        Reference::StepHelix(StepHelix {
-            start: [0.0; 3],
-            step_time: 0.2,
-            target: [2.5, 0.0, 4.0],
-            yaw: core::f64::consts::FRAC_PI_2,
-            helix: paper_helix(),
-        })
-    }
+    pub const PAPER: Reference = Reference::StepHelix(StepHelix::PAPER);
 
     /// The 18-jet at time `t`.
     pub fn jet(&self, t: f64) -> [f64; JET_LEN] {
@@ -307,22 +322,6 @@ impl Reference {
             Reference::Hover(h) => constant_jet(h.position, h.yaw),
             Reference::SmoothHelix(r) => r.jet(t),
         }
-    }
-}
-
-/// The helix of Section V: R = 5 m, ω = 0.4π rad/s, νz = 0.2 m/s, from t = 5 s at z̄ = 4 m,
-/// ψ̄ = π/2, centred on the origin, yaw rate ω.
-pub fn paper_helix() -> Helix {
-    let omega = 0.4 * core::f64::consts::PI;
-    Helix {
-        start_time: 5.0,
-        center: [0.0, 0.0],
-        radius: 5.0,
-        angular_rate: omega,
-        climb_rate: 0.2,
-        altitude: 4.0,
-        yaw: core::f64::consts::FRAC_PI_2,
-        yaw_rate: omega,
     }
 }
 
@@ -358,13 +357,13 @@ mod tests {
     #[test]
     fn helix_derivatives_match_finite_differences() {
         let times = [5.3, 7.77, 12.1, 33.0];
-        check_jet_derivatives(&Reference::paper(), &times);
+        check_jet_derivatives(&Reference::PAPER, &times);
         let tilted = Helix {
             center: [-2.5, 1.0],
             radius: 2.0,
             angular_rate: -1.3,
             yaw_rate: 0.7,
-            ..paper_helix()
+            ..Helix::PAPER
         };
         check_jet_derivatives(
             &Reference::StepHelix(StepHelix {
@@ -380,13 +379,13 @@ mod tests {
 
     #[test]
     fn smooth_blend_derivatives_match_finite_differences() {
-        let reference = Reference::SmoothHelix(SmoothHelix::new([0.0; 3], 0.3, 0.2, paper_helix()));
+        let reference = Reference::SmoothHelix(SmoothHelix::new([0.0; 3], 0.3, 0.2, Helix::PAPER));
         check_jet_derivatives(&reference, &[0.25, 1.0, 2.6, 4.4, 4.99, 6.0]);
     }
 
     #[test]
     fn smooth_blend_is_c4_at_both_ends() {
-        let helix = paper_helix();
+        let helix = Helix::PAPER;
         let smooth = SmoothHelix::new([1.0, -2.0, 0.5], 0.3, 0.2, helix);
         let end_inside = smooth.blends.map(|b| b.derivatives(helix.start_time - 0.2));
         let on_helix = helix.jet(helix.start_time);
@@ -416,7 +415,7 @@ mod tests {
 
     #[test]
     fn paper_step_and_helix_values() {
-        let r = Reference::paper();
+        let r = Reference::PAPER;
         let before = r.jet(0.1);
         assert_eq!([before[0], before[5], before[10]], [0.0, 0.0, 0.0]);
         let during = r.jet(3.0);

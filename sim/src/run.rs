@@ -4,11 +4,12 @@
 //! maps' domain, an error past its bound, or a controller error — ends the run as diverged with
 //! the time and the cause, keeping the data recorded so far.
 
+use crate::bounds::BoundError;
 use crate::disturbance::NoiseSource;
-use crate::metrics::{Metrics, MetricsAccumulator};
+use crate::metrics::{DegenerateWindow, Metrics, MetricsAccumulator};
 use crate::plant::Plant;
 use crate::scenario::{DivergenceLimits, InitialState, Scenario};
-use quad_controller::Controller;
+use quad_controller::{ConfigError, Controller};
 use std::fmt;
 
 /// One recorded (decimated) instant.
@@ -96,17 +97,23 @@ pub struct RunOutcome {
     pub steps: u64,
 }
 
-/// Error that prevents a run from starting (bad configuration).
-#[derive(Clone, Debug, PartialEq)]
-pub struct SetupError(pub String);
-
-impl fmt::Display for SetupError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", self.0)
-    }
+/// Error that prevents a run from starting or from giving indexes (a scenario changed after
+/// validation into one outside the bounds).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum RunError {
+    /// The controller rejected its configuration.
+    #[error(transparent)]
+    Controller(#[from] ConfigError),
+    /// A run bound is broken.
+    #[error(transparent)]
+    Bound(#[from] BoundError),
+    /// The metrics window holds fewer than two samples.
+    #[error(transparent)]
+    Window(#[from] DegenerateWindow),
 }
 
-impl std::error::Error for SetupError {}
+/// Controller samples between two progress reports of [`simulate_observed`].
+pub const PROGRESS_INTERVAL: u64 = 1 << 16;
 
 fn tracking_error(chi: &[f64; 12], jet: &[f64; 18]) -> [f64; 4] {
     [
@@ -157,9 +164,19 @@ fn check_error(error: &[f64; 4], limits: &DivergenceLimits) -> Option<Divergence
 }
 
 /// Simulates one scenario from t = 0 to its end time.
-pub fn simulate(scenario: &Scenario) -> Result<RunOutcome, SetupError> {
-    let mut controller = Controller::new(scenario.controller)
-        .map_err(|e| SetupError(format!("controller configuration: {e}")))?;
+pub fn simulate(scenario: &Scenario) -> Result<RunOutcome, RunError> {
+    simulate_observed(scenario, &|_| {})
+}
+
+/// [`simulate`], calling `progress(n)` after every [`PROGRESS_INTERVAL`] controller samples with
+/// n = [`PROGRESS_INTERVAL`] (the samples done since the last call; the total is
+/// [`crate::bounds::RunSize::steps`]).
+pub fn simulate_observed(
+    scenario: &Scenario,
+    progress: &dyn Fn(u64),
+) -> Result<RunOutcome, RunError> {
+    let size = scenario.timing().size()?;
+    let mut controller = Controller::new(scenario.controller)?;
     let ts = scenario.controller.sample_time;
     let plant = Plant {
         params: scenario.plant,
@@ -168,9 +185,9 @@ pub fn simulate(scenario: &Scenario) -> Result<RunOutcome, SetupError> {
             .map(|d| d.evaluator(ts / f64::from(scenario.substeps))),
     };
     let mut noise = scenario.noise.as_ref().map(NoiseSource::new);
-    let steps = (scenario.end_time / ts).round() as u64;
-    let decimation = ((1.0 / (scenario.output_rate * ts)).round() as u64).max(1);
-    let mut samples = Vec::with_capacity((steps / decimation + 2) as usize);
+    let (steps, decimation) = (size.steps, size.decimation);
+    // Grows as it is filled (at most `size.rows`): nothing is reserved from the end time.
+    let mut samples = Vec::new();
     let mut metrics = MetricsAccumulator::new(scenario.metrics_start);
     let mut chi = initial_state(scenario);
     let mut saturated_steps = 0u64;
@@ -229,6 +246,9 @@ pub fn simulate(scenario: &Scenario) -> Result<RunOutcome, SetupError> {
         metrics.add_held_input(t, ts, input);
         plant.advance(t, &mut chi, command.u1, &command.u2, ts, scenario.substeps);
         k += 1;
+        if k % PROGRESS_INTERVAL == 0 {
+            progress(PROGRESS_INTERVAL);
+        }
         if let Some(cause) = check_state(&chi, scenario) {
             divergence = Some(Divergence {
                 time: k as f64 * ts,
@@ -236,13 +256,15 @@ pub fn simulate(scenario: &Scenario) -> Result<RunOutcome, SetupError> {
             });
         }
     }
-    let metrics = divergence.is_none().then(|| {
+    let metrics = if divergence.is_none() {
         // Close the trapezoid at the end time.
         let t = steps as f64 * ts;
         let error = tracking_error(&chi, &scenario.reference.jet(t));
         metrics.add_error(t, error);
-        metrics.finish()
-    });
+        Some(metrics.finish()?)
+    } else {
+        None
+    };
     Ok(RunOutcome {
         metrics,
         divergence,

@@ -3,21 +3,31 @@
 //! The schema is documented with examples in `scenarios/README.md`. Every table rejects unknown
 //! keys; every value is checked, and an error names the key, the value and what was expected.
 //! Every section is optional: an empty file is the paper's feedback-linearized nominal run.
+//! A file is at most [`MAX_FILE_BYTES`]; names are [`ScenarioName`]s; the run bounds are
+//! [`crate::bounds`]'s. `--set KEY=VALUE` overrides ([`Override`]) are applied to the parsed
+//! document and validated with it; an error they cause names the `--set`.
 
+use crate::bounds::{BoundError, Timing};
 use crate::disturbance::{MeasurementNoise, SinusoidalDisturbance};
-use crate::reference::{paper_helix, Helix, Hover, Reference, SmoothHelix, StepHelix};
+use crate::name::{NameError, ScenarioName};
+use crate::reference::{Helix, Hover, Reference, SmoothHelix, StepHelix};
 use quad_controller::{
-    AllocationConfig, ControllerConfig, DerivativeSource, DifferentiatorConfig, Linearization,
-    Params, PositionLaw,
+    AllocationConfig, ConfigError, ControllerConfig, DerivativeSource, DifferentiatorConfig,
+    Linearization, Params, PositionLaw,
 };
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use std::fmt;
+use std::io::Read;
+use std::path::{Path, PathBuf};
+
+/// Largest scenario (or campaign) file [bytes].
+pub const MAX_FILE_BYTES: u64 = 1 << 20;
 
 /// A fully resolved scenario, ready to simulate.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scenario {
-    /// Short name (file stem by default), used for output file names.
-    pub name: String,
+    /// Short name (file stem by default): the stem of the output files.
+    pub name: ScenarioName,
     /// Free text.
     pub description: String,
     /// End time of the run [s] (the paper does not state it; default 40).
@@ -44,17 +54,48 @@ pub struct Scenario {
     pub divergence: DivergenceLimits,
 }
 
+/// The paper's N and P columns.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Condition {
+    /// The plant equals the controller's model; no disturbance, no noise.
+    Nominal,
+    /// Anything else.
+    Perturbed,
+}
+
+impl Condition {
+    /// Its name in results and titles: `"nominal"`, `"perturbed"` (equal to the serde name).
+    pub const fn name(self) -> &'static str {
+        match self {
+            Condition::Nominal => "nominal",
+            Condition::Perturbed => "perturbed",
+        }
+    }
+}
+
 impl Scenario {
-    /// "nominal" when the plant equals the controller's model and there is no disturbance or
-    /// noise, "perturbed" otherwise (the paper's N and P columns).
-    pub fn condition(&self) -> &'static str {
+    /// [`Condition::Nominal`] when the plant equals the controller's model and there is no
+    /// disturbance or noise, [`Condition::Perturbed`] otherwise.
+    pub fn condition(&self) -> Condition {
         let disturbed = self
             .disturbance
             .is_some_and(|d| d.force_amplitude != 0.0 || d.moment_amplitude != 0.0);
         if self.plant != self.controller.nominal || disturbed || self.noise.is_some() {
-            "perturbed"
+            Condition::Perturbed
         } else {
-            "nominal"
+            Condition::Nominal
+        }
+    }
+
+    /// The timing the run bounds apply to ([`Timing::size`]).
+    pub fn timing(&self) -> Timing {
+        Timing {
+            end_time: self.end_time,
+            sample_time: self.controller.sample_time,
+            substeps: self.substeps,
+            output_rate: self.output_rate,
+            metrics_start: self.metrics_start,
         }
     }
 
@@ -103,12 +144,30 @@ pub const AR_DRONE_2: AllocationConfig = AllocationConfig {
 };
 
 /// Why a scenario could not be loaded.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ScenarioError {
     /// Not valid TOML, an unknown key or a value of the wrong type (the message names the key
-    /// and the line).
+    /// and the line; lines are cut at [`ECHO_LEN`] characters).
+    #[error("{0}")]
     Parse(String),
+    /// The file could not be read.
+    #[error("cannot read {path}: {message}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The system's message.
+        message: String,
+    },
+    /// The file is larger than [`MAX_FILE_BYTES`].
+    #[error("{path} is larger than {limit} bytes, the limit of a scenario or campaign file")]
+    TooLarge {
+        /// The file.
+        path: PathBuf,
+        /// The limit [bytes].
+        limit: u64,
+    },
     /// A value outside its admissible range.
+    #[error("invalid `{key}` = {value}: expected {expected}")]
     Invalid {
         /// Dotted key, e.g. `simulation.end_time`.
         key: String,
@@ -117,25 +176,70 @@ pub enum ScenarioError {
         /// What was expected.
         expected: String,
     },
+    /// A run bound (samples, rows, sample time, sub-steps, metrics window) is broken.
+    #[error("{0} (run bounds: scenarios/README.md)")]
+    Bound(#[from] BoundError),
+    /// The name (or, without one, the file stem) is not a valid [`ScenarioName`].
+    #[error("invalid {origin} {value:?}: {source}")]
+    Name {
+        /// `` `name` `` or "file stem (set `name`)".
+        origin: String,
+        /// The text (cut at [`ECHO_LEN`] characters).
+        value: String,
+        /// Why.
+        source: NameError,
+    },
     /// The controller rejected its configuration.
-    Controller(String),
+    #[error(transparent)]
+    Controller(#[from] ConfigError),
+    /// A `--set KEY=VALUE` that is not one dotted key and one TOML value.
+    #[error("invalid --set {assignment}: {why}")]
+    OverrideSyntax {
+        /// The assignment (cut at [`ECHO_LEN`] characters).
+        assignment: String,
+        /// Why.
+        why: String,
+    },
+    /// The error appeared when this `--set` was applied.
+    #[error("--set {assignment}: {source}")]
+    Override {
+        /// The assignment (cut at [`ECHO_LEN`] characters).
+        assignment: String,
+        /// The error.
+        source: Box<ScenarioError>,
+    },
+    /// Two scenarios of one command share a name (their outputs would overwrite each other).
+    #[error("two scenarios of this command are named `{0}`: their outputs would overwrite each other (set distinct names)")]
+    DuplicateName(String),
 }
 
-impl fmt::Display for ScenarioError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            ScenarioError::Parse(msg) => write!(f, "{msg}"),
-            ScenarioError::Invalid {
-                key,
-                value,
-                expected,
-            } => write!(f, "invalid `{key}` = {value}: expected {expected}"),
-            ScenarioError::Controller(msg) => write!(f, "invalid controller configuration: {msg}"),
-        }
+/// Longest text of the input echoed in an error [characters].
+pub const ECHO_LEN: usize = 120;
+
+/// `text` cut at [`ECHO_LEN`] characters (with "…" when cut).
+pub fn echo(text: &str) -> String {
+    if text.chars().count() <= ECHO_LEN {
+        text.to_string()
+    } else {
+        let mut cut: String = text.chars().take(ECHO_LEN).collect();
+        cut.push('…');
+        cut
     }
 }
 
-impl std::error::Error for ScenarioError {}
+/// A number as the shortest text that reads back to it, in exponent form when long.
+pub fn number(v: f64) -> String {
+    if v != 0.0 && (v.abs() >= 1e16 || v.abs() < 1e-5) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
+fn parse_error(e: toml::de::Error) -> ScenarioError {
+    let message = e.to_string();
+    ScenarioError::Parse(message.lines().map(echo).collect::<Vec<_>>().join("\n"))
+}
 
 fn invalid(key: &str, value: impl fmt::Display, expected: &str) -> ScenarioError {
     ScenarioError::Invalid {
@@ -195,20 +299,8 @@ impl Default for SimulationSection {
     }
 }
 
-#[derive(Debug, Deserialize, Clone, Copy, PartialEq)]
-#[serde(rename_all = "snake_case")]
-enum LinearizationName {
-    Feedback,
-    Feedforward,
-}
-
-#[derive(Debug, Deserialize, Clone, Copy)]
-#[serde(rename_all = "snake_case")]
-enum PositionLawName {
-    Nested,
-    QuasiContinuous,
-}
-
+/// The file names the derivative source's kind only; the differentiator's settings are keys of
+/// their own (the controller's [`DerivativeSource`] carries them).
 #[derive(Debug, Deserialize, Clone, Copy)]
 #[serde(rename_all = "snake_case")]
 enum DerivativeSourceName {
@@ -219,9 +311,9 @@ enum DerivativeSourceName {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 struct ControllerSection {
-    linearization: LinearizationName,
+    linearization: Linearization,
     sample_time: f64,
-    position_law: Option<PositionLawName>,
+    position_law: Option<PositionLaw>,
     gains: Option<[f64; 4]>,
     time_scales: Option<[f64; 4]>,
     derivative_source: DerivativeSourceName,
@@ -231,7 +323,7 @@ struct ControllerSection {
 impl Default for ControllerSection {
     fn default() -> Self {
         ControllerSection {
-            linearization: LinearizationName::Feedback,
+            linearization: Linearization::Feedback,
             sample_time: 1e-4,
             position_law: None,
             gains: None,
@@ -411,84 +503,233 @@ pub fn parse(text: &str, default_name: &str) -> Result<Scenario, ScenarioError> 
     parse_with_overrides(text, default_name, &[])
 }
 
-/// Sets `key = value` (dotted key, TOML value; a value that is not TOML is taken as a string) in
-/// a parsed document, creating tables as needed.
-fn apply_override(doc: &mut toml::Table, assignment: &str) -> Result<(), ScenarioError> {
-    let bad = |why: &str| ScenarioError::Parse(format!("override `{assignment}`: {why}"));
-    let (key, raw) = assignment
-        .split_once('=')
-        .ok_or_else(|| bad("expected KEY=VALUE, e.g. controller.time_scales=[2,2,2,2]"))?;
-    let raw = raw.trim();
-    let value = match toml::from_str::<toml::Table>(&format!("v = {raw}")) {
-        Ok(mut t) => t.remove("v").ok_or_else(|| bad("no value"))?,
-        Err(_) => toml::Value::String(raw.to_string()),
-    };
-    let parts: Vec<&str> = key.trim().split('.').map(str::trim).collect();
-    if parts.iter().any(|p| p.is_empty()) {
-        return Err(bad("empty key segment"));
+/// Keys whose value is a string: only these take a bare word (`--set name=hover2`).
+const STRING_KEYS: [&str; 8] = [
+    "name",
+    "description",
+    "controller.linearization",
+    "controller.position_law",
+    "controller.derivative_source",
+    "reference.kind",
+    "initial_state.kind",
+    "actuators.preset",
+];
+
+/// One `--set KEY=VALUE`: a dotted key and one TOML value.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Override {
+    text: String,
+    key: Vec<String>,
+    value: toml::Value,
+}
+
+impl Override {
+    /// Parses `KEY=VALUE`. VALUE is one TOML value (strings quoted); a bare word (letters,
+    /// digits, `_`, `-`) is taken as a string only for a string-valued key. Newlines are refused.
+    pub fn parse(assignment: &str) -> Result<Override, ScenarioError> {
+        let bad = |why: &str| ScenarioError::OverrideSyntax {
+            assignment: echo(assignment),
+            why: why.to_string(),
+        };
+        if assignment.contains(['\n', '\r']) {
+            return Err(bad("a line break is not allowed in KEY=VALUE"));
+        }
+        let (key, raw) = assignment
+            .split_once('=')
+            .ok_or_else(|| bad("expected KEY=VALUE, e.g. controller.time_scales=[2,2,2,2]"))?;
+        let key: Vec<String> = key
+            .trim()
+            .split('.')
+            .map(|p| p.trim().to_string())
+            .collect();
+        let plain = |t: &str| {
+            !t.is_empty()
+                && t.chars()
+                    .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+        };
+        if !key.iter().all(|p| plain(p)) {
+            return Err(bad(
+                "KEY is dotted words of letters, digits, `_` and `-`, e.g. plant.mass_factor",
+            ));
+        }
+        let raw = raw.trim();
+        let value = match toml::from_str::<toml::Table>(&format!("v = {raw}")) {
+            Ok(t) if t.len() == 1 => t.get("v").cloned(),
+            _ => None,
+        };
+        let value = match value {
+            Some(v) => v,
+            None if STRING_KEYS.contains(&key.join(".").as_str()) && plain(raw) => {
+                toml::Value::String(raw.to_string())
+            }
+            None => {
+                return Err(bad(&format!(
+                    "VALUE `{}` is not one TOML value (quote strings, e.g. name='\"hover\"'; \
+                     arrays as [1.0, 2.0])",
+                    echo(raw)
+                )))
+            }
+        };
+        Ok(Override {
+            text: assignment.to_string(),
+            key,
+            value,
+        })
     }
-    let (last, tables) = parts.split_last().ok_or_else(|| bad("empty key"))?;
-    let mut table = doc;
-    for part in tables {
-        let entry = table
-            .entry(part.to_string())
-            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-        table = entry
-            .as_table_mut()
-            .ok_or_else(|| bad(&format!("`{part}` is not a table")))?;
+
+    /// The assignment as given.
+    pub fn text(&self) -> &str {
+        &self.text
     }
-    table.insert(last.to_string(), value);
-    Ok(())
+
+    /// Sets the key in `doc`, creating tables as needed.
+    fn apply(&self, doc: &mut toml::Table) -> Result<(), ScenarioError> {
+        let (last, tables) = self
+            .key
+            .split_last()
+            .ok_or_else(|| invalid("--set", "", "KEY=VALUE"))?;
+        let mut table = doc;
+        for (depth, part) in tables.iter().enumerate() {
+            let entry = table
+                .entry(part.clone())
+                .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+            table = entry.as_table_mut().ok_or_else(|| {
+                invalid(
+                    &self.key[..=depth].join("."),
+                    "a value",
+                    "a table (it has keys below it)",
+                )
+            })?;
+        }
+        table.insert(last.clone(), self.value.clone());
+        Ok(())
+    }
+}
+
+/// Resolves the file with the first `overrides` applied.
+fn resolve_with(
+    doc: &toml::Table,
+    overrides: &[Override],
+    default_name: &str,
+) -> Result<Scenario, ScenarioError> {
+    let mut doc = doc.clone();
+    for o in overrides {
+        o.apply(&mut doc)?;
+    }
+    let file: ScenarioFile = doc.try_into().map_err(parse_error)?;
+    resolve(file, default_name)
 }
 
 /// [`parse`] with command-line overrides `KEY=VALUE` applied on top of the file (same schema and
-/// validation as the file itself).
+/// validation as the file itself). An error that appears with an override names it: the blamed
+/// override is the one after the longest prefix of overrides with which the scenario is valid.
 pub fn parse_with_overrides(
     text: &str,
     default_name: &str,
     overrides: &[String],
 ) -> Result<Scenario, ScenarioError> {
-    let file: ScenarioFile = if overrides.is_empty() {
-        toml::from_str(text).map_err(|e| ScenarioError::Parse(e.to_string()))?
-    } else {
-        let mut doc: toml::Table =
-            toml::from_str(text).map_err(|e| ScenarioError::Parse(e.to_string()))?;
-        for o in overrides {
-            apply_override(&mut doc, o)?;
-        }
-        doc.try_into()
-            .map_err(|e: toml::de::Error| ScenarioError::Parse(format!("with overrides: {e}")))?
+    let overrides = overrides
+        .iter()
+        .map(|o| Override::parse(o))
+        .collect::<Result<Vec<_>, _>>()?;
+    if overrides.is_empty() {
+        // Straight from the text: parse errors keep their line and column.
+        let file: ScenarioFile = toml::from_str(text).map_err(parse_error)?;
+        return resolve(file, default_name);
+    }
+    let doc: toml::Table = toml::from_str(text).map_err(parse_error)?;
+    let error = match resolve_with(&doc, &overrides, default_name) {
+        Ok(s) => return Ok(s),
+        Err(e) => e,
     };
-    resolve(file, default_name)
+    // Only on failure: find which override made the scenario invalid.
+    let valid_prefix = (0..overrides.len())
+        .rev()
+        .find(|&n| resolve_with(&doc, &overrides[..n], default_name).is_ok());
+    Err(match valid_prefix {
+        Some(n) => ScenarioError::Override {
+            assignment: echo(overrides[n].text()),
+            source: Box::new(
+                resolve_with(&doc, &overrides[..=n], default_name)
+                    .err()
+                    .unwrap_or(error),
+            ),
+        },
+        // Invalid without any override: the file's own error (with its line).
+        None => match toml::from_str::<ScenarioFile>(text) {
+            Err(e) => parse_error(e),
+            Ok(file) => resolve(file, default_name).err().unwrap_or(error),
+        },
+    })
+}
+
+/// Reads a text file of at most [`MAX_FILE_BYTES`] (a device or an endless file is cut off and
+/// refused, not read to exhaustion).
+pub fn read_text_file(path: &Path) -> Result<String, ScenarioError> {
+    let read_err = |e: std::io::Error| ScenarioError::Read {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
+    let file = std::fs::File::open(path).map_err(read_err)?;
+    if file.metadata().map_err(read_err)?.is_dir() {
+        return Err(ScenarioError::Read {
+            path: path.to_path_buf(),
+            message: "it is a directory".to_string(),
+        });
+    }
+    let mut bytes = Vec::new();
+    file.take(MAX_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(read_err)?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(ScenarioError::TooLarge {
+            path: path.to_path_buf(),
+            limit: MAX_FILE_BYTES,
+        });
+    }
+    String::from_utf8(bytes).map_err(|e| ScenarioError::Read {
+        path: path.to_path_buf(),
+        message: format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to()),
+    })
 }
 
 /// Reads, parses and validates a scenario file.
-pub fn load(path: &std::path::Path) -> Result<Scenario, ScenarioError> {
+pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
     load_with_overrides(path, &[])
 }
 
-/// [`load`] with `KEY=VALUE` overrides (see [`parse_with_overrides`]).
-pub fn load_with_overrides(
-    path: &std::path::Path,
-    overrides: &[String],
-) -> Result<Scenario, ScenarioError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| ScenarioError::Parse(format!("cannot read {}: {e}", path.display())))?;
+/// [`load`] with `KEY=VALUE` overrides (see [`parse_with_overrides`]). Without a `name` key the
+/// file stem names the scenario (and must be a valid [`ScenarioName`]).
+pub fn load_with_overrides(path: &Path, overrides: &[String]) -> Result<Scenario, ScenarioError> {
+    let text = read_text_file(path)?;
     let stem = path
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "scenario".to_string());
+        .unwrap_or_default();
     parse_with_overrides(&text, &stem, overrides).map_err(|e| match e {
         ScenarioError::Parse(msg) => ScenarioError::Parse(format!("{}: {msg}", path.display())),
         other => other,
     })
 }
 
+/// Refuses two scenarios with one name (compared without regard to case, as file systems may).
+pub fn check_unique_names(scenarios: &[Scenario]) -> Result<(), ScenarioError> {
+    for (i, a) in scenarios.iter().enumerate() {
+        if let Some(b) = scenarios[..i]
+            .iter()
+            .find(|b| b.name.as_str().eq_ignore_ascii_case(a.name.as_str()))
+        {
+            return Err(ScenarioError::DuplicateName(b.name.to_string()));
+        }
+    }
+    Ok(())
+}
+
 fn positive(key: &str, v: f64) -> Result<f64, ScenarioError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
-        Err(invalid(key, v, "a finite number > 0"))
+        Err(invalid(key, number(v), "a finite number > 0"))
     }
 }
 
@@ -496,7 +737,7 @@ fn non_negative(key: &str, v: f64) -> Result<f64, ScenarioError> {
     if v.is_finite() && v >= 0.0 {
         Ok(v)
     } else {
-        Err(invalid(key, v, "a finite number >= 0"))
+        Err(invalid(key, number(v), "a finite number >= 0"))
     }
 }
 
@@ -518,7 +759,7 @@ fn resolve_helix(
     yaw: f64,
 ) -> Result<Helix, ScenarioError> {
     let s = section.unwrap_or_default();
-    let p = paper_helix();
+    let p = Helix::PAPER;
     let angular_rate = finite1(
         "reference.helix.angular_rate",
         s.angular_rate.unwrap_or(p.angular_rate),
@@ -546,11 +787,9 @@ fn resolve_helix(
 
 fn resolve_reference(section: Option<ReferenceSection>) -> Result<Reference, ScenarioError> {
     let Some(section) = section else {
-        return Ok(Reference::paper());
+        return Ok(Reference::PAPER);
     };
-    let Reference::StepHelix(paper) = Reference::paper() else {
-        unreachable!("Reference::paper() is a step + helix")
-    };
+    let paper = StepHelix::PAPER;
     Ok(match section {
         ReferenceSection::StepHelix {
             start,
@@ -567,7 +806,7 @@ fn resolve_reference(section: Option<ReferenceSection>) -> Result<Reference, Sce
             if helix.start_time < step_time {
                 return Err(invalid(
                     "reference.helix.start_time",
-                    helix.start_time,
+                    number(helix.start_time),
                     "a time >= reference.step_time",
                 ));
             }
@@ -599,7 +838,7 @@ fn resolve_reference(section: Option<ReferenceSection>) -> Result<Reference, Sce
             if helix.start_time <= blend_start {
                 return Err(invalid(
                     "reference.helix.start_time",
-                    helix.start_time,
+                    number(helix.start_time),
                     "a time > reference.blend_start (the blend needs a positive duration)",
                 ));
             }
@@ -666,31 +905,31 @@ fn resolve_actuators(a: ActuatorSection) -> Result<AllocationConfig, ScenarioErr
     if alloc.max_rotor_thrust <= alloc.min_rotor_thrust {
         return Err(invalid(
             "actuators.max_rotor_thrust",
-            alloc.max_rotor_thrust,
+            number(alloc.max_rotor_thrust),
             "a value > actuators.min_rotor_thrust",
         ));
     }
     Ok(alloc)
 }
 
+/// The controller of a scenario from its `[controller]`, `[nominal]` and `[actuators]` sections
+/// (the controller's model and limits are part of its configuration).
 fn resolve_controller(
     c: ControllerSection,
-    nominal: Params,
-    allocation: Option<AllocationConfig>,
+    nominal: Option<ParamsSection>,
+    actuators: Option<ActuatorSection>,
 ) -> Result<ControllerConfig, ScenarioError> {
-    let linearization = match c.linearization {
-        LinearizationName::Feedback => Linearization::Feedback,
-        LinearizationName::Feedforward => Linearization::Feedforward,
+    let nominal = match nominal {
+        Some(p) => resolve_params("nominal", p)?,
+        None => Params::PAPER,
     };
-    let mut config = ControllerConfig::paper(linearization);
+    let allocation = actuators.map(resolve_actuators).transpose()?;
+    let mut config = ControllerConfig::paper(c.linearization);
     config.sample_time = positive("controller.sample_time", c.sample_time)?;
     config.nominal = nominal;
     config.allocation = allocation;
     if let Some(law) = c.position_law {
-        config.hosm.position_law = match law {
-            PositionLawName::Nested => PositionLaw::Nested,
-            PositionLawName::QuasiContinuous => PositionLaw::QuasiContinuous,
-        };
+        config.hosm.position_law = law;
     }
     if let Some(gains) = c.gains {
         for (i, g) in gains.iter().enumerate() {
@@ -714,7 +953,7 @@ fn resolve_controller(
             ))
         }
         (DerivativeSourceName::Differentiator, lipschitz) => {
-            let mut d = DifferentiatorConfig::PAPER_GAINS;
+            let mut d = DifferentiatorConfig::PAPER;
             if let Some(l) = lipschitz {
                 for (i, v) in l.iter().enumerate() {
                     positive(&format!("controller.differentiator_lipschitz[{i}]"), *v)?;
@@ -725,22 +964,29 @@ fn resolve_controller(
         }
     };
     // The controller validates the rest (and the combination) itself.
-    quad_controller::Controller::new(config)
-        .map_err(|e| ScenarioError::Controller(e.to_string()))?;
+    config.validate()?;
     Ok(config)
 }
 
+fn resolve_name(name: Option<String>, default_name: &str) -> Result<ScenarioName, ScenarioError> {
+    let (origin, text) = match name {
+        Some(n) => ("`name`", n),
+        None => ("file stem (set `name`)", default_name.to_string()),
+    };
+    ScenarioName::new(&text).map_err(|source| ScenarioError::Name {
+        origin: origin.to_string(),
+        value: echo(&text),
+        source,
+    })
+}
+
 fn resolve(file: ScenarioFile, default_name: &str) -> Result<Scenario, ScenarioError> {
+    let name = resolve_name(file.name, default_name)?;
     let sim = file.simulation;
     let end_time = positive("simulation.end_time", sim.end_time)?;
-    if sim.substeps == 0 {
-        return Err(invalid("simulation.substeps", 0, "an integer >= 1"));
-    }
     let output_rate = positive("simulation.output_rate", sim.output_rate)?;
-    let nominal = match file.nominal {
-        Some(p) => resolve_params("nominal", p)?,
-        None => Params::PAPER,
-    };
+    let controller = resolve_controller(file.controller, file.nominal, file.actuators)?;
+    let nominal = controller.nominal;
     let mass_factor = positive("plant.mass_factor", file.plant.mass_factor)?;
     let inertia_factor = positive("plant.inertia_factor", file.plant.inertia_factor)?;
     let plant = Params {
@@ -748,13 +994,10 @@ fn resolve(file: ScenarioFile, default_name: &str) -> Result<Scenario, ScenarioE
         gravity: nominal.gravity,
         inertia: nominal.inertia.map(|i| i * inertia_factor),
     };
-    let allocation = file.actuators.map(resolve_actuators).transpose()?;
-    let sample_time = file.controller.sample_time;
-    let controller = resolve_controller(file.controller, nominal, allocation)?;
-    if output_rate * sample_time > 1.0 + 1e-12 {
+    if output_rate * controller.sample_time > 1.0 + 1e-12 {
         return Err(invalid(
             "simulation.output_rate",
-            output_rate,
+            number(output_rate),
             "at most the controller rate 1/controller.sample_time",
         ));
     }
@@ -796,7 +1039,7 @@ fn resolve(file: ScenarioFile, default_name: &str) -> Result<Scenario, ScenarioE
     if metrics_start >= end_time {
         return Err(invalid(
             "metrics.skip",
-            metrics_start,
+            number(metrics_start),
             "a time < simulation.end_time",
         ));
     }
@@ -805,12 +1048,12 @@ fn resolve(file: ScenarioFile, default_name: &str) -> Result<Scenario, ScenarioE
     if max_tilt_deg > 90.0 {
         return Err(invalid(
             "divergence.max_tilt_deg",
-            max_tilt_deg,
+            number(max_tilt_deg),
             "at most 90 (the flat maps' domain is |φ|, |θ| < 90°)",
         ));
     }
-    Ok(Scenario {
-        name: file.name.unwrap_or_else(|| default_name.to_string()),
+    let scenario = Scenario {
+        name,
         description: file.description,
         end_time,
         substeps: sim.substeps,
@@ -827,7 +1070,9 @@ fn resolve(file: ScenarioFile, default_name: &str) -> Result<Scenario, ScenarioE
             max_yaw_error: positive("divergence.max_yaw_error", d.max_yaw_error)?,
             max_tilt: max_tilt_deg.to_radians(),
         },
-    })
+    };
+    scenario.timing().size()?;
+    Ok(scenario)
 }
 
 /// The paper's six scenarios, in the order of Tables II–III then Fig. 6, from the files in
@@ -860,10 +1105,13 @@ pub const PAPER_SCENARIOS: [(&str, &str); 6] = [
     ),
 ];
 
-/// The paper's scenarios, parsed, with `KEY=VALUE` overrides applied to each.
+/// The paper's scenarios, parsed, with `KEY=VALUE` overrides applied to each; their names must
+/// stay distinct.
 pub fn paper_scenarios(overrides: &[String]) -> Result<Vec<Scenario>, ScenarioError> {
-    PAPER_SCENARIOS
+    let scenarios = PAPER_SCENARIOS
         .iter()
         .map(|(name, text)| parse_with_overrides(text, name, overrides))
-        .collect()
+        .collect::<Result<Vec<_>, _>>()?;
+    check_unique_names(&scenarios)?;
+    Ok(scenarios)
 }

@@ -1,7 +1,8 @@
 //! Scenario files: every file in scenarios/ parses; unknown keys and invalid values are rejected
 //! with the key named.
 
-use quadsim::scenario::{self, ScenarioError};
+use quad_controller::Linearization::{Feedback, Feedforward};
+use quadsim::scenario::{self, Condition::Nominal, Condition::Perturbed, ScenarioError};
 use std::path::Path;
 
 fn scenario_files() -> Vec<std::path::PathBuf> {
@@ -25,7 +26,7 @@ fn every_scenario_file_parses() {
     for f in files {
         let s = scenario::load(&f).unwrap_or_else(|e| panic!("{}: {e}", f.display()));
         let stem = f.file_stem().unwrap().to_string_lossy();
-        assert_eq!(s.name, stem, "name of {}", f.display());
+        assert_eq!(s.name.as_str(), stem, "name of {}", f.display());
     }
 }
 
@@ -34,25 +35,19 @@ fn paper_scenarios_have_the_tables_labels() {
     let s = scenario::paper_scenarios(&[]).unwrap();
     let labels: Vec<_> = s
         .iter()
-        .map(|s| {
-            (
-                quadsim::output::linearization_name(s.controller.linearization),
-                s.condition(),
-                s.saturation(),
-            )
-        })
+        .map(|s| (s.controller.linearization, s.condition(), s.saturation()))
         .collect();
     assert_eq!(
         labels,
         [
-            ("feedback", "nominal", false),
-            ("feedforward", "nominal", false),
-            ("feedback", "perturbed", false),
-            ("feedforward", "perturbed", false),
+            (Feedback, Nominal, false),
+            (Feedforward, Nominal, false),
+            (Feedback, Perturbed, false),
+            (Feedforward, Perturbed, false),
             // Fig. 6 under the nominal condition: perturbed + saturated is infeasible
             // (scenarios/fb_saturated.toml, REPRODUCTION.md).
-            ("feedback", "nominal", true),
-            ("feedforward", "nominal", true),
+            (Feedback, Nominal, true),
+            (Feedforward, Nominal, true),
         ]
     );
     // The 10 % error as plant = 1.1 × nominal.
@@ -98,7 +93,6 @@ fn unknown_keys_are_rejected_with_the_key_named() {
 fn invalid_values_are_rejected_with_key_value_and_expectation() {
     for (text, key, value) in [
         ("[simulation]\nend_time = -1.0", "simulation.end_time", "-1"),
-        ("[simulation]\nsubsteps = 0", "simulation.substeps", "0"),
         (
             "[controller]\nsample_time = 0.0",
             "controller.sample_time",
@@ -177,6 +171,12 @@ fn overrides_apply_on_top_of_the_file_with_the_same_validation() {
     assert!(e.contains("mass_factr"), "{e}");
     let e = scenario::parse_with_overrides(text, "p", &["plant.mass_factor=-1".to_string()])
         .unwrap_err();
-    assert!(matches!(e, ScenarioError::Invalid { ref key, .. } if key == "plant.mass_factor"));
+    let ScenarioError::Override { assignment, source } = e else {
+        panic!("an error caused by a --set names it: {e:?}")
+    };
+    assert_eq!(assignment, "plant.mass_factor=-1");
+    assert!(
+        matches!(*source, ScenarioError::Invalid { ref key, .. } if key == "plant.mass_factor")
+    );
     assert!(scenario::parse_with_overrides(text, "p", &["no_equals_sign".to_string()]).is_err());
 }

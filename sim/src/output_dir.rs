@@ -1,0 +1,459 @@
+//! Output directories written so that a complete-looking directory is a complete one.
+//!
+//! - **Claim.** [`OutputDir::claim`] takes a directory that does not exist, is empty, or was
+//!   written by quadsim before (it holds the manifest [`MANIFEST`]). Anything else is refused:
+//!   quadsim never deletes or mixes with files it did not write. In a directory of its own it
+//!   first removes every file of the earlier run (the completion file first), so no stale output
+//!   survives beside the new one.
+//! - **Atomic files.** Every file is written to a temporary name in the same directory
+//!   (`.quadsim-tmp-<pid>-<name>`), flushed to disk and renamed: a file under its final name is
+//!   always complete. A write error removes the temporary.
+//! - **Completion last.** [`OutputDir::finish`] writes the completion file (e.g. `results.json`)
+//!   last, so its presence means the command finished.
+//! - **Signals.** Temporaries are registered; [`remove_temporaries_and_exit`] (called on
+//!   SIGINT/SIGTERM) removes them and exits while holding the registry's lock, so no rename can
+//!   complete after it started.
+//!
+//! The manifest lists, one per line after a comment header, every file name the command wrote
+//! or was about to write (a name is listed before its file is renamed into place).
+
+use std::collections::BTreeSet;
+use std::fs::{self, File};
+use std::io::{self, BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::sync::{Mutex, MutexGuard};
+
+/// Name of the manifest that marks a directory as quadsim's.
+pub const MANIFEST: &str = ".quadsim-outputs";
+
+/// Prefix of the temporary files (followed by the process id and the final name).
+pub const TEMP_PREFIX: &str = ".quadsim-tmp-";
+
+const MANIFEST_HEADER: &str = "# Written by quadsim: the files below belong to its last run in this directory and are\n\
+# replaced as a whole by its next run here. Delete this file to make quadsim refuse the directory.\n";
+
+/// Why an output directory could not be claimed or written.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    /// The directory could not be created or listed.
+    #[error("cannot use output directory {path}: {source}")]
+    Directory {
+        /// The directory.
+        path: PathBuf,
+        /// The cause.
+        source: io::Error,
+    },
+    /// The path exists and is not a directory.
+    #[error("output path {0} exists and is not a directory")]
+    NotADirectory(PathBuf),
+    /// The directory holds something quadsim did not write.
+    #[error(
+        "refusing to write into {dir}: it contains `{entry}`, which quadsim did not write \
+         (give a new or empty directory, or one written by quadsim)"
+    )]
+    Foreign {
+        /// The directory.
+        dir: PathBuf,
+        /// The first foreign entry (sorted by name).
+        entry: String,
+    },
+    /// A file could not be written, synced or renamed (its temporary was removed).
+    #[error("cannot write {path}: {source}")]
+    Write {
+        /// The final path of the file.
+        path: PathBuf,
+        /// The cause.
+        source: io::Error,
+    },
+    /// The manifest lists something that is not a plain file name of the directory.
+    #[error("refusing to use {path}: it lists `{line}`, which is not a plain file name")]
+    CorruptManifest {
+        /// The manifest.
+        path: PathBuf,
+        /// The offending line (truncated).
+        line: String,
+    },
+    /// A file of the earlier run could not be removed.
+    #[error("cannot remove {path} (an output of an earlier run): {source}")]
+    Remove {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: io::Error,
+    },
+    /// A renderer (e.g. a figure backend) failed; its temporaries were removed.
+    #[error("cannot write {name}: {message}")]
+    Render {
+        /// The file name(s).
+        name: String,
+        /// The renderer's message.
+        message: String,
+    },
+    /// An output name that is not a plain file name (a bug of the caller, reported, not panicked).
+    #[error("`{0}` is not a plain output file name")]
+    BadName(String),
+    /// Two outputs of one command with the same name.
+    #[error("two outputs of this command are named `{0}`")]
+    Duplicate(String),
+}
+
+/// Temporaries in flight, removed by [`remove_temporaries_and_exit`].
+static TEMPORARIES: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+fn temporaries() -> MutexGuard<'static, Vec<PathBuf>> {
+    // A panic while holding the lock leaves the list intact; keep using it.
+    TEMPORARIES.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Removes every registered temporary file and exits with `code`, without releasing the
+/// registry, so no pending rename can publish a file afterwards. For signal handlers.
+pub fn remove_temporaries_and_exit(code: i32) -> ! {
+    let guard = temporaries();
+    for path in guard.iter() {
+        let _ = fs::remove_file(path);
+    }
+    std::process::exit(code)
+}
+
+/// A plain file name: non-empty, no separator, not `.`-leading (reserved for the manifest and
+/// temporaries), no control character.
+fn check_name(name: &str) -> Result<(), OutputError> {
+    let plain = !name.is_empty()
+        && !name.starts_with('.')
+        && !name.contains(['/', '\\'])
+        && !name.chars().any(char::is_control);
+    if plain {
+        Ok(())
+    } else {
+        Err(OutputError::BadName(name.to_string()))
+    }
+}
+
+/// A claimed output directory (see the module documentation).
+#[derive(Debug)]
+pub struct OutputDir {
+    path: PathBuf,
+    /// Names written (or being written) by this command, in order.
+    names: Vec<String>,
+}
+
+impl OutputDir {
+    /// Creates `path` if needed and claims it: refuses a non-empty directory without quadsim's
+    /// manifest or with entries the manifest does not list, and removes the earlier run's files.
+    pub fn claim(path: &Path) -> Result<OutputDir, OutputError> {
+        let dir_err = |source| OutputError::Directory {
+            path: path.to_path_buf(),
+            source,
+        };
+        match fs::metadata(path) {
+            Ok(m) if !m.is_dir() => return Err(OutputError::NotADirectory(path.to_path_buf())),
+            Ok(_) => {}
+            Err(e) if e.kind() == io::ErrorKind::NotFound => {
+                fs::create_dir_all(path).map_err(dir_err)?
+            }
+            Err(e) => return Err(dir_err(e)),
+        }
+        let mut entries = BTreeSet::new();
+        for entry in fs::read_dir(path).map_err(dir_err)? {
+            let entry = entry.map_err(dir_err)?;
+            entries.insert(entry.file_name().to_string_lossy().into_owned());
+        }
+        let earlier = if entries.contains(MANIFEST) {
+            let text = fs::read_to_string(path.join(MANIFEST)).map_err(dir_err)?;
+            let names: Vec<String> = text
+                .lines()
+                .filter(|l| !l.starts_with('#') && !l.is_empty())
+                .map(str::to_string)
+                .collect();
+            // Only plain names in this directory are ever removed.
+            if let Some(bad) = names.iter().find(|n| check_name(n).is_err()) {
+                return Err(OutputError::CorruptManifest {
+                    path: path.join(MANIFEST),
+                    line: bad.chars().take(80).collect(),
+                });
+            }
+            names
+        } else {
+            Vec::new()
+        };
+        let listed: BTreeSet<&str> = earlier.iter().map(String::as_str).collect();
+        let ours = |e: &str| e == MANIFEST || e.starts_with(TEMP_PREFIX) || listed.contains(e);
+        if let Some(foreign) = entries.iter().find(|e| !ours(e)) {
+            return Err(OutputError::Foreign {
+                dir: path.to_path_buf(),
+                entry: foreign.clone(),
+            });
+        }
+        // The completion file was written last: remove it first.
+        let stale = earlier
+            .iter()
+            .rev()
+            .chain(entries.iter().filter(|e| e.starts_with(TEMP_PREFIX)));
+        for name in stale {
+            let file = path.join(name);
+            match fs::remove_file(&file) {
+                Ok(()) => {}
+                Err(e) if e.kind() == io::ErrorKind::NotFound => {}
+                Err(source) => return Err(OutputError::Remove { path: file, source }),
+            }
+        }
+        let dir = OutputDir {
+            path: path.to_path_buf(),
+            names: Vec::new(),
+        };
+        dir.write_manifest()?;
+        Ok(dir)
+    }
+
+    /// The directory.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    fn write_manifest(&self) -> Result<(), OutputError> {
+        let mut text = MANIFEST_HEADER.to_string();
+        for n in &self.names {
+            text.push_str(n);
+            text.push('\n');
+        }
+        self.publish(MANIFEST, |w| w.write_all(text.as_bytes()))
+    }
+
+    /// Lists `names` in the manifest before any of them is published.
+    fn reserve(&mut self, names: &[&str]) -> Result<(), OutputError> {
+        for name in names {
+            check_name(name)?;
+            if self.names.iter().any(|n| n.eq_ignore_ascii_case(name)) {
+                return Err(OutputError::Duplicate(name.to_string()));
+            }
+        }
+        self.names.extend(names.iter().map(|n| n.to_string()));
+        self.write_manifest()
+    }
+
+    fn temporary(&self, name: &str) -> PathBuf {
+        self.path
+            .join(format!("{TEMP_PREFIX}{}-{name}", std::process::id()))
+    }
+
+    /// Writes `name` through a temporary (registered, synced, renamed).
+    fn publish(
+        &self,
+        name: &str,
+        write: impl FnOnce(&mut dyn Write) -> io::Result<()>,
+    ) -> Result<(), OutputError> {
+        let tmp = self.temporary(name);
+        let target = self.path.join(name);
+        let failed = |source| OutputError::Write {
+            path: target.clone(),
+            source,
+        };
+        let file = {
+            let mut registry = temporaries();
+            let file = File::create(&tmp).map_err(failed)?;
+            registry.push(tmp.clone());
+            file
+        };
+        let mut w = BufWriter::new(file);
+        let written = write(&mut w)
+            .and_then(|()| w.flush())
+            .and_then(|()| w.get_ref().sync_all());
+        drop(w);
+        match written {
+            Ok(()) => self.rename_into_place(&[(tmp, target.clone())]),
+            Err(e) => {
+                self.discard(&[tmp]);
+                Err(failed(e))
+            }
+        }
+    }
+
+    /// Renames each temporary to its target while holding the registry (see the module docs).
+    fn rename_into_place(&self, pairs: &[(PathBuf, PathBuf)]) -> Result<(), OutputError> {
+        let mut registry = temporaries();
+        let mut result = Ok(());
+        for (tmp, target) in pairs {
+            if result.is_ok() {
+                if let Err(source) = fs::rename(tmp, target) {
+                    result = Err(OutputError::Write {
+                        path: target.clone(),
+                        source,
+                    });
+                }
+            }
+            if result.is_err() {
+                let _ = fs::remove_file(tmp);
+            }
+            registry.retain(|p| p != tmp);
+        }
+        result
+    }
+
+    fn discard(&self, temps: &[PathBuf]) {
+        let mut registry = temporaries();
+        for tmp in temps {
+            let _ = fs::remove_file(tmp);
+            registry.retain(|p| p != tmp);
+        }
+    }
+
+    /// Writes the file `name` (buffered) from `write`.
+    pub fn write(
+        &mut self,
+        name: &str,
+        write: impl FnOnce(&mut dyn Write) -> io::Result<()>,
+    ) -> Result<(), OutputError> {
+        self.reserve(&[name])?;
+        self.publish(name, write)
+    }
+
+    /// Writes the file `name` with `contents`.
+    pub fn write_bytes(&mut self, name: &str, contents: &[u8]) -> Result<(), OutputError> {
+        self.write(name, |w| w.write_all(contents))
+    }
+
+    /// Files written by a renderer that takes paths (e.g. a plotting backend): `render` gets one
+    /// temporary path per name, each ending with its name (so extensions are kept); on success
+    /// they are renamed into place together, on failure removed.
+    pub fn write_with_paths<E: std::fmt::Display>(
+        &mut self,
+        names: &[&str],
+        render: impl FnOnce(&[PathBuf]) -> Result<(), E>,
+    ) -> Result<(), OutputError> {
+        self.reserve(names)?;
+        let temps: Vec<PathBuf> = names.iter().map(|n| self.temporary(n)).collect();
+        temporaries().extend(temps.iter().cloned());
+        // A renderer may report success without having written every file.
+        let failure = match render(&temps) {
+            Err(e) => Some(e.to_string()),
+            Ok(()) => temps
+                .iter()
+                .zip(names)
+                .find(|(t, _)| !t.is_file())
+                .map(|(_, n)| format!("the renderer did not write {n}")),
+        };
+        if let Some(message) = failure {
+            self.discard(&temps);
+            return Err(OutputError::Render {
+                name: names.join(", "),
+                message,
+            });
+        }
+        let synced = temps.iter().zip(names).try_for_each(|(t, n)| {
+            File::open(t)
+                .and_then(|f| f.sync_all())
+                .map_err(|source| OutputError::Write {
+                    path: self.path.join(n),
+                    source,
+                })
+        });
+        if let Err(e) = synced {
+            self.discard(&temps);
+            return Err(e);
+        }
+        let pairs: Vec<_> = temps
+            .iter()
+            .zip(names)
+            .map(|(t, n)| (t.clone(), self.path.join(n)))
+            .collect();
+        self.rename_into_place(&pairs)
+    }
+
+    /// Writes the completion file `name` last and returns its path: its presence means the
+    /// command finished.
+    pub fn finish(mut self, name: &str, contents: &[u8]) -> Result<PathBuf, OutputError> {
+        self.write_bytes(name, contents)?;
+        Ok(self.path.join(name))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn names_in(dir: &Path) -> Vec<String> {
+        let mut v: Vec<String> = fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn a_second_run_replaces_the_first_as_a_whole() {
+        let root = tempfile::tempdir().unwrap();
+        let out = root.path().join("out");
+        let mut d = OutputDir::claim(&out).unwrap();
+        d.write_bytes("a.csv", b"1\n").unwrap();
+        d.write_bytes("b.csv", b"2\n").unwrap();
+        d.finish("results.json", b"{}").unwrap();
+        assert_eq!(names_in(&out), [MANIFEST, "a.csv", "b.csv", "results.json"]);
+        // A stale temporary of a killed run is ours too.
+        fs::write(out.join(format!("{TEMP_PREFIX}1-c.csv")), "partial").unwrap();
+        let mut d = OutputDir::claim(&out).unwrap();
+        assert_eq!(names_in(&out), [MANIFEST]);
+        d.write_bytes("c.csv", b"3\n").unwrap();
+        assert_eq!(names_in(&out), [MANIFEST, "c.csv"]);
+        let manifest = fs::read_to_string(out.join(MANIFEST)).unwrap();
+        assert!(manifest.ends_with("\nc.csv\n"), "{manifest}");
+    }
+
+    #[test]
+    fn foreign_directories_are_refused_untouched() {
+        let root = tempfile::tempdir().unwrap();
+        fs::write(root.path().join("notes.txt"), "mine").unwrap();
+        let e = OutputDir::claim(root.path()).unwrap_err();
+        assert!(matches!(e, OutputError::Foreign { ref entry, .. } if entry == "notes.txt"));
+        // A quadsim directory with a file it did not list is refused too.
+        let out = root.path().join("out");
+        OutputDir::claim(&out).unwrap();
+        fs::write(out.join("results.json"), "{}").unwrap();
+        let e = OutputDir::claim(&out).unwrap_err();
+        assert!(matches!(e, OutputError::Foreign { ref entry, .. } if entry == "results.json"));
+        assert!(out.join("results.json").exists());
+        fs::write(out.join(MANIFEST), "../notes.txt\n").unwrap();
+        assert!(matches!(
+            OutputDir::claim(&out),
+            Err(OutputError::CorruptManifest { .. })
+        ));
+        assert!(root.path().join("notes.txt").exists());
+        let file = root.path().join("notes.txt");
+        assert!(matches!(
+            OutputDir::claim(&file),
+            Err(OutputError::NotADirectory(_))
+        ));
+    }
+
+    #[test]
+    fn failed_writes_leave_no_file_and_names_stay_plain() {
+        let root = tempfile::tempdir().unwrap();
+        let mut d = OutputDir::claim(root.path()).unwrap();
+        let e = d
+            .write("x.csv", |w| {
+                w.write_all(b"half")?;
+                Err(io::Error::other("disk full"))
+            })
+            .unwrap_err();
+        assert!(matches!(e, OutputError::Write { .. }), "{e}");
+        let e = d
+            .write_with_paths(&["f.png", "f.svg"], |paths| {
+                fs::write(&paths[0], "png").unwrap();
+                Err("backend failed")
+            })
+            .unwrap_err();
+        assert!(e.to_string().contains("backend failed"), "{e}");
+        assert_eq!(names_in(root.path()), [MANIFEST]);
+        for bad in ["", "../x", "a/b", ".hidden", "a\nb"] {
+            assert!(matches!(
+                d.write_bytes(bad, b""),
+                Err(OutputError::BadName(_))
+            ));
+        }
+        d.write_bytes("y.csv", b"").unwrap();
+        assert!(matches!(
+            d.write_bytes("Y.csv", b""),
+            Err(OutputError::Duplicate(_))
+        ));
+    }
+}
