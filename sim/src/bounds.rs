@@ -68,6 +68,16 @@ fn bound(key: &'static str, value: impl ToString, reason: String) -> BoundError 
     }
 }
 
+/// A number as the shortest text that reads back to it, in exponent form when it would be long
+/// (1e300, not 301 digits).
+pub fn number(v: f64) -> String {
+    if v != 0.0 && (v.abs() >= 1e16 || v.abs() < 1e-5) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 /// Index of the first sample k·Ts inside the window starting at `start` (the predicate of
 /// [`crate::metrics::MetricsAccumulator`]).
 fn first_window_sample(start: f64, ts: f64) -> u64 {
@@ -89,8 +99,12 @@ impl Timing {
         if !(MIN_SAMPLE_TIME..=MAX_SAMPLE_TIME).contains(&ts) {
             return Err(bound(
                 "controller.sample_time",
-                ts,
-                format!("the sample time must lie in [{MIN_SAMPLE_TIME}, {MAX_SAMPLE_TIME}] s"),
+                number(ts),
+                format!(
+                    "the sample time must lie in [{}, {}] s",
+                    number(MIN_SAMPLE_TIME),
+                    number(MAX_SAMPLE_TIME)
+                ),
             ));
         }
         if !(1..=MAX_SUBSTEPS).contains(&self.substeps) {
@@ -104,11 +118,13 @@ impl Timing {
         if samples > MAX_SAMPLES as f64 {
             return Err(bound(
                 "simulation.end_time",
-                self.end_time,
+                number(self.end_time),
                 format!(
-                    "{samples:e} controller samples at controller.sample_time = {ts} s; at most \
+                    "{} controller samples at controller.sample_time = {} s; at most \
                      {MAX_SAMPLES} per run (shorten simulation.end_time or raise \
-                     controller.sample_time)"
+                     controller.sample_time)",
+                    number(samples),
+                    number(ts)
                 ),
             ));
         }
@@ -129,7 +145,7 @@ impl Timing {
         if rows > MAX_RECORDED_ROWS {
             return Err(bound(
                 "simulation.output_rate",
-                self.output_rate,
+                number(self.output_rate),
                 format!(
                     "{rows} recorded rows; at most {MAX_RECORDED_ROWS} per run (lower \
                      simulation.output_rate or simulation.end_time)"
@@ -141,13 +157,14 @@ impl Timing {
         if window_samples < MIN_WINDOW_SAMPLES {
             return Err(bound(
                 "metrics.skip",
-                self.metrics_start,
+                number(self.metrics_start),
                 format!(
                     "the metrics window [{}, {}] s holds {window_samples} controller sample(s) \
-                     at Ts = {ts} s; at least {MIN_WINDOW_SAMPLES} are needed (lower metrics.skip \
+                     at Ts = {} s; at least {MIN_WINDOW_SAMPLES} are needed (lower metrics.skip \
                      or lengthen simulation.end_time)",
-                    self.metrics_start,
-                    steps as f64 * ts
+                    number(self.metrics_start),
+                    number(steps as f64 * ts),
+                    number(ts)
                 ),
             ));
         }
@@ -172,6 +189,15 @@ mod tests {
             output_rate: 200.0,
             metrics_start: 10.0,
         }
+    }
+
+    #[test]
+    fn numbers_print_short() {
+        assert_eq!(number(1e300), "1e300");
+        assert_eq!(number(-1.0), "-1");
+        assert_eq!(number(1e-12), "1e-12");
+        assert_eq!(number(0.1 + 0.2), "0.30000000000000004");
+        assert_eq!(number(1e6), "1000000");
     }
 
     #[test]

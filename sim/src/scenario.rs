@@ -7,7 +7,7 @@
 //! [`crate::bounds`]'s. `--set KEY=VALUE` overrides ([`Override`]) are applied to the parsed
 //! document and validated with it; an error they cause names the `--set`.
 
-use crate::bounds::{BoundError, Timing};
+use crate::bounds::{number, BoundError, Timing};
 use crate::disturbance::{MeasurementNoise, SinusoidalDisturbance};
 use crate::name::{NameError, ScenarioName};
 use crate::reference::{Helix, Hover, Reference, SmoothHelix, StepHelix};
@@ -224,15 +224,6 @@ pub fn echo(text: &str) -> String {
         let mut cut: String = text.chars().take(ECHO_LEN).collect();
         cut.push('…');
         cut
-    }
-}
-
-/// A number as the shortest text that reads back to it, in exponent form when long.
-pub fn number(v: f64) -> String {
-    if v != 0.0 && (v.abs() >= 1e16 || v.abs() < 1e-5) {
-        format!("{v:e}")
-    } else {
-        format!("{v}")
     }
 }
 
@@ -994,13 +985,6 @@ fn resolve(file: ScenarioFile, default_name: &str) -> Result<Scenario, ScenarioE
         gravity: nominal.gravity,
         inertia: nominal.inertia.map(|i| i * inertia_factor),
     };
-    if output_rate * controller.sample_time > 1.0 + 1e-12 {
-        return Err(invalid(
-            "simulation.output_rate",
-            number(output_rate),
-            "at most the controller rate 1/controller.sample_time",
-        ));
-    }
     let reference = resolve_reference(file.reference)?;
     let initial_state = match file.initial_state {
         InitialStateSection::OnReference => InitialState::OnReference,
@@ -1072,6 +1056,13 @@ fn resolve(file: ScenarioFile, default_name: &str) -> Result<Scenario, ScenarioE
         },
     };
     scenario.timing().size()?;
+    if output_rate * controller.sample_time > 1.0 + 1e-12 {
+        return Err(invalid(
+            "simulation.output_rate",
+            number(output_rate),
+            "at most the controller rate 1/controller.sample_time",
+        ));
+    }
     Ok(scenario)
 }
 

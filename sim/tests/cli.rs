@@ -1,0 +1,274 @@
+//! The `quadsim` binary under faults: exit statuses (documented in `--help`), usage errors,
+//! closed or full stdout/stderr, SIGTERM/SIGINT during a run, and a file size limit (write
+//! fault). After every failure: no results.json, no temporary file, and every file present is
+//! complete (it was renamed into place after being written in full).
+
+use quadsim::output_dir::{MANIFEST, TEMP_PREFIX};
+use std::fs;
+use std::path::Path;
+use std::process::{Command, Output, Stdio};
+use std::time::Instant;
+
+const QUADSIM: &str = env!("CARGO_BIN_EXE_quadsim");
+
+/// A short paper run (2 s simulated, metrics from 1 s): fb_perturbed and ff_perturbed diverge.
+const SHORT: [&str; 4] = ["--set", "simulation.end_time=2", "--set", "metrics.skip=1"];
+
+fn quadsim(args: &[&str]) -> Output {
+    Command::new(QUADSIM).args(args).output().unwrap()
+}
+
+/// Runs `script` with `sh -c`, `$Q` being the binary.
+fn sh(script: &str) -> Output {
+    Command::new("sh")
+        .arg("-c")
+        .arg(script)
+        .env("Q", QUADSIM)
+        .output()
+        .unwrap()
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+fn no_panic(o: &Output) {
+    assert_ne!(o.status.code(), Some(101), "panicked: {}", text(&o.stderr));
+    assert!(!text(&o.stderr).contains("panicked"), "{}", text(&o.stderr));
+}
+
+/// Every file in `dir` is listed in its manifest, none is a temporary, and results.json is
+/// present exactly when `complete`; a present CSV ends with a newline.
+fn check_dir(dir: &Path, complete: bool) {
+    if !dir.exists() {
+        assert!(!complete, "{} missing", dir.display());
+        return;
+    }
+    let manifest = fs::read_to_string(dir.join(MANIFEST)).unwrap_or_default();
+    let listed: Vec<&str> = manifest.lines().filter(|l| !l.starts_with('#')).collect();
+    let mut results = false;
+    for entry in fs::read_dir(dir).unwrap() {
+        let name = entry.unwrap().file_name().to_string_lossy().into_owned();
+        assert!(!name.starts_with(TEMP_PREFIX), "temporary left: {name}");
+        if name == MANIFEST {
+            continue;
+        }
+        assert!(
+            listed.contains(&name.as_str()),
+            "{name} not in the manifest"
+        );
+        results |= name == "results.json";
+        if name.ends_with(".csv") {
+            let csv = fs::read(dir.join(&name)).unwrap();
+            assert_eq!(csv.last(), Some(&b'\n'), "{name} truncated");
+        }
+    }
+    assert_eq!(results, complete, "results.json in {}", dir.display());
+}
+
+#[test]
+fn help_documents_the_exit_statuses() {
+    let o = quadsim(&["--help"]);
+    assert!(o.status.success());
+    let help = text(&o.stdout);
+    for needle in [
+        "Exit status",
+        "0 ",
+        "1 ",
+        "2 ",
+        "3 ",
+        "130, 143",
+        "--fail-on-divergence",
+    ] {
+        assert!(help.contains(needle), "--help lacks {needle:?}:\n{help}");
+    }
+    let o = quadsim(&["paper", "--help"]);
+    assert!(text(&o.stdout).contains("--fail-on-divergence"));
+}
+
+#[test]
+fn usage_errors_exit_2_and_bad_input_exits_1() {
+    for args in [
+        &["frobnicate"][..],
+        &["run"],
+        &["paper", "--unknown"],
+        &["campaign", "--runs", "0"],
+        &["campaign", "--threads", "x"],
+    ] {
+        let o = quadsim(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", text(&o.stderr));
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = quadsim(&[
+        "paper",
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "name=\"same\"",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        text(&o.stderr).starts_with("error: two scenarios"),
+        "{}",
+        text(&o.stderr)
+    );
+    assert!(
+        !out.exists(),
+        "nothing is created before the scenarios are valid"
+    );
+}
+
+#[test]
+fn divergence_is_a_result_unless_asked_otherwise() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let out = out.to_str().unwrap();
+    let mut args = vec!["paper", "--out", out];
+    args.extend(SHORT);
+    let o = quadsim(&args);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    assert!(text(&o.stdout).contains("DIVERGED"));
+    check_dir(Path::new(out), true);
+    // Same directory again (quadsim's own: replaced as a whole), now failing on divergence.
+    args.push("--fail-on-divergence");
+    let o = quadsim(&args);
+    assert_eq!(o.status.code(), Some(3), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stderr).contains("2 run(s) diverged"),
+        "{}",
+        text(&o.stderr)
+    );
+    check_dir(Path::new(out), true);
+}
+
+#[test]
+fn closed_or_full_standard_streams_exit_1_without_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().display();
+    let short = SHORT.join(" ");
+    // `( … ; echo $? > status) | true`: the reader is gone before the first report line, so
+    // writing it fails with EPIPE (a closed pipe, as under `| head`).
+    for (what, script, out) in [
+        (
+            "stdout full",
+            format!("$Q paper --out {d}/a {short} > /dev/full"),
+            "a",
+        ),
+        (
+            "stdout a closed pipe",
+            format!("($Q paper --out {d}/b {short}; echo $? > {d}/b.status) | true"),
+            "b",
+        ),
+        (
+            "stderr full, bad input",
+            format!("$Q run {d}/none.toml --out {d}/c 2> /dev/full"),
+            "c",
+        ),
+        (
+            "stderr closed, bad input",
+            format!("$Q run {d}/none.toml --out {d}/e 2>&-"),
+            "e",
+        ),
+        (
+            "stdout full, stderr closed",
+            format!("$Q paper --out {d}/f {short} > /dev/full 2>&-"),
+            "f",
+        ),
+    ] {
+        let o = sh(&script);
+        no_panic(&o);
+        let status = match fs::read_to_string(dir.path().join(format!("{out}.status"))) {
+            Ok(s) => s.trim().parse().ok(),
+            Err(_) => o.status.code(),
+        };
+        assert_eq!(status, Some(1), "{what}: {}", text(&o.stderr));
+        check_dir(&dir.path().join(out), false);
+    }
+    // A descriptor closed before start is /dev/null to a Rust program: the run completes.
+    let o = sh(&format!("$Q paper --out {d}/g {short} >&- 2>&-"));
+    assert_eq!(o.status.code(), Some(0));
+    check_dir(&dir.path().join("g"), true);
+    // A usage error with stderr closed: clap's status, no panic.
+    let o = sh("$Q frobnicate 2>&-");
+    no_panic(&o);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+/// SIGTERM (and SIGINT) at spread instants of `quadsim paper`: either it finished (status 0,
+/// complete outputs) or it stopped with 128 + signal, no results.json, no temporary, and only
+/// complete files. The directory holds a complete earlier run first, so a stale results.json
+/// would be caught.
+#[test]
+fn signals_stop_the_run_and_leave_no_complete_looking_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let out_s = out.to_str().unwrap();
+    let o = quadsim(&["paper", "--out", out_s]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    // How long a full run takes here (the machine may be loaded).
+    let started = Instant::now();
+    let o = quadsim(&["paper", "--out", out_s]);
+    assert!(o.status.success());
+    let full = started.elapsed();
+    let mut interrupted = 0;
+    for (i, (signal, code)) in [("TERM", 143), ("INT", 130)]
+        .iter()
+        .cycle()
+        .take(8)
+        .enumerate()
+    {
+        let child = Command::new(QUADSIM)
+            .args(["paper", "--out", out_s])
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        // From 5 % to 75 % of a full run.
+        std::thread::sleep(full.mul_f64(0.05 + 0.1 * i as f64));
+        let killed = Command::new("kill")
+            .args([&format!("-{signal}"), &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(killed.success());
+        let o = child.wait_with_output().unwrap();
+        no_panic(&o);
+        match o.status.code() {
+            Some(0) => check_dir(&out, true),
+            Some(c) => {
+                assert_eq!(c, *code, "SIG{signal}: {}", text(&o.stderr));
+                interrupted += 1;
+                check_dir(&out, false);
+            }
+            None => panic!("killed by the signal itself (handler not installed?)"),
+        }
+        assert!(
+            !out.join("results.json").exists() || o.status.success(),
+            "stale results.json after SIG{signal}"
+        );
+    }
+    assert!(
+        interrupted >= 4,
+        "only {interrupted} of 8 signals landed mid-run"
+    );
+}
+
+/// A file size limit (RLIMIT_FSIZE, SIGXFSZ ignored so writes fail with EFBIG): the write error
+/// is reported, its temporary removed, and no results.json is written.
+#[test]
+fn a_write_fault_removes_what_it_began() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().display();
+    // dash counts `ulimit -f` in 512-byte blocks: 200 kB, under one full-rate CSV (4 MB).
+    let o = sh(&format!(
+        "trap '' XFSZ; ulimit -f 400; exec $Q paper --out {d}/out"
+    ));
+    no_panic(&o);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
+    let stderr = text(&o.stderr);
+    assert!(
+        stderr.contains("cannot write") && stderr.contains("fb_nominal.csv"),
+        "{stderr}"
+    );
+    check_dir(&dir.path().join("out"), false);
+}
