@@ -310,6 +310,17 @@ pub fn tables_latex(t: &PaperTables) -> String {
 mod tests {
     use super::*;
 
+    /// The names in titles are the names serde writes into results.json (and reads from files).
+    #[test]
+    fn enum_names_are_their_serde_names() {
+        for l in [Linearization::Feedback, Linearization::Feedforward] {
+            assert_eq!(serde_json::to_value(l).unwrap(), l.name());
+        }
+        for c in [Condition::Nominal, Condition::Perturbed] {
+            assert_eq!(serde_json::to_value(c).unwrap(), c.name());
+        }
+    }
+
     #[test]
     fn tex_scientific_notation() {
         assert_eq!(tex_sci(2.46e-13), "$2.46 \\times 10^{-13}$");
