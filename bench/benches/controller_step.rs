@@ -18,7 +18,7 @@ use quad_controller::{
     Controller, ControllerConfig, DerivativeSource, DifferentiatorConfig, Linearization,
 };
 use quadsim::plant::Plant;
-use quadsim::reference::paper_helix;
+use quadsim::reference::Helix;
 
 /// Samples before recording: 0.5 s at 10 kHz, past the initial transient of the 1 cm offset.
 const SETTLE_STEPS: usize = 5_000;
@@ -41,7 +41,7 @@ struct Recording {
 }
 
 fn record(config: ControllerConfig) -> Recording {
-    let helix = paper_helix();
+    let helix = Helix::PAPER;
     let plant = Plant {
         params: config.nominal,
         disturbance: None,
