@@ -27,7 +27,7 @@ fn step_into_a_dirty_buffer_equals_step() {
     for lin in [Linearization::Feedback, Linearization::Feedforward] {
         for source in [
             DerivativeSource::Model,
-            DerivativeSource::Differentiator(DifferentiatorConfig::PAPER_GAINS),
+            DerivativeSource::Differentiator(DifferentiatorConfig::PAPER),
         ] {
             for allocation in [None, Some(tight)] {
                 let mut c = ControllerConfig::paper(lin);

@@ -6,9 +6,9 @@
 #   sbatch --dependency=afterok:$jid scripts/slurm/merge.sbatch OUT
 #
 # Task i of an array MIN-MAX (contiguous, no step) runs shard K = i - MIN + 1 of N = MAX - MIN + 1
-# into OUT/shard-K with SLURM_CPUS_PER_TASK threads. Always --resume: a requeued or rerun task
-# continues its shard's stream instead of starting over. QUADSIM names the binary (default:
-# `quadsim` on PATH).
+# into OUT/shard-K with SLURM_CPUS_PER_TASK threads (merge.sbatch then writes OUT/merged).
+# Always --resume: a requeued or rerun task continues its shard's stream instead of starting
+# over. QUADSIM names the binary (default: `quadsim` on PATH).
 #SBATCH --job-name=quadsim-campaign
 #SBATCH --output=quadsim-campaign-%A_%a.out
 set -euo pipefail

@@ -24,9 +24,9 @@ array() { # OUT MIN MAX [TASK...]: run the tasks (default all) of array MIN-MAX
       "$here/campaign.sbatch" "$out" "${args[@]}" >/dev/null
   done
 }
-same() { # DIR: campaign.json and the summary equal the unsharded ones
-  cmp "$1/campaign.json" "$work/whole/campaign.json"
-  cmp "$1/campaign_summary.md" "$work/whole/campaign_summary.md"
+same() { # OUT: OUT/merged's campaign.json and summary equal the unsharded ones
+  cmp "$1/merged/campaign.json" "$work/whole/campaign.json"
+  cmp "$1/merged/campaign_summary.md" "$work/whole/campaign_summary.md"
 }
 
 array "$work/a" 1 3
@@ -52,5 +52,5 @@ if "$here/merge.sbatch" "$work/d" 2>"$work/err"; then
   echo "merge of an incomplete campaign succeeded"; exit 1
 fi
 grep -q "runs missing (indices 1, 4)" "$work/err" || { cat "$work/err"; exit 1; }
-test ! -e "$work/d/campaign.json"
+test ! -e "$work/d/merged/campaign.json"
 echo "ok: missing shard reported, nothing written"

@@ -96,8 +96,8 @@ for _ in $(seq 600); do
 done
 [ -z "$(squeue -h -j "$jid,$mid")" ] || { squeue; echo "jobs still queued after 5 minutes"; exit 1; }
 for f in quadsim-*.out; do echo "== $f"; cat "$f"; done
-test -e "$out/campaign.json" || { echo "no campaign.json: the merge job did not run or failed"; exit 1; }
+test -e "$out/merged/campaign.json" || { echo "no campaign.json: the merge job did not run or failed"; exit 1; }
 "$QUADSIM" campaign "${args[@]}" --threads 2 --out "$work/whole" >/dev/null
-cmp "$out/campaign.json" "$work/whole/campaign.json"
-cmp "$out/campaign_summary.md" "$work/whole/campaign_summary.md"
+cmp "$out/merged/campaign.json" "$work/whole/campaign.json"
+cmp "$out/merged/campaign_summary.md" "$work/whole/campaign_summary.md"
 echo "ok: Slurm array of 3 shards + afterok merge = unsharded campaign"

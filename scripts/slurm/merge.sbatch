@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Merges the shards of a campaign run by campaign.sbatch into OUT/campaign.json and
-# OUT/campaign_summary.md; submit it with --dependency=afterok:<the array's job id>.
+# Merges the shards of a campaign run by campaign.sbatch into OUT/merged/campaign.json and
+# OUT/merged/campaign_summary.md; submit it with --dependency=afterok:<the array's job id>.
 #
 #   sbatch --dependency=afterok:$jid scripts/slurm/merge.sbatch OUT
 #
@@ -18,4 +18,4 @@ if [ ${#shards[@]} -eq 0 ]; then
   echo "merge.sbatch: no $out/shard-* directories" >&2
   exit 1
 fi
-exec "${QUADSIM:-quadsim}" merge "${shards[@]}" --out "$out"
+exec "${QUADSIM:-quadsim}" merge "${shards[@]}" --out "$out/merged"

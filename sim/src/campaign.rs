@@ -31,16 +31,12 @@ use crate::scenario::{self, Scenario, ScenarioError, ScenarioFile};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
-use std::io::Read;
 use std::path::Path;
 
 /// Most runs a campaign may have (`--runs` or `runs`): 10⁸, a hundred times the largest
 /// campaign the project plans (10⁶). Shards stream their runs, so a shard's memory does not grow
 /// with the count; [`merge`] holds every record (≈ 350 bytes each: 349 MB for 10⁶ runs).
 pub const MAX_RUNS: usize = 100_000_000;
-
-/// Largest campaign file, and largest scenario file named as its `base`, read [bytes].
-pub const MAX_FILE_BYTES: u64 = 1 << 20;
 
 /// Ranges of the per-run draws (each uniform); `None` keeps the base scenario's value.
 #[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
@@ -187,21 +183,6 @@ fn check_runs(runs: usize, source: &str) -> Result<usize, ScenarioError> {
     }
 }
 
-/// Reads a UTF-8 text file of at most [`MAX_FILE_BYTES`]; `what` names it in errors.
-fn read_text(path: &Path, what: &str) -> Result<String, ScenarioError> {
-    let cannot =
-        |why: String| ScenarioError::Parse(format!("cannot read {what} {}: {why}", path.display()));
-    let file = std::fs::File::open(path).map_err(|e| cannot(e.to_string()))?;
-    let mut bytes = Vec::new();
-    file.take(MAX_FILE_BYTES + 1)
-        .read_to_end(&mut bytes)
-        .map_err(|e| cannot(e.to_string()))?;
-    if bytes.len() as u64 > MAX_FILE_BYTES {
-        return Err(cannot(format!("larger than {MAX_FILE_BYTES} bytes")));
-    }
-    String::from_utf8(bytes).map_err(|_| cannot("not UTF-8 text".to_string()))
-}
-
 /// 1-based line of byte `offset` in `text`.
 fn line_of(text: &str, offset: usize) -> usize {
     1 + text.as_bytes()[..offset.min(text.len())]
@@ -214,7 +195,7 @@ fn line_of(text: &str, offset: usize) -> usize {
 /// any of its text: a campaign file is said to be one, and a file that is not a scenario gets
 /// the schema's message (which names keys, never quotes lines) and a line number.
 fn check_base_file(campaign_file: &Path, base: &str, path: &Path) -> Result<(), ScenarioError> {
-    let text = read_text(path, "base scenario")?;
+    let text = scenario::read_text_file(path)?;
     let Err(e) = toml::from_str::<ScenarioFile>(&text) else {
         return Ok(());
     };
@@ -260,7 +241,7 @@ impl Campaign {
         runs: Option<usize>,
         seed: Option<u64>,
     ) -> Result<Self, ScenarioError> {
-        let text = read_text(path, "campaign file")?;
+        let text = scenario::read_text_file(path)?;
         let file: CampaignFile = toml::from_str(&text)
             .map_err(|e| ScenarioError::Parse(format!("{}: {e}", path.display())))?;
         // An error of one of the file's own keys names the file.
@@ -334,7 +315,7 @@ impl Campaign {
     /// What identifies this campaign (see [`Fingerprint`]).
     pub fn fingerprint(&self) -> Fingerprint {
         Fingerprint {
-            base: self.base.name.clone(),
+            base: self.base.name.to_string(),
             base_digest: format!("{:016x}", fnv1a64(format!("{:?}", self.base).as_bytes())),
             overrides: self.overrides.clone(),
             draws: self.draws.clone(),
@@ -377,7 +358,7 @@ impl Campaign {
             *slot = uniform(range, current);
         }
         let mut s = self.base.clone();
-        s.name = format!("{}_run{index:05}", self.base.name);
+        s.name = self.base.name.numbered(index);
         s.plant.mass = nominal.mass * mass_factor;
         s.plant.inertia = nominal.inertia.map(|i| i * inertia_factor);
         let disturbance_drawn = self.draws.force_amplitude.is_some()

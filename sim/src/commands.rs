@@ -1,92 +1,195 @@
-//! The `quadsim` subcommands: `paper`, `run`, `campaign` and `merge`, writing their outputs to a
-//! directory.
+//! The `quadsim` subcommands: `paper`, `run`, `campaign` and `merge`, writing their outputs to
+//! a claimed [`OutputDir`] (every file atomic, the completion file — `results.json`,
+//! `campaign.json` — last; a campaign's stream `runs.jsonl` is the one file written in place,
+//! line by line) and their report to stdout. Nothing is simulated before every scenario parsed
+//! and the directory was claimed.
 
-use crate::campaign::{self, Campaign, Progress, Shard};
+use crate::campaign::{self, Campaign, Shard};
 use crate::figures::{comparison_figure, run_figure, Trace};
+use crate::name::ScenarioName;
 use crate::output::{tables_latex, tables_markdown, write_csv, PaperTables, ResultEntry};
-use crate::run::{simulate, RunOutcome};
-use crate::scenario::{self, Scenario};
+use crate::output_dir::{OutputDir, OutputError};
+use crate::run::{simulate_observed, RunError, RunOutcome};
+use crate::scenario::{self, Scenario, ScenarioError};
 use indicatif::{ProgressBar, ProgressStyle};
 use quad_controller::Linearization;
 use rayon::prelude::*;
-use std::fs;
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
 
-/// An error of a subcommand, printed by `main` (no panic).
-pub type CommandError = String;
-
-fn io_err(path: &Path) -> impl Fn(std::io::Error) -> CommandError + '_ {
-    move |e| format!("cannot write {}: {e}", path.display())
+/// An error of a subcommand, printed by `main` (exit status 1).
+#[derive(Debug, thiserror::Error)]
+pub enum CommandError {
+    /// A scenario (file, `--set`, names) is invalid.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// The output directory was refused or a file could not be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// A run could not start.
+    #[error("{name}: {source}")]
+    Run {
+        /// The scenario.
+        name: ScenarioName,
+        /// Why.
+        source: RunError,
+    },
+    /// The report could not be written to standard output (closed or full).
+    #[error("cannot write the report to standard output: {0}")]
+    Stdout(std::io::Error),
+    /// Results could not be serialized.
+    #[error("cannot serialize the results: {0}")]
+    Json(#[from] serde_json::Error),
+    /// A campaign error (its own messages).
+    #[error("{0}")]
+    Campaign(String),
 }
 
-fn write_file(path: &Path, contents: &[u8]) -> Result<(), CommandError> {
-    fs::write(path, contents).map_err(io_err(path))
+/// What a finished command reports to `main`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Completed {
+    /// Runs that diverged (a result, not an error; `--fail-on-divergence` makes it one).
+    pub diverged: usize,
 }
 
-fn bar(len: u64, what: &str, progress: bool) -> ProgressBar {
-    let b = if progress {
-        ProgressBar::new(len)
-    } else {
-        ProgressBar::hidden()
-    };
-    if let Ok(style) = ProgressStyle::with_template(&format!(
-        "{{bar:40}} {{pos}}/{{len}} {what} [{{elapsed_precise}}] {{msg}}"
-    )) {
-        b.set_style(style);
+/// Options shared by `paper` and `run`.
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    /// Output directory.
+    pub out: PathBuf,
+    /// `--set KEY=VALUE` overrides.
+    pub overrides: Vec<String>,
+    /// Draw a progress bar (stderr is a terminal); otherwise long runs print progress lines.
+    pub progress_bar: bool,
+}
+
+/// Progress of long runs on stderr: a bar on a terminal, else a line every
+/// [`Progress::LINE_EVERY`] once a run lasts over [`Progress::QUIET_FOR`]. Write errors are
+/// ignored (progress is not the result).
+struct Progress {
+    bar: ProgressBar,
+    lines: bool,
+    total: u64,
+    done: AtomicU64,
+    started: Instant,
+    next_line: Mutex<Duration>,
+}
+
+impl Progress {
+    const QUIET_FOR: Duration = Duration::from_secs(3);
+    const LINE_EVERY: Duration = Duration::from_secs(10);
+
+    fn new(total_samples: u64, bar: bool) -> Progress {
+        let b = if bar {
+            ProgressBar::new(total_samples)
+        } else {
+            ProgressBar::hidden()
+        };
+        if let Ok(style) = ProgressStyle::with_template(
+            "{bar:40} {percent:>3}% of the controller samples [{elapsed_precise} < {eta}]",
+        ) {
+            b.set_style(style);
+        }
+        Progress {
+            bar: b,
+            lines: !bar,
+            total: total_samples,
+            done: AtomicU64::new(0),
+            started: Instant::now(),
+            next_line: Mutex::new(Self::QUIET_FOR),
+        }
     }
-    b
+
+    fn advance(&self, samples: u64) {
+        self.bar.inc(samples);
+        let done = self.done.fetch_add(samples, Ordering::Relaxed) + samples;
+        if !self.lines {
+            return;
+        }
+        let elapsed = self.started.elapsed();
+        let mut next = self.next_line.lock().unwrap_or_else(|e| e.into_inner());
+        if elapsed >= *next {
+            *next = elapsed + Self::LINE_EVERY;
+            let _ = writeln!(
+                std::io::stderr(),
+                "progress: {:.0} % of {} controller samples, {:.0} s elapsed",
+                100.0 * done as f64 / self.total.max(1) as f64,
+                self.total,
+                elapsed.as_secs_f64()
+            );
+        }
+    }
+
+    fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
 }
 
 /// Simulates scenarios in parallel; results in input order.
 fn simulate_all(
     scenarios: &[Scenario],
-    progress: bool,
+    progress_bar: bool,
 ) -> Result<Vec<(RunOutcome, f64)>, CommandError> {
-    let b = bar(scenarios.len() as u64, "scenarios", progress);
+    let mut total = 0u64;
+    for s in scenarios {
+        let size = s.timing().size().map_err(|e| CommandError::Run {
+            name: s.name.clone(),
+            source: e.into(),
+        })?;
+        total += size.steps;
+    }
+    let progress = Progress::new(total, progress_bar);
     let out = scenarios
         .par_iter()
         .map(|s| {
             let start = Instant::now();
-            let outcome = simulate(s).map_err(|e| format!("{}: {e}", s.name));
-            b.inc(1);
+            let outcome =
+                simulate_observed(s, &|n| progress.advance(n)).map_err(|e| CommandError::Run {
+                    name: s.name.clone(),
+                    source: e,
+                });
             outcome.map(|o| (o, start.elapsed().as_secs_f64()))
         })
         .collect::<Result<Vec<_>, _>>();
-    b.finish_and_clear();
+    progress.finish();
     out
 }
 
-/// CSV and figure of one run.
-fn write_run_artifacts(dir: &Path, s: &Scenario, o: &RunOutcome) -> Result<(), CommandError> {
-    let csv_path = dir.join(format!("{}.csv", s.name));
-    let file = fs::File::create(&csv_path).map_err(io_err(&csv_path))?;
-    let mut w = BufWriter::new(file);
-    write_csv(&mut w, o).map_err(io_err(&csv_path))?;
-    w.flush().map_err(io_err(&csv_path))?;
+/// CSV and figure of one run: `NAME.csv`, `NAME.png`, `NAME.svg`.
+fn write_run_artifacts(
+    dir: &mut OutputDir,
+    s: &Scenario,
+    o: &RunOutcome,
+) -> Result<(), OutputError> {
+    dir.write(&s.name.file("csv"), |w| write_csv(w, o))?;
     let title = format!(
         "{} — {} linearization, {}{}{}",
         s.name,
-        crate::output::linearization_name(s.controller.linearization),
-        s.condition(),
+        s.controller.linearization.name(),
+        s.condition().name(),
         if s.saturation() { ", saturated" } else { "" },
         match &o.divergence {
             Some(d) => format!(" — diverged at {:.3} s", d.time),
             None => String::new(),
         }
     );
-    run_figure(&dir.join(&s.name), &title, &o.samples)
-        .map_err(|e| format!("figure for {}: {e}", s.name))
+    dir.write_with_paths(&[&s.name.file("png"), &s.name.file("svg")], |p| {
+        run_figure(&p[0], &p[1], &title, &o.samples)
+    })
 }
 
-/// Prints a report line on stdout; a closed pipe (e.g. `quadsim paper | head`) is not an error.
-fn say(text: &str) {
+/// Prints a report line on stdout.
+fn say(text: &str) -> Result<(), CommandError> {
     let mut out = std::io::stdout().lock();
-    let _ = writeln!(out, "{text}");
+    writeln!(out, "{text}")
+        .and_then(|()| out.flush())
+        .map_err(CommandError::Stdout)
 }
 
-fn print_entry(e: &ResultEntry, wall: f64) {
+fn print_entry(e: &ResultEntry, wall: f64) -> Result<(), CommandError> {
     let indexes = match (&e.ise, e.isi) {
         (Some(ise), Some(isi)) => format!(
             "ISE x {:.3e} y {:.3e} z {:.3e} psi {:.3e}  ISI {isi:.2}",
@@ -101,24 +204,28 @@ fn print_entry(e: &ResultEntry, wall: f64) {
     say(&format!(
         "{:<16} {indexes}  ({wall:.2} s wall)  {status}",
         e.scenario
-    ));
+    ))
 }
 
-fn write_results(dir: &Path, entries: &[ResultEntry]) -> Result<(), CommandError> {
-    let json = serde_json::to_string_pretty(entries).map_err(|e| e.to_string())?;
-    write_file(&dir.join("results.json"), json.as_bytes())
+/// Writes the tables, then `results.json` last.
+fn write_tables_and_results(
+    mut dir: OutputDir,
+    entries: &[ResultEntry],
+) -> Result<(), CommandError> {
+    let tables = PaperTables::from_entries(entries);
+    dir.write_bytes("tables.md", tables_markdown(&tables).as_bytes())?;
+    dir.write_bytes("tables.tex", tables_latex(&tables).as_bytes())?;
+    let json = serde_json::to_string_pretty(entries)?;
+    dir.finish("results.json", json.as_bytes())?;
+    Ok(())
 }
 
-fn prepare(dir: &Path) -> Result<(), CommandError> {
-    fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))
-}
-
-/// `quadsim paper`: every paper scenario, then results.json, Tables II–III, figures, CSVs.
-pub fn paper(out: &Path, overrides: &[String], progress: bool) -> Result<(), CommandError> {
-    let scenarios = scenario::paper_scenarios(overrides).map_err(|e| e.to_string())?;
-    prepare(out)?;
+/// `quadsim paper`: every paper scenario, then CSVs, figures, Tables II–III and results.json.
+pub fn paper(opts: &RunOptions) -> Result<Completed, CommandError> {
+    let scenarios = scenario::paper_scenarios(&opts.overrides)?;
+    let mut dir = OutputDir::claim(&opts.out)?;
     let started = Instant::now();
-    let outcomes = simulate_all(&scenarios, progress)?;
+    let outcomes = simulate_all(&scenarios, opts.progress_bar)?;
     let simulated = started.elapsed().as_secs_f64();
     let entries: Vec<ResultEntry> = scenarios
         .iter()
@@ -126,18 +233,10 @@ pub fn paper(out: &Path, overrides: &[String], progress: bool) -> Result<(), Com
         .map(|(s, (o, _))| ResultEntry::new(s, o))
         .collect();
     for (e, (_, wall)) in entries.iter().zip(&outcomes) {
-        print_entry(e, *wall);
+        print_entry(e, *wall)?;
     }
-    write_results(out, &entries)?;
-    let tables = PaperTables::from_entries(&entries);
-    let md = tables_markdown(&tables);
-    write_file(&out.join("tables.md"), md.as_bytes())?;
-    write_file(&out.join("tables.tex"), tables_latex(&tables).as_bytes())?;
-    let b = bar(scenarios.len() as u64 + 1, "figures", progress);
     for (s, (o, _)) in scenarios.iter().zip(&outcomes) {
-        b.set_message(s.name.clone());
-        write_run_artifacts(out, s, o)?;
-        b.inc(1);
+        write_run_artifacts(&mut dir, s, o)?;
     }
     let saturated = |lin: Linearization| {
         scenarios
@@ -153,39 +252,44 @@ pub fn paper(out: &Path, overrides: &[String], progress: bool) -> Result<(), Com
         saturated(Linearization::Feedforward),
         saturated(Linearization::Feedback),
     ) {
-        comparison_figure(
-            &out.join("fig6_saturation"),
-            "Tracking errors with actuator saturation: feedforward (black) vs feedback (gray dashed)",
-            ff,
-            fb,
-        )?;
+        dir.write_with_paths(&["fig6_saturation.png", "fig6_saturation.svg"], |p| {
+            comparison_figure(
+                &p[0],
+                &p[1],
+                "Tracking errors with actuator saturation: feedforward (black) vs feedback (gray dashed)",
+                ff,
+                fb,
+            )
+        })?;
     }
-    b.finish_and_clear();
-    say(&format!("\n{md}"));
+    say(&format!(
+        "\n{}",
+        tables_markdown(&PaperTables::from_entries(&entries))
+    ))?;
     say(&format!(
         "simulated {} scenarios in {simulated:.2} s (wall, parallel); outputs in {}",
         scenarios.len(),
-        out.display()
-    ));
-    Ok(())
+        opts.out.display()
+    ))?;
+    write_tables_and_results(dir, &entries)?;
+    Ok(Completed {
+        diverged: entries.iter().filter(|e| e.diverged).count(),
+    })
 }
 
 /// `quadsim run FILE`: one scenario, same outputs.
-pub fn run(file: &Path, out: &Path, overrides: &[String]) -> Result<(), CommandError> {
-    let s = scenario::load_with_overrides(file, overrides).map_err(|e| e.to_string())?;
-    prepare(out)?;
-    let start = Instant::now();
-    let o = simulate(&s).map_err(|e| e.to_string())?;
-    let wall = start.elapsed().as_secs_f64();
-    let entry = ResultEntry::new(&s, &o);
-    print_entry(&entry, wall);
-    write_results(out, std::slice::from_ref(&entry))?;
-    let tables = PaperTables::from_entries(std::slice::from_ref(&entry));
-    write_file(&out.join("tables.md"), tables_markdown(&tables).as_bytes())?;
-    write_file(&out.join("tables.tex"), tables_latex(&tables).as_bytes())?;
-    write_run_artifacts(out, &s, &o)?;
-    say(&format!("outputs in {}", out.display()));
-    Ok(())
+pub fn run(file: &Path, opts: &RunOptions) -> Result<Completed, CommandError> {
+    let s = scenario::load_with_overrides(file, &opts.overrides)?;
+    let mut dir = OutputDir::claim(&opts.out)?;
+    let outcomes = simulate_all(std::slice::from_ref(&s), opts.progress_bar)?;
+    let (o, wall) = &outcomes[0];
+    let entry = ResultEntry::new(&s, o);
+    print_entry(&entry, *wall)?;
+    write_run_artifacts(&mut dir, &s, o)?;
+    say(&format!("outputs in {}", opts.out.display()))?;
+    let diverged = usize::from(entry.diverged);
+    write_tables_and_results(dir, &[entry])?;
+    Ok(Completed { diverged })
 }
 
 /// Options of `quadsim campaign`.
@@ -206,62 +310,57 @@ pub struct CampaignOptions {
     pub out: PathBuf,
 }
 
-/// Writes `path` through a temporary file in its directory renamed over it, so that `path` is
-/// either absent, its earlier version, or complete.
-fn write_replacing(
-    path: &Path,
-    write: impl FnOnce(&mut BufWriter<fs::File>) -> Result<(), CommandError>,
-) -> Result<(), CommandError> {
-    let name = path
-        .file_name()
-        .map_or_else(|| "output".into(), |n| n.to_string_lossy().into_owned());
-    let tmp = path.with_file_name(format!(".{name}.tmp"));
-    let result = (|| {
-        let mut w = BufWriter::new(fs::File::create(&tmp).map_err(io_err(&tmp))?);
-        write(&mut w)?;
-        let file = w.into_inner().map_err(|e| io_err(&tmp)(e.into_error()))?;
-        file.sync_all().map_err(io_err(&tmp))?;
-        fs::rename(&tmp, path).map_err(io_err(path))
-    })();
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
-    }
-    result
-}
-
-/// Writes a merged campaign's `campaign.json` and `campaign_summary.md` into `out` and prints
-/// the summary.
-fn write_campaign(out: &Path, merged: &campaign::CampaignOutput) -> Result<(), CommandError> {
-    prepare(out)?;
+/// Writes a merged campaign's `campaign_summary.md`, then `campaign.json` (last: its presence
+/// means the campaign is complete), and prints the summary.
+fn write_campaign(
+    mut dir: OutputDir,
+    merged: &campaign::CampaignOutput,
+) -> Result<Completed, CommandError> {
     let md = merged.summary_markdown();
-    write_replacing(&out.join("campaign_summary.md"), |w| {
-        w.write_all(md.as_bytes()).map_err(|e| e.to_string())
+    dir.write_bytes("campaign_summary.md", md.as_bytes())?;
+    say(&md)?;
+    // Streamed (10⁶ runs are ~800 MB of JSON); the last file written, as `finish` would.
+    dir.write("campaign.json", |w| {
+        merged.write_json(w).map_err(std::io::Error::other)
     })?;
-    // campaign.json last: its presence means the campaign is complete.
-    write_replacing(&out.join("campaign.json"), |w| merged.write_json(w))?;
-    say(&md);
-    Ok(())
+    Ok(Completed {
+        diverged: merged.runs.iter().filter(|r| r.diverged).count(),
+    })
 }
 
 /// `quadsim campaign`: a seeded Monte Carlo campaign, or one shard of it, streamed run by run to
 /// `OUT/runs.jsonl`; the whole campaign (shard 1/1) is then merged into campaign.json and its
-/// summary.
-pub fn campaign(opts: &CampaignOptions, progress: bool) -> Result<(), CommandError> {
-    let c = Campaign::resolve(opts.file.as_deref(), opts.runs, opts.seed)
-        .map_err(|e| e.to_string())?;
+/// summary. Without `--resume` an existing stream is refused (it holds finished runs); with it,
+/// the directory's other outputs are replaced and the stream continued.
+pub fn campaign(opts: &CampaignOptions, progress_bar: bool) -> Result<Completed, CommandError> {
+    let c = Campaign::resolve(opts.file.as_deref(), opts.runs, opts.seed)?;
+    let stream = opts.out.join(campaign::STREAM_FILE);
+    let mut dir = if opts.resume {
+        OutputDir::claim_keeping(&opts.out, &[campaign::STREAM_FILE])?
+    } else if stream.exists() {
+        return Err(CommandError::Campaign(format!(
+            "{} holds the finished runs of a campaign: pass --resume to continue it, or choose \
+             another --out",
+            stream.display()
+        )));
+    } else {
+        OutputDir::claim(&opts.out)?
+    };
+    let stream = dir.in_place(campaign::STREAM_FILE)?;
     let start = Instant::now();
     let report = campaign::run_shard_to_file(
         &c,
         opts.shard,
-        &opts.out,
+        &stream,
         opts.resume,
         opts.threads,
-        if progress {
-            Progress::Bar
+        if progress_bar {
+            campaign::Progress::Bar
         } else {
-            Progress::Lines
+            campaign::Progress::Lines
         },
-    )?;
+    )
+    .map_err(CommandError::Campaign)?;
     let wall = start.elapsed().as_secs_f64();
     let kept = match (report.kept, report.cut_bytes) {
         (0, 0) => String::new(),
@@ -274,36 +373,60 @@ pub fn campaign(opts: &CampaignOptions, progress: bool) -> Result<(), CommandErr
         "shard {}: {} runs in {wall:.2} s (wall){kept}; stream {}",
         opts.shard,
         report.ran,
-        report.stream.display()
-    ));
-    if opts.shard == Shard::WHOLE {
-        let merged = campaign::merge(vec![
-            campaign::read_stream(&report.stream).map_err(|e| e.to_string())?
-        ])
-        .map_err(|e| e.to_string())?;
-        write_campaign(&opts.out, &merged)?;
-        say(&format!("outputs in {}", opts.out.display()));
-    } else {
-        say("merge the shards' output directories with `quadsim merge DIR... --out DIR`");
+        stream.display()
+    ))?;
+    if opts.shard != Shard::WHOLE {
+        say("merge the shards' output directories with `quadsim merge DIR... --out DIR`")?;
+        return Ok(Completed { diverged: 0 });
     }
-    Ok(())
+    let read = campaign::read_stream(&stream).map_err(|e| CommandError::Campaign(e.to_string()))?;
+    let merged = campaign::merge(vec![read]).map_err(|e| CommandError::Campaign(e.to_string()))?;
+    let done = write_campaign(dir, &merged)?;
+    say(&format!("outputs in {}", opts.out.display()))?;
+    Ok(done)
+}
+
+/// The directory of a `merge` input (a directory, or a stream file in one).
+fn input_dir(input: &Path) -> PathBuf {
+    if input.is_dir() {
+        input.to_path_buf()
+    } else {
+        input
+            .parent()
+            .unwrap_or_else(|| Path::new("."))
+            .to_path_buf()
+    }
 }
 
 /// `quadsim merge`: the shard streams in `inputs` (directories or stream files) merged into
-/// `out`'s campaign.json and summary, as the unsharded campaign writes them.
-pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<(), CommandError> {
+/// `out`'s campaign.json and summary, as the unsharded campaign writes them. `out` may not be
+/// the directory of an input (claiming it would replace that shard's stream).
+pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<Completed, CommandError> {
     let streams = inputs
         .iter()
         .map(|p| campaign::read_stream(p))
         .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| e.to_string())?;
-    let merged = campaign::merge(streams).map_err(|e| e.to_string())?;
-    write_campaign(out, &merged)?;
+        .map_err(|e| CommandError::Campaign(e.to_string()))?;
+    if let Ok(out_real) = out.canonicalize() {
+        if let Some(input) = inputs
+            .iter()
+            .find(|p| input_dir(p).canonicalize().is_ok_and(|d| d == out_real))
+        {
+            return Err(CommandError::Campaign(format!(
+                "--out {} is the directory of the input {}: merge into another directory",
+                out.display(),
+                input.display()
+            )));
+        }
+    }
+    let merged = campaign::merge(streams).map_err(|e| CommandError::Campaign(e.to_string()))?;
+    let dir = OutputDir::claim(out)?;
+    let done = write_campaign(dir, &merged)?;
     say(&format!(
         "{} runs from {} streams; outputs in {}",
         merged.runs.len(),
         inputs.len(),
         out.display()
-    ));
-    Ok(())
+    ))?;
+    Ok(done)
 }

@@ -205,17 +205,16 @@ fn a_stream_is_resumed_after_a_cut_and_refused_without_resume_or_for_another_cam
     let dir = tempfile::tempdir().unwrap();
     let c = campaign(dir.path(), 9, 4);
     let shard = Shard::new(2, 2).unwrap();
-    let full = dir.path().join("full");
+    let full = dir.path().join("full.jsonl");
     let report = run_shard_to_file(&c, shard, &full, false, Some(2), Progress::Hidden).unwrap();
     assert_eq!((report.kept, report.ran, report.cut_bytes), (0, 4, 0));
     let full_stream = read_stream(&full).unwrap();
 
     // Interrupted: the header, two complete runs and half of a third.
-    let cut = dir.path().join("cut");
-    std::fs::create_dir(&cut).unwrap();
-    let text = std::fs::read_to_string(full.join(STREAM_FILE)).unwrap();
+    let cut = dir.path().join("cut.jsonl");
+    let text = std::fs::read_to_string(&full).unwrap();
     let ends: Vec<usize> = text.match_indices('\n').map(|(i, _)| i + 1).collect();
-    std::fs::write(cut.join(STREAM_FILE), &text[..ends[2] + 20]).unwrap();
+    std::fs::write(&cut, &text[..ends[2] + 20]).unwrap();
 
     let err = run_shard_to_file(&c, shard, &cut, false, Some(2), Progress::Hidden).unwrap_err();
     assert!(err.contains("--resume"), "{err}");
@@ -345,6 +344,31 @@ fn the_cli_merge_of_shards_writes_the_unsharded_files() {
             "{name}"
         );
     }
+    // Run again into a directory holding a stream: refused without --resume, stream intact.
+    let shard1 = dir.path().join("shard1");
+    let before = std::fs::read(shard1.join(STREAM_FILE)).unwrap();
+    let out = quadsim()
+        .arg("campaign")
+        .arg(&file)
+        .args(["--shard", "1/2", "--out"])
+        .arg(&shard1)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--resume"));
+    assert_eq!(std::fs::read(shard1.join(STREAM_FILE)).unwrap(), before);
+    // Merging into an input's directory would replace its stream: refused.
+    let out = quadsim()
+        .arg("merge")
+        .arg(&shard1)
+        .arg(dir.path().join("shard2"))
+        .arg("--out")
+        .arg(&shard1)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("is the directory of the input"));
+    assert_eq!(std::fs::read(shard1.join(STREAM_FILE)).unwrap(), before);
     // One shard alone: an error, nothing written.
     let partial = dir.path().join("partial");
     let out = quadsim()

@@ -359,29 +359,27 @@ fn reopen_stream(
     Ok((file, kept, count, tail.cut_bytes))
 }
 
-/// Runs `shard` of `campaign`, appending every finished run to `dir/`[`STREAM_FILE`] as it
+/// Runs `shard` of `campaign`, appending every finished run to the stream `path` as it
 /// completes. Without `resume` the stream must not exist yet; with it, an existing stream of the
 /// same campaign and shard is continued (its complete runs kept, a partial last line cut off)
-/// and a missing one is started.
+/// and a missing one is started. (`quadsim campaign` gives `OUT/`[`STREAM_FILE`].)
 pub fn run_shard_to_file(
     campaign: &Campaign,
     shard: Shard,
-    dir: &Path,
+    path: &Path,
     resume: bool,
     threads: Option<usize>,
     progress: Progress,
 ) -> Result<ShardReport, String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-    let path = dir.join(STREAM_FILE);
     let header = StreamHeader::new(campaign, shard);
     let write_err = |e: std::io::Error| format!("cannot write {}: {e}", path.display());
     let (mut file, kept, kept_count, cut_bytes) = if resume && path.exists() {
-        reopen_stream(&path, &header)?
+        reopen_stream(path, &header)?
     } else {
         let mut file = OpenOptions::new()
             .write(true)
             .create_new(true)
-            .open(&path)
+            .open(path)
             .map_err(|e| match e.kind() {
                 std::io::ErrorKind::AlreadyExists => format!(
                     "{} exists: pass --resume to continue that campaign, or choose another --out",
@@ -413,7 +411,7 @@ pub fn run_shard_to_file(
     )?;
     file.sync_data().map_err(write_err)?;
     Ok(ShardReport {
-        stream: path.clone(),
+        stream: path.to_path_buf(),
         kept: kept_count,
         ran,
         cut_bytes,
