@@ -36,6 +36,14 @@ export -f shards
 export bin n work
 timed "$n runs, 8 shards in turn + merge, 2 threads" bash -c shards
 cmp "$work/n1/campaign.json" "$work/n8/campaign.json"
+empty() { # the fixed cost of a shard: 20 shards without a run (start, load, header, exit)
+  for k in $(seq 1 20); do
+    rm -rf "$work/empty"
+    "$bin" campaign --runs 1 --seed 1 --shard 2/2 --out "$work/empty"
+  done
+}
+export -f empty
+timed "20 empty shards (fixed cost of a shard x 20)" bash -c empty
 python3 "$here/synth_streams.py" "$work/thousand/runs.jsonl" 1000000 8 "$work/synth"
 timed "merge of 10^6 runs (8 streams, $(du -sh "$work/synth" | cut -f1))" "$bin" merge "$work"/synth/shard-* --out "$work/merged"
 echo "campaign.json of 10^6 runs: $(du -h "$work/merged/campaign.json" | cut -f1)"
