@@ -21,8 +21,9 @@ Exit status:
   130, 143  interrupted by SIGINT, SIGTERM: temporary files removed, no results.json
 
 Output directories: a new or empty directory, or one quadsim wrote before (its earlier outputs
-are removed as a whole first); any other directory is refused. results.json (campaign.json) is
-written last: its presence means the command finished. Limits: scenarios/README.md.";
+are removed as a whole first; a campaign's runs.jsonl is kept only with --resume, and without
+it refused); any other directory is refused. results.json (campaign.json) is written last: its
+presence means the command finished. Limits: scenarios/README.md.";
 
 /// Simulator and case study of the flatness-based HOSM quadrotor controller
 /// (Bascetta & Incremona, ECC 2021).
