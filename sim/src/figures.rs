@@ -45,10 +45,15 @@ fn ensure_font() {
     });
 }
 
-type DrawResult = Result<(), String>;
+/// A figure could not be drawn or written (the plotting backend's message).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct FigureError(String);
 
-fn err<E: std::fmt::Debug>(e: E) -> String {
-    format!("{e:?}")
+type DrawResult = Result<(), FigureError>;
+
+fn err<E: std::fmt::Display>(e: E) -> FigureError {
+    FigureError(e.to_string())
 }
 
 /// Min/max of the values with a 5 % margin (a unit range around a constant signal).

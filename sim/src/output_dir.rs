@@ -250,7 +250,12 @@ impl OutputDir {
         };
         let file = {
             let mut registry = temporaries();
-            let file = File::create(&tmp).map_err(failed)?;
+            // A new file: never one planted under the temporary's name (or a link).
+            let file = File::options()
+                .write(true)
+                .create_new(true)
+                .open(&tmp)
+                .map_err(failed)?;
             registry.push(tmp.clone());
             file
         };

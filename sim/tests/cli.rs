@@ -271,4 +271,20 @@ fn a_write_fault_removes_what_it_began() {
         "{stderr}"
     );
     check_dir(&dir.path().join("out"), false);
+    // A small CSV (10 Hz) passes; the figure's PNG (≈ 500 kB) does not: the renderer's error is
+    // reported and both of its temporaries (PNG, SVG) are removed.
+    let hover = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenarios/hover.toml");
+    let o = sh(&format!(
+        "trap '' XFSZ; ulimit -f 400; exec $Q run {hover} --set simulation.output_rate=10 --out {d}/fig"
+    ));
+    no_panic(&o);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stderr).contains("cannot write hover.png, hover.svg"),
+        "{}",
+        text(&o.stderr)
+    );
+    let fig = dir.path().join("fig");
+    check_dir(&fig, false);
+    assert!(fig.join("hover.csv").exists() && !fig.join("hover.png").exists());
 }
