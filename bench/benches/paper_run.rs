@@ -18,7 +18,7 @@ fn paper_run(c: &mut Criterion) {
     let scenario = paper_scenarios(&[])
         .expect("the compiled-in paper scenarios parse")
         .into_iter()
-        .find(|s| s.name == SCENARIO)
+        .find(|s| s.name() == SCENARIO)
         .expect("fb_nominal is a paper scenario");
     let check = simulate(&scenario).expect("fb_nominal sets up");
     assert!(

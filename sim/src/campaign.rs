@@ -12,6 +12,7 @@ use crate::metrics::Axes;
 use crate::run::simulate;
 use crate::scenario::{self, Scenario, ScenarioError};
 use indicatif::{ProgressBar, ProgressStyle};
+use quad_controller::Params;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -170,8 +171,9 @@ impl Campaign {
         })
     }
 
-    /// The scenario of run `index` and what was drawn for it.
-    pub fn run_scenario(&self, index: usize) -> (Scenario, RunDraw) {
+    /// The scenario of run `index` and what was drawn for it (an error only if a draw range
+    /// admits values the scenario refuses).
+    pub fn run_scenario(&self, index: usize) -> Result<(Scenario, RunDraw), ScenarioError> {
         let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
         rng.set_stream(index as u64);
         let mut uniform = |r: Option<[f64; 2]>, current: f64| {
@@ -179,14 +181,15 @@ impl Campaign {
             let u: f64 = rng.random();
             r.map_or(current, |[lo, hi]| lo + (hi - lo) * u)
         };
-        let nominal = self.base.controller.nominal;
-        let base_mass_factor = self.base.plant.mass / nominal.mass;
-        let base_inertia_factor = self.base.plant.inertia[0] / nominal.inertia[0];
+        let nominal = self.base.controller().nominal;
+        let base_mass_factor = self.base.plant().mass / nominal.mass;
+        let base_inertia_factor = self.base.plant().inertia[0] / nominal.inertia[0];
         let mass_factor = uniform(self.draws.mass_factor, base_mass_factor);
         let inertia_factor = uniform(self.draws.inertia_factor, base_inertia_factor);
         let base_dist = self
             .base
-            .disturbance
+            .disturbance()
+            .copied()
             .unwrap_or(SinusoidalDisturbance::PAPER);
         let force_amplitude = uniform(self.draws.force_amplitude, base_dist.force_amplitude);
         let moment_amplitude = uniform(self.draws.moment_amplitude, base_dist.moment_amplitude);
@@ -203,32 +206,41 @@ impl Campaign {
                 .then_some([-core::f64::consts::PI, core::f64::consts::PI]);
             *slot = uniform(range, current);
         }
-        let mut s = self.base.clone();
-        s.name = self.base.name.numbered(index);
-        s.plant.mass = nominal.mass * mass_factor;
-        s.plant.inertia = nominal.inertia.map(|i| i * inertia_factor);
+        let plant = Params {
+            mass: nominal.mass * mass_factor,
+            inertia: nominal.inertia.map(|i| i * inertia_factor),
+            ..*self.base.plant()
+        };
         let disturbance_drawn = self.draws.force_amplitude.is_some()
             || self.draws.moment_amplitude.is_some()
             || self.draws.random_phases;
-        if self.base.disturbance.is_some() || disturbance_drawn {
-            s.disturbance = Some(SinusoidalDisturbance {
+        let disturbance = if self.base.disturbance().is_some() || disturbance_drawn {
+            Some(SinusoidalDisturbance {
                 force_amplitude,
                 moment_amplitude,
                 frequency_hz: base_dist.frequency_hz,
                 force_phases: [phases[0], phases[1], phases[2]],
                 moment_phases: [phases[3], phases[4], phases[5]],
-            });
-        }
+            })
+        } else {
+            self.base.disturbance().copied()
+        };
         // Campaign runs keep only their indexes: record the time series at 1 Hz.
-        s.output_rate = 1.0;
+        let s = self
+            .base
+            .clone()
+            .with_name(self.base.name().numbered(index))
+            .with_plant(plant)?
+            .with_disturbance(disturbance)?
+            .with_output_rate(1.0)?;
         let draw = RunDraw {
             mass_factor,
             inertia_factor,
-            force_amplitude: s.disturbance.map_or(0.0, |d| d.force_amplitude),
-            moment_amplitude: s.disturbance.map_or(0.0, |d| d.moment_amplitude),
+            force_amplitude: s.disturbance().map_or(0.0, |d| d.force_amplitude),
+            moment_amplitude: s.disturbance().map_or(0.0, |d| d.moment_amplitude),
             phases,
         };
-        (s, draw)
+        Ok((s, draw))
     }
 }
 
@@ -364,7 +376,7 @@ pub fn run_campaign(
         (0..campaign.runs)
             .into_par_iter()
             .map(|index| {
-                let (scenario, draw) = campaign.run_scenario(index);
+                let (scenario, draw) = campaign.run_scenario(index).map_err(|e| e.to_string())?;
                 let outcome = simulate(&scenario).map_err(|e| e.to_string());
                 bar.inc(1);
                 outcome.map(|o| RunResult {
@@ -404,7 +416,7 @@ pub fn summarize(campaign: &Campaign, results: &[RunResult]) -> Summary {
         ("max_abs_psi", |r| r.max_abs_error.map(|a| a.psi)),
     ];
     Summary {
-        base: campaign.base.name.to_string(),
+        base: campaign.base.name().to_string(),
         overrides: campaign.overrides.clone(),
         runs: results.len(),
         seed: campaign.seed,
@@ -467,26 +479,26 @@ mod tests {
     #[test]
     fn draws_are_per_run_and_independent_of_enabled_draws() {
         let c = Campaign::default_with(4, 42).unwrap();
-        let (_, a0) = c.run_scenario(0);
-        let (_, a1) = c.run_scenario(1);
+        let (_, a0) = c.run_scenario(0).unwrap();
+        let (_, a1) = c.run_scenario(1).unwrap();
         assert_ne!(a0, a1);
-        assert_eq!(c.run_scenario(0).1, a0);
+        assert_eq!(c.run_scenario(0).unwrap().1, a0);
         assert!((0.9..=1.1).contains(&a0.mass_factor));
         let mut fewer = c.clone();
         fewer.draws.mass_factor = None;
-        let (s, b0) = fewer.run_scenario(0);
+        let (s, b0) = fewer.run_scenario(0).unwrap();
         assert_eq!(b0.inertia_factor, a0.inertia_factor);
         assert_relative_eq!(b0.mass_factor, 1.1, max_relative = 1e-12); // fb_perturbed's plant
-        assert_relative_eq!(s.plant.mass, 0.55, max_relative = 1e-12);
+        assert_relative_eq!(s.plant().mass, 0.55, max_relative = 1e-12);
     }
 
     #[test]
     fn default_campaign_runs_fb_perturbed_at_time_scale_two() {
         let c = Campaign::default_with(1, 0).unwrap();
-        assert_eq!(c.base.name, DEFAULT_BASE);
-        assert_eq!(c.base.controller.hosm.time_scales, [2.0; 4]);
+        assert_eq!(c.base.name(), DEFAULT_BASE);
+        assert_eq!(c.base.controller().hosm.time_scales, [2.0; 4]);
         assert_eq!(c.overrides, default_overrides());
-        assert_relative_eq!(c.base.plant.mass, 0.55, max_relative = 1e-12);
+        assert_relative_eq!(c.base.plant().mass, 0.55, max_relative = 1e-12);
     }
 
     #[test]
@@ -499,16 +511,16 @@ mod tests {
         };
         // No base: the default campaign's base, overrides included.
         let c = load("runs = 3\n").unwrap();
-        assert_eq!(c.base.controller.hosm.time_scales, [2.0; 4]);
+        assert_eq!(c.base.controller().hosm.time_scales, [2.0; 4]);
         // A named base as it is ...
         let c = load("base = \"fb_perturbed\"\n").unwrap();
-        assert_eq!(c.base.controller.hosm.time_scales, [1.0; 4]);
+        assert_eq!(c.base.controller().hosm.time_scales, [1.0; 4]);
         assert!(c.overrides.is_empty());
         // ... or with its own overrides, validated like `--set`.
         let c =
             load("base = \"ff_nominal\"\nset = [\"controller.time_scales=[1.5,1.5,1.5,1.5]\"]\n")
                 .unwrap();
-        assert_eq!(c.base.controller.hosm.time_scales, [1.5; 4]);
+        assert_eq!(c.base.controller().hosm.time_scales, [1.5; 4]);
         let err = load("set = [\"controller.time_scales=[-1,1,1,1]\"]\n").unwrap_err();
         assert!(err.to_string().contains("time_scales"), "{err}");
         assert!(load("sett = []\n").is_err());

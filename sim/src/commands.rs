@@ -135,7 +135,7 @@ fn simulate_all(
     let mut total = 0u64;
     for s in scenarios {
         let size = s.timing().size().map_err(|e| CommandError::Run {
-            name: s.name.clone(),
+            name: s.name().clone(),
             source: e.into(),
         })?;
         total += size.steps;
@@ -147,7 +147,7 @@ fn simulate_all(
             let start = Instant::now();
             let outcome =
                 simulate_observed(s, &|n| progress.advance(n)).map_err(|e| CommandError::Run {
-                    name: s.name.clone(),
+                    name: s.name().clone(),
                     source: e,
                 });
             outcome.map(|o| (o, start.elapsed().as_secs_f64()))
@@ -163,11 +163,11 @@ fn write_run_artifacts(
     s: &Scenario,
     o: &RunOutcome,
 ) -> Result<(), OutputError> {
-    dir.write(&s.name.file("csv"), |w| write_csv(w, o))?;
+    dir.write(&s.name().file("csv"), |w| write_csv(w, o))?;
     let title = format!(
         "{} — {} linearization, {}{}{}",
-        s.name,
-        s.controller.linearization.name(),
+        s.name(),
+        s.controller().linearization.name(),
         s.condition().name(),
         if s.saturation() { ", saturated" } else { "" },
         match &o.divergence {
@@ -175,7 +175,7 @@ fn write_run_artifacts(
             None => String::new(),
         }
     );
-    dir.write_with_paths(&[&s.name.file("png"), &s.name.file("svg")], |p| {
+    dir.write_with_paths(&[&s.name().file("png"), &s.name().file("svg")], |p| {
         run_figure(&p[0], &p[1], &title, &o.samples)
     })
 }
@@ -241,7 +241,7 @@ pub fn paper(opts: &RunOptions) -> Result<Completed, CommandError> {
         scenarios
             .iter()
             .zip(&outcomes)
-            .find(|(s, _)| s.saturation() && s.controller.linearization == lin)
+            .find(|(s, _)| s.saturation() && s.controller().linearization == lin)
             .map(|(_, (o, _))| Trace {
                 samples: &o.samples,
                 diverged_at: o.divergence.as_ref().map(|d| d.time),

@@ -59,24 +59,24 @@ impl ResultEntry {
     pub fn new(scenario: &Scenario, outcome: &RunOutcome) -> Self {
         let m: Option<&Metrics> = outcome.metrics.as_ref();
         ResultEntry {
-            linearization: scenario.controller.linearization,
+            linearization: scenario.controller().linearization,
             condition: scenario.condition(),
             saturation: scenario.saturation(),
             diverged: outcome.divergence.is_some(),
             ise: m.map(|m| m.ise),
             isi: m.map(|m| m.isi),
-            scenario: scenario.name.clone(),
+            scenario: scenario.name().clone(),
             rms: m.map(|m| m.rms),
             max_abs_error: m.map(|m| m.max_abs),
-            window: [scenario.metrics_start, scenario.end_time],
+            window: [scenario.metrics_start(), scenario.end_time()],
             divergence: outcome.divergence.as_ref().map(|d| DivergenceEntry {
                 time: d.time,
                 cause: d.cause.to_string(),
             }),
             saturated_fraction: outcome.saturated_fraction,
-            sample_time: scenario.controller.sample_time,
-            substeps: scenario.substeps,
-            end_time: scenario.end_time,
+            sample_time: scenario.controller().sample_time,
+            substeps: scenario.substeps(),
+            end_time: scenario.end_time(),
         }
     }
 }

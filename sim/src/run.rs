@@ -126,11 +126,11 @@ fn tracking_error(chi: &[f64; 12], jet: &[f64; 18]) -> [f64; 4] {
 
 /// The plant state at `t` for the scenario's initial-state choice.
 pub fn initial_state(scenario: &Scenario) -> [f64; 12] {
-    match scenario.initial_state {
-        InitialState::Explicit(chi) => chi,
+    match scenario.initial_state() {
+        InitialState::Explicit(chi) => *chi,
         InitialState::OnReference => {
-            let jet = scenario.reference.jet(0.0);
-            quadflat::maps::flat_to_state(&jet, &scenario.plant.to_array()).chi
+            let jet = scenario.reference().jet(0.0);
+            quadflat::maps::flat_to_state(&jet, &scenario.plant().to_array()).chi
         }
     }
 }
@@ -140,7 +140,7 @@ fn check_state(chi: &[f64; 12], scenario: &Scenario) -> Option<DivergenceCause> 
         return Some(DivergenceCause::NonFiniteState);
     }
     let (phi, theta) = (chi[3], chi[4]);
-    let bound = scenario.divergence.max_tilt;
+    let bound = scenario.divergence().max_tilt;
     if phi.abs() >= bound || theta.abs() >= bound {
         return Some(DivergenceCause::TiltOutOfDomain { phi, theta });
     }
@@ -176,19 +176,19 @@ pub fn simulate_observed(
     progress: &dyn Fn(u64),
 ) -> Result<RunOutcome, RunError> {
     let size = scenario.timing().size()?;
-    let mut controller = Controller::new(scenario.controller)?;
-    let ts = scenario.controller.sample_time;
+    let mut controller = Controller::new(*scenario.controller())?;
+    let ts = scenario.controller().sample_time;
     let plant = Plant {
-        params: scenario.plant,
+        params: *scenario.plant(),
         disturbance: scenario
-            .disturbance
-            .map(|d| d.evaluator(ts / f64::from(scenario.substeps))),
+            .disturbance()
+            .map(|d| d.evaluator(ts / f64::from(scenario.substeps()))),
     };
-    let mut noise = scenario.noise.as_ref().map(NoiseSource::new);
+    let mut noise = scenario.noise().map(NoiseSource::new);
     let (steps, decimation) = (size.steps, size.decimation);
     // Grows as it is filled (at most `size.rows`): nothing is reserved from the end time.
     let mut samples = Vec::new();
-    let mut metrics = MetricsAccumulator::new(scenario.metrics_start);
+    let mut metrics = MetricsAccumulator::new(scenario.metrics_start());
     let mut chi = initial_state(scenario);
     let mut saturated_steps = 0u64;
     let mut divergence = None;
@@ -197,7 +197,7 @@ pub fn simulate_observed(
         None => *chi,
     };
 
-    let jet0 = scenario.reference.jet(0.0);
+    let jet0 = scenario.reference().jet(0.0);
     if let Err(e) = controller.reset(0.0, &measure(&chi), &jet0) {
         divergence = Some(Divergence {
             time: 0.0,
@@ -209,9 +209,9 @@ pub fn simulate_observed(
     let mut until_recorded = 0u64;
     while divergence.is_none() && k < steps {
         let t = k as f64 * ts;
-        let jet = scenario.reference.jet(t);
+        let jet = scenario.reference().jet(t);
         let error = tracking_error(&chi, &jet);
-        if let Some(cause) = check_error(&error, &scenario.divergence) {
+        if let Some(cause) = check_error(&error, scenario.divergence()) {
             divergence = Some(Divergence { time: t, cause });
             break;
         }
@@ -244,7 +244,14 @@ pub fn simulate_observed(
         }
         until_recorded -= 1;
         metrics.add_held_input(t, ts, input);
-        plant.advance(t, &mut chi, command.u1, &command.u2, ts, scenario.substeps);
+        plant.advance(
+            t,
+            &mut chi,
+            command.u1,
+            &command.u2,
+            ts,
+            scenario.substeps(),
+        );
         k += 1;
         if k % PROGRESS_INTERVAL == 0 {
             progress(PROGRESS_INTERVAL);
@@ -259,7 +266,7 @@ pub fn simulate_observed(
     let metrics = if divergence.is_none() {
         // Close the trapezoid at the end time.
         let t = steps as f64 * ts;
-        let error = tracking_error(&chi, &scenario.reference.jet(t));
+        let error = tracking_error(&chi, &scenario.reference().jet(t));
         metrics.add_error(t, error);
         Some(metrics.finish()?)
     } else {

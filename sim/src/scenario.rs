@@ -23,35 +23,147 @@ use std::path::{Path, PathBuf};
 /// Largest scenario (or campaign) file [bytes].
 pub const MAX_FILE_BYTES: u64 = 1 << 20;
 
-/// A fully resolved scenario, ready to simulate.
+/// A fully resolved scenario, ready to simulate. Its fields are read through accessors and
+/// changed only through the validating `with_*` methods, so a scenario that exists is valid
+/// (values in range, run bounds held, a valid name).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scenario {
     /// Short name (file stem by default): the stem of the output files.
-    pub name: ScenarioName,
+    name: ScenarioName,
     /// Free text.
-    pub description: String,
+    description: String,
     /// End time of the run [s] (the paper does not state it; default 40).
-    pub end_time: f64,
+    end_time: f64,
     /// RK4 sub-steps per controller sample (default 1).
-    pub substeps: u32,
+    substeps: u32,
     /// Rate of the recorded time series [Hz] (CSV and figures; default 200).
-    pub output_rate: f64,
+    output_rate: f64,
     /// The controller, including its nominal model and the actuator limits.
-    pub controller: ControllerConfig,
+    controller: ControllerConfig,
     /// The plant's parameters (the "real" vehicle).
-    pub plant: Params,
+    plant: Params,
     /// The reference trajectory.
-    pub reference: Reference,
+    reference: Reference,
     /// The initial plant state.
-    pub initial_state: InitialState,
+    initial_state: InitialState,
     /// Additive input disturbance, if any.
-    pub disturbance: Option<SinusoidalDisturbance>,
+    disturbance: Option<SinusoidalDisturbance>,
     /// Measurement noise, if any.
-    pub noise: Option<MeasurementNoise>,
+    noise: Option<MeasurementNoise>,
     /// Start of the metrics window [s] (paper: 10).
-    pub metrics_start: f64,
+    metrics_start: f64,
     /// Divergence bounds.
-    pub divergence: DivergenceLimits,
+    divergence: DivergenceLimits,
+}
+
+impl Scenario {
+    /// Short name (file stem by default): the stem of the output files.
+    pub fn name(&self) -> &ScenarioName {
+        &self.name
+    }
+
+    /// Free text.
+    pub fn description(&self) -> &str {
+        &self.description
+    }
+
+    /// End time of the run [s] (the paper does not state it; default 40).
+    pub fn end_time(&self) -> f64 {
+        self.end_time
+    }
+
+    /// RK4 sub-steps per controller sample (default 1).
+    pub fn substeps(&self) -> u32 {
+        self.substeps
+    }
+
+    /// Rate of the recorded time series [Hz] (CSV and figures; default 200).
+    pub fn output_rate(&self) -> f64 {
+        self.output_rate
+    }
+
+    /// The controller, including its nominal model and the actuator limits.
+    pub fn controller(&self) -> &ControllerConfig {
+        &self.controller
+    }
+
+    /// The plant's parameters (the "real" vehicle).
+    pub fn plant(&self) -> &Params {
+        &self.plant
+    }
+
+    /// The reference trajectory.
+    pub fn reference(&self) -> &Reference {
+        &self.reference
+    }
+
+    /// The initial plant state.
+    pub fn initial_state(&self) -> &InitialState {
+        &self.initial_state
+    }
+
+    /// Additive input disturbance, if any.
+    pub fn disturbance(&self) -> Option<&SinusoidalDisturbance> {
+        self.disturbance.as_ref()
+    }
+
+    /// Measurement noise, if any.
+    pub fn noise(&self) -> Option<&MeasurementNoise> {
+        self.noise.as_ref()
+    }
+
+    /// Start of the metrics window [s] (paper: 10).
+    pub fn metrics_start(&self) -> f64 {
+        self.metrics_start
+    }
+
+    /// Divergence bounds.
+    pub fn divergence(&self) -> &DivergenceLimits {
+        &self.divergence
+    }
+
+    /// The same scenario under another name.
+    pub fn with_name(mut self, name: ScenarioName) -> Scenario {
+        self.name = name;
+        self
+    }
+
+    /// The same scenario with another plant (positive, finite mass, gravity and inertias).
+    pub fn with_plant(mut self, plant: Params) -> Result<Scenario, ScenarioError> {
+        self.plant = checked_params("plant", plant)?;
+        Ok(self)
+    }
+
+    /// The same scenario with another disturbance (non-negative amplitudes and frequency,
+    /// finite phases).
+    pub fn with_disturbance(
+        mut self,
+        disturbance: Option<SinusoidalDisturbance>,
+    ) -> Result<Scenario, ScenarioError> {
+        self.disturbance = disturbance.map(checked_disturbance).transpose()?;
+        Ok(self)
+    }
+
+    /// The same scenario recorded at another rate (positive, at most the controller rate, within
+    /// the row bound).
+    pub fn with_output_rate(mut self, rate: f64) -> Result<Scenario, ScenarioError> {
+        self.output_rate = positive("simulation.output_rate", rate)?;
+        self.check_timing()?;
+        Ok(self)
+    }
+
+    /// The run bounds and the recorded rate against the controller rate.
+    fn check_timing(&self) -> Result<(), ScenarioError> {
+        self.timing().size()?;
+        if self.output_rate * self.controller.sample_time > 1.0 + 1e-12 {
+            return Err(invalid(
+                "simulation.output_rate",
+                number(self.output_rate),
+                "at most the controller rate 1/controller.sample_time",
+            ));
+        }
+        Ok(())
+    }
 }
 
 /// The paper's N and P columns.
@@ -838,16 +950,23 @@ fn resolve_reference(section: Option<ReferenceSection>) -> Result<Reference, Sce
     })
 }
 
-fn resolve_params(key: &str, p: ParamsSection) -> Result<Params, ScenarioError> {
-    let inertia = p.inertia;
-    for (i, v) in inertia.iter().enumerate() {
+/// Model parameters with positive, finite values (`key`: "nominal" or "plant").
+fn checked_params(key: &str, p: Params) -> Result<Params, ScenarioError> {
+    for (i, v) in p.inertia.iter().enumerate() {
         positive(&format!("{key}.inertia[{i}]"), *v)?;
     }
-    Ok(Params {
-        mass: positive(&format!("{key}.mass"), p.mass)?,
-        gravity: positive(&format!("{key}.gravity"), p.gravity)?,
-        inertia,
-    })
+    positive(&format!("{key}.mass"), p.mass)?;
+    positive(&format!("{key}.gravity"), p.gravity)?;
+    Ok(p)
+}
+
+fn checked_disturbance(d: SinusoidalDisturbance) -> Result<SinusoidalDisturbance, ScenarioError> {
+    non_negative("disturbance.force_amplitude", d.force_amplitude)?;
+    non_negative("disturbance.moment_amplitude", d.moment_amplitude)?;
+    non_negative("disturbance.frequency_hz", d.frequency_hz)?;
+    finite("disturbance.force_phases", d.force_phases)?;
+    finite("disturbance.moment_phases", d.moment_phases)?;
+    Ok(d)
 }
 
 fn resolve_actuators(a: ActuatorSection) -> Result<AllocationConfig, ScenarioError> {
@@ -911,7 +1030,14 @@ fn resolve_controller(
     actuators: Option<ActuatorSection>,
 ) -> Result<ControllerConfig, ScenarioError> {
     let nominal = match nominal {
-        Some(p) => resolve_params("nominal", p)?,
+        Some(p) => checked_params(
+            "nominal",
+            Params {
+                mass: p.mass,
+                gravity: p.gravity,
+                inertia: p.inertia,
+            },
+        )?,
         None => Params::PAPER,
     };
     let allocation = actuators.map(resolve_actuators).transpose()?;
@@ -994,13 +1120,13 @@ fn resolve(file: ScenarioFile, default_name: &str) -> Result<Scenario, ScenarioE
     };
     let disturbance = file
         .disturbance
-        .map(|d| -> Result<_, ScenarioError> {
-            Ok(SinusoidalDisturbance {
-                force_amplitude: non_negative("disturbance.force_amplitude", d.force_amplitude)?,
-                moment_amplitude: non_negative("disturbance.moment_amplitude", d.moment_amplitude)?,
-                frequency_hz: non_negative("disturbance.frequency_hz", d.frequency_hz)?,
-                force_phases: finite("disturbance.force_phases", d.force_phases)?,
-                moment_phases: finite("disturbance.moment_phases", d.moment_phases)?,
+        .map(|d| {
+            checked_disturbance(SinusoidalDisturbance {
+                force_amplitude: d.force_amplitude,
+                moment_amplitude: d.moment_amplitude,
+                frequency_hz: d.frequency_hz,
+                force_phases: d.force_phases,
+                moment_phases: d.moment_phases,
             })
         })
         .transpose()?;
@@ -1055,14 +1181,7 @@ fn resolve(file: ScenarioFile, default_name: &str) -> Result<Scenario, ScenarioE
             max_tilt: max_tilt_deg.to_radians(),
         },
     };
-    scenario.timing().size()?;
-    if output_rate * controller.sample_time > 1.0 + 1e-12 {
-        return Err(invalid(
-            "simulation.output_rate",
-            number(output_rate),
-            "at most the controller rate 1/controller.sample_time",
-        ));
-    }
+    scenario.check_timing()?;
     Ok(scenario)
 }
 

@@ -26,7 +26,7 @@ fn every_scenario_file_parses() {
     for f in files {
         let s = scenario::load(&f).unwrap_or_else(|e| panic!("{}: {e}", f.display()));
         let stem = f.file_stem().unwrap().to_string_lossy();
-        assert_eq!(s.name.as_str(), stem, "name of {}", f.display());
+        assert_eq!(s.name().as_str(), stem, "name of {}", f.display());
     }
 }
 
@@ -35,7 +35,7 @@ fn paper_scenarios_have_the_tables_labels() {
     let s = scenario::paper_scenarios(&[]).unwrap();
     let labels: Vec<_> = s
         .iter()
-        .map(|s| (s.controller.linearization, s.condition(), s.saturation()))
+        .map(|s| (s.controller().linearization, s.condition(), s.saturation()))
         .collect();
     assert_eq!(
         labels,
@@ -52,8 +52,8 @@ fn paper_scenarios_have_the_tables_labels() {
     );
     // The 10 % error as plant = 1.1 × nominal.
     let p = &s[2];
-    assert!((p.plant.mass / p.controller.nominal.mass - 1.1).abs() < 1e-12);
-    assert!((p.plant.inertia[2] / p.controller.nominal.inertia[2] - 1.1).abs() < 1e-12);
+    assert!((p.plant().mass / p.controller().nominal.mass - 1.1).abs() < 1e-12);
+    assert!((p.plant().inertia[2] / p.controller().nominal.inertia[2] - 1.1).abs() < 1e-12);
 }
 
 fn parse_err(text: &str) -> ScenarioError {
@@ -162,9 +162,9 @@ fn overrides_apply_on_top_of_the_file_with_the_same_validation() {
         ],
     )
     .unwrap();
-    assert_eq!(s.controller.hosm.time_scales, [2.0; 4]);
-    assert!((s.plant.mass - 0.45).abs() < 1e-12);
-    assert_eq!(s.substeps, 4);
+    assert_eq!(s.controller().hosm.time_scales, [2.0; 4]);
+    assert!((s.plant().mass - 0.45).abs() < 1e-12);
+    assert_eq!(s.substeps(), 4);
     let e = scenario::parse_with_overrides(text, "p", &["plant.mass_factr=0.9".to_string()])
         .unwrap_err()
         .to_string();
@@ -179,4 +179,52 @@ fn overrides_apply_on_top_of_the_file_with_the_same_validation() {
         matches!(*source, ScenarioError::Invalid { ref key, .. } if key == "plant.mass_factor")
     );
     assert!(scenario::parse_with_overrides(text, "p", &["no_equals_sign".to_string()]).is_err());
+}
+
+/// A parsed scenario changes only through validating methods: a variant outside the ranges or
+/// the run bounds is refused with the key named, and the scenario it came from is unchanged.
+#[test]
+fn scenarios_change_only_into_valid_scenarios() {
+    let s = scenario::paper_scenarios(&[]).unwrap().remove(2);
+    let mut plant = *s.plant();
+    plant.mass = -0.5;
+    let e = s.clone().with_plant(plant).unwrap_err();
+    assert!(
+        matches!(e, ScenarioError::Invalid { ref key, .. } if key == "plant.mass"),
+        "{e}"
+    );
+    plant.mass = 0.5;
+    plant.inertia[1] = f64::NAN;
+    let e = s.clone().with_plant(plant).unwrap_err();
+    assert!(
+        matches!(e, ScenarioError::Invalid { ref key, .. } if key == "plant.inertia[1]"),
+        "{e}"
+    );
+    let mut d = *s.disturbance().unwrap();
+    d.moment_phases[2] = f64::INFINITY;
+    let e = s.clone().with_disturbance(Some(d)).unwrap_err();
+    assert!(
+        matches!(e, ScenarioError::Invalid { ref key, .. } if key == "disturbance.moment_phases"),
+        "{e}"
+    );
+    // Above the controller rate, or more rows than the bound.
+    let e = s.clone().with_output_rate(1e5).unwrap_err();
+    assert!(
+        matches!(e, ScenarioError::Invalid { ref key, .. } if key == "simulation.output_rate"),
+        "{e}"
+    );
+    let long = scenario::paper_scenarios(&[
+        "simulation.end_time=5000".into(),
+        "simulation.output_rate=1".into(),
+    ])
+    .unwrap()
+    .remove(0);
+    let e = long.with_output_rate(1000.0).unwrap_err();
+    assert!(
+        matches!(e, ScenarioError::Bound(ref b) if b.key == "simulation.output_rate"),
+        "{e}"
+    );
+    let sparse = s.clone().with_output_rate(1.0).unwrap();
+    assert_eq!(sparse.output_rate(), 1.0);
+    assert_eq!(s.output_rate(), 200.0);
 }
