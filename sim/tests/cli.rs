@@ -195,10 +195,10 @@ fn closed_or_full_standard_streams_exit_1_without_panic() {
     assert_eq!(o.status.code(), Some(2));
 }
 
-/// SIGTERM (and SIGINT) at spread instants of `quadsim paper`: either it finished (status 0,
-/// complete outputs) or it stopped with 128 + signal, no results.json, no temporary, and only
-/// complete files. The directory holds a complete earlier run first, so a stale results.json
-/// would be caught.
+/// SIGTERM and SIGINT at spread points of `quadsim paper` (each once a given output has appeared,
+/// from the claim of the directory to the last scenario's CSV, so always before results.json):
+/// status 128 + signal, no results.json, no temporary, only complete files. The directory holds
+/// a complete earlier run first, so a stale results.json would be caught.
 #[test]
 fn signals_stop_the_run_and_leave_no_complete_looking_output() {
     let dir = tempfile::tempdir().unwrap();
@@ -206,51 +206,57 @@ fn signals_stop_the_run_and_leave_no_complete_looking_output() {
     let out_s = out.to_str().unwrap();
     let o = quadsim(&["paper", "--out", out_s]);
     assert!(o.status.success(), "{}", text(&o.stderr));
-    // How long a full run takes here (the machine may be loaded).
-    let started = Instant::now();
-    let o = quadsim(&["paper", "--out", out_s]);
-    assert!(o.status.success());
-    let full = started.elapsed();
-    let mut interrupted = 0;
-    for (i, (signal, code)) in [("TERM", 143), ("INT", 130)]
-        .iter()
-        .cycle()
-        .take(8)
-        .enumerate()
-    {
+    check_dir(&out, true);
+    let triggers = [
+        "results.json", // gone: the claim has begun
+        "fb_nominal.csv",
+        "ff_nominal.png",
+        "fb_perturbed.csv",
+        "ff_perturbed.svg",
+        "fb_saturated.csv",
+    ];
+    for (i, trigger) in triggers.iter().enumerate() {
+        let (signal, code) = if i % 2 == 0 {
+            ("TERM", 143)
+        } else {
+            ("INT", 130)
+        };
+        if i > 0 {
+            // Left by an earlier interrupted claim: it must appear anew.
+            let _ = fs::remove_file(out.join(trigger));
+        }
         let child = Command::new(QUADSIM)
             .args(["paper", "--out", out_s])
             .stdout(Stdio::null())
             .stderr(Stdio::piped())
             .spawn()
             .unwrap();
-        // From 5 % to 75 % of a full run.
-        std::thread::sleep(full.mul_f64(0.05 + 0.1 * i as f64));
-        let killed = Command::new("kill")
-            .args([&format!("-{signal}"), &child.id().to_string()])
-            .status()
-            .unwrap();
-        assert!(killed.success());
+        let seen = |name: &str| out.join(name).exists();
+        let started = Instant::now();
+        while started.elapsed().as_secs() < 60 {
+            let fired = if i == 0 {
+                !seen("results.json")
+            } else {
+                seen(trigger) && !seen("results.json")
+            };
+            if fired {
+                break;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(1));
+        }
+        // The shell's built-in kill (no procps needed).
+        let killed = sh(&format!("kill -{signal} {}", child.id()));
+        assert!(killed.status.success());
         let o = child.wait_with_output().unwrap();
         no_panic(&o);
-        match o.status.code() {
-            Some(0) => check_dir(&out, true),
-            Some(c) => {
-                assert_eq!(c, *code, "SIG{signal}: {}", text(&o.stderr));
-                interrupted += 1;
-                check_dir(&out, false);
-            }
-            None => panic!("killed by the signal itself (handler not installed?)"),
-        }
-        assert!(
-            !out.join("results.json").exists() || o.status.success(),
-            "stale results.json after SIG{signal}"
+        assert_eq!(
+            o.status.code(),
+            Some(code),
+            "SIG{signal} after {trigger}: {}",
+            text(&o.stderr)
         );
+        check_dir(&out, false);
     }
-    assert!(
-        interrupted >= 4,
-        "only {interrupted} of 8 signals landed mid-run"
-    );
 }
 
 /// A file size limit (RLIMIT_FSIZE, SIGXFSZ ignored so writes fail with EFBIG): the write error
