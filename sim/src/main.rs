@@ -14,7 +14,7 @@ const EXIT_CODES: &str = "\
 Exit status:
   0         success; a diverged run is a result (reported, outputs written)
   1         error: invalid scenario, --set or campaign file, output directory refused, a file
-            not written, stdout closed or full; no results.json (campaign.json) is left
+            not written, stdout full or a closed pipe; no results.json (campaign.json) is left
   2         usage error (unknown option, missing or malformed argument)
   3         --fail-on-divergence was given and a run diverged (outputs written)
   130, 143  interrupted by SIGINT, SIGTERM: temporary files removed, no results.json
@@ -108,8 +108,25 @@ fn report_error(message: &str) {
     let _ = writeln!(std::io::stderr().lock(), "error: {message}");
 }
 
+/// Parses the command line; help and version go to stdout (status 0, or 1 if stdout is full or
+/// a closed pipe), usage errors to stderr (status 2).
+fn parse_cli() -> Result<Cli, ExitCode> {
+    Cli::try_parse().map_err(|e| {
+        // clap colours for a terminal; its write error is ours to report.
+        let printed = e.print().and_then(|()| std::io::stdout().flush());
+        match (e.use_stderr(), printed) {
+            (true, _) => ExitCode::from(2),
+            (false, Ok(())) => ExitCode::SUCCESS,
+            (false, Err(_)) => ExitCode::FAILURE,
+        }
+    })
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match parse_cli() {
+        Ok(cli) => cli,
+        Err(code) => return code,
+    };
     if let Err(e) = exit_on_signals() {
         report_error(&format!("cannot install the SIGINT/SIGTERM handler: {e}"));
         return ExitCode::FAILURE;

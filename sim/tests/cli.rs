@@ -189,7 +189,10 @@ fn closed_or_full_standard_streams_exit_1_without_panic() {
     let o = sh(&format!("$Q paper --out {d}/g {short} >&- 2>&-"));
     assert_eq!(o.status.code(), Some(0));
     check_dir(&dir.path().join("g"), true);
-    // A usage error with stderr closed: clap's status, no panic.
+    // Help to a full stdout is an error too; a usage error with stderr closed keeps status 2.
+    let o = sh("$Q --help > /dev/full");
+    no_panic(&o);
+    assert_eq!(o.status.code(), Some(1));
     let o = sh("$Q frobnicate 2>&-");
     no_panic(&o);
     assert_eq!(o.status.code(), Some(2));
