@@ -23,6 +23,26 @@ use std::path::{Path, PathBuf};
 /// Largest scenario (or campaign) file [bytes].
 pub const MAX_FILE_BYTES: u64 = 1 << 20;
 
+/// The paper's N and P columns.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Condition {
+    /// The plant equals the controller's model; no disturbance, no noise.
+    Nominal,
+    /// Anything else.
+    Perturbed,
+}
+
+impl Condition {
+    /// Its name in results and titles: `"nominal"`, `"perturbed"` (equal to the serde name).
+    pub const fn name(self) -> &'static str {
+        match self {
+            Condition::Nominal => "nominal",
+            Condition::Perturbed => "perturbed",
+        }
+    }
+}
+
 /// A fully resolved scenario, ready to simulate. Its fields are read through accessors and
 /// changed only through the validating `with_*` methods, so a scenario that exists is valid
 /// (values in range, run bounds held, a valid name).
@@ -164,29 +184,7 @@ impl Scenario {
         }
         Ok(())
     }
-}
 
-/// The paper's N and P columns.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Condition {
-    /// The plant equals the controller's model; no disturbance, no noise.
-    Nominal,
-    /// Anything else.
-    Perturbed,
-}
-
-impl Condition {
-    /// Its name in results and titles: `"nominal"`, `"perturbed"` (equal to the serde name).
-    pub const fn name(self) -> &'static str {
-        match self {
-            Condition::Nominal => "nominal",
-            Condition::Perturbed => "perturbed",
-        }
-    }
-}
-
-impl Scenario {
     /// [`Condition::Nominal`] when the plant equals the controller's model and there is no
     /// disturbance or noise, [`Condition::Perturbed`] otherwise.
     pub fn condition(&self) -> Condition {
