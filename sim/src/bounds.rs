@@ -3,9 +3,9 @@
 //! and of recorded rows, the sample time and the sub-steps, and a metrics window of at least two
 //! samples. Memory is never reserved from the end time: the recorded series grows as it is filled.
 
-/// Smallest controller sample time Ts [s] (1 MHz).
+/// Smallest controller sample time Ts, in seconds (1 MHz).
 pub const MIN_SAMPLE_TIME: f64 = 1e-6;
-/// Largest controller sample time Ts [s] (100 Hz; the paper's HOSM laws assume a fast loop).
+/// Largest controller sample time Ts, in seconds (100 Hz; the paper's HOSM laws assume a fast loop).
 pub const MAX_SAMPLE_TIME: f64 = 1e-2;
 /// Largest number of RK4 sub-steps per controller sample.
 pub const MAX_SUBSTEPS: u32 = 1000;
@@ -23,15 +23,15 @@ pub const WINDOW_SLACK: f64 = 1e-9;
 /// The timing of a run as a scenario states it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Timing {
-    /// End time [s].
+    /// End time, in seconds.
     pub end_time: f64,
-    /// Controller sample time Ts [s].
+    /// Controller sample time Ts, in seconds.
     pub sample_time: f64,
     /// RK4 sub-steps per sample.
     pub substeps: u32,
-    /// Rate of the recorded series [Hz].
+    /// Rate of the recorded series, in hertz.
     pub output_rate: f64,
-    /// Start of the metrics window [s].
+    /// Start of the metrics window, in seconds.
     pub metrics_start: f64,
 }
 

@@ -15,7 +15,7 @@ use serde::Serialize;
      {MIN_WINDOW_SAMPLES} are needed"
 )]
 pub struct DegenerateWindow {
-    /// Start of the window [s].
+    /// Start of the window, in seconds.
     pub window_start: f64,
     /// Error samples in it.
     pub samples: u64,

@@ -39,7 +39,7 @@ pub enum NameError {
 }
 
 impl ScenarioName {
-    /// Longest name [characters].
+    /// Longest name, in characters.
     pub const MAX_LEN: usize = 48;
 
     /// Names that would collide with another output (`fig6_saturation.png`, the tables, the

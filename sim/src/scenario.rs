@@ -20,7 +20,7 @@ use std::fmt;
 use std::io::Read;
 use std::path::{Path, PathBuf};
 
-/// Largest scenario (or campaign) file [bytes].
+/// Largest scenario (or campaign) file, in bytes.
 pub const MAX_FILE_BYTES: u64 = 1 << 20;
 
 /// The paper's N and P columns.
@@ -273,7 +273,7 @@ pub enum ScenarioError {
     TooLarge {
         /// The file.
         path: PathBuf,
-        /// The limit [bytes].
+        /// The limit, in bytes.
         limit: u64,
     },
     /// A value outside its admissible range.
@@ -323,7 +323,7 @@ pub enum ScenarioError {
     DuplicateName(String),
 }
 
-/// Longest text of the input echoed in an error [characters].
+/// Longest text of the input echoed in an error, in characters.
 pub const ECHO_LEN: usize = 120;
 
 /// `text` cut at [`ECHO_LEN`] characters (with "…" when cut).
