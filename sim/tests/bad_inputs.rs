@@ -131,6 +131,9 @@ const CUSTOM_ACTUATORS: &str = "[actuators]\npreset = \"custom\"\narm_length = 0
 fn corpus() -> Vec<Case> {
     let long_name = format!("name = \"{}\"", "a".repeat(49));
     let huge = format!("# {}\n", "x".repeat(1 << 20));
+    let deep = format!("a = {}{}\n", "[".repeat(100_000), "]".repeat(100_000));
+    let long_key = format!("{} = 1\n", "k".repeat(100_000));
+    let very_long_name = format!("name = \"{}\"\n", "n".repeat(100_000));
     let mut cases = vec![
         // Names.
         case("name ../x", run("name = \"../x\""), "name:character", "`name`"),
@@ -287,6 +290,44 @@ fn corpus() -> Vec<Case> {
         case("a directory as the file", Command::RunPath("in"), "read", "directory"),
         case("an endless device", Command::RunPath("/dev/zero"), "too-large", "1048576"),
     ];
+    // Long or deep input: bounded errors (the message length is asserted below).
+    cases.push(case(
+        "nested 100 000 deep",
+        Command::Run {
+            file: "case.toml",
+            text: deep.into_bytes(),
+            overrides: vec![],
+        },
+        "parse",
+        "recursion limit",
+    ));
+    cases.push(case(
+        "a 100 kB key",
+        Command::Run {
+            file: "case.toml",
+            text: long_key.into_bytes(),
+            overrides: vec![],
+        },
+        "parse",
+        "…",
+    ));
+    cases.push(case(
+        "a 100 kB name",
+        Command::Run {
+            file: "case.toml",
+            text: very_long_name.into_bytes(),
+            overrides: vec![],
+        },
+        "name:too-long",
+        "(this one has 100000)",
+    ));
+    let long_set = format!("name=\"{}\"", "s".repeat(100_000));
+    cases.push(case(
+        "a 100 kB --set",
+        run_set("", &[&long_set]),
+        "set>name:too-long",
+        "…",
+    ));
     // Output directories.
     cases.push(Case {
         what: "out is a file",
