@@ -1,9 +1,10 @@
-//! The `quadsim` subcommands: `paper`, `run` and `campaign`, writing their outputs to a claimed
-//! [`OutputDir`] (every file atomic, the completion file — `results.json`, `campaign.json` —
-//! last) and their report to stdout. Nothing is simulated before every scenario parsed and the
-//! directory was claimed.
+//! The `quadsim` subcommands: `paper`, `run`, `campaign` and `merge`, writing their outputs to
+//! a claimed [`OutputDir`] (every file atomic, the completion file — `results.json`,
+//! `campaign.json` — last; a campaign's stream `runs.jsonl` is the one file written in place,
+//! line by line) and their report to stdout. Nothing is simulated before every scenario parsed
+//! and the directory was claimed.
 
-use crate::campaign::{run_campaign, summarize, summary_markdown, Campaign};
+use crate::campaign::{self, Campaign, Shard};
 use crate::figures::{comparison_figure, run_figure, Trace};
 use crate::name::ScenarioName;
 use crate::output::{tables_latex, tables_markdown, write_csv, PaperTables, ResultEntry};
@@ -301,41 +302,131 @@ pub struct CampaignOptions {
     pub seed: Option<u64>,
     /// Worker threads.
     pub threads: Option<usize>,
+    /// The shard to run ([`Shard::WHOLE`]: the whole campaign, merged at the end).
+    pub shard: Shard,
+    /// Continue the stream in `out` instead of refusing it.
+    pub resume: bool,
     /// Output directory.
     pub out: PathBuf,
 }
 
-/// `quadsim campaign`: a seeded Monte Carlo campaign with summary statistics; `campaign.json`
-/// is written last.
-pub fn campaign(opts: &CampaignOptions, progress: bool) -> Result<Completed, CommandError> {
-    let c = match &opts.file {
-        Some(f) => Campaign::load(f, opts.runs, opts.seed),
-        None => Campaign::default_with(opts.runs.unwrap_or(100), opts.seed.unwrap_or(0)),
-    }?;
-    if c.runs == 0 {
-        return Err(CommandError::Campaign(
-            "--runs must be at least 1".to_string(),
-        ));
-    }
-    let mut dir = OutputDir::claim(&opts.out)?;
-    let start = Instant::now();
-    let results = run_campaign(&c, opts.threads, progress).map_err(CommandError::Campaign)?;
-    let wall = start.elapsed().as_secs_f64();
-    let summary = summarize(&c, &results);
-    let json = serde_json::to_string_pretty(&serde_json::json!({
-        "summary": summary,
-        "runs": results,
-    }))?;
-    let md = summary_markdown(&summary);
+/// Writes a merged campaign's `campaign_summary.md`, then `campaign.json` (last: its presence
+/// means the campaign is complete), and prints the summary.
+fn write_campaign(
+    mut dir: OutputDir,
+    merged: &campaign::CampaignOutput,
+) -> Result<Completed, CommandError> {
+    let md = merged.summary_markdown();
     dir.write_bytes("campaign_summary.md", md.as_bytes())?;
     say(&md)?;
-    say(&format!(
-        "{} runs in {wall:.2} s (wall); outputs in {}",
-        results.len(),
-        opts.out.display()
-    ))?;
-    dir.finish("campaign.json", json.as_bytes())?;
+    // Streamed (10⁶ runs are ~800 MB of JSON); the last file written, as `finish` would.
+    dir.write("campaign.json", |w| {
+        merged.write_json(w).map_err(std::io::Error::other)
+    })?;
     Ok(Completed {
-        diverged: results.iter().filter(|r| r.diverged).count(),
+        diverged: merged.runs.iter().filter(|r| r.diverged).count(),
     })
+}
+
+/// `quadsim campaign`: a seeded Monte Carlo campaign, or one shard of it, streamed run by run to
+/// `OUT/runs.jsonl`; the whole campaign (shard 1/1) is then merged into campaign.json and its
+/// summary. Without `--resume` an existing stream is refused (it holds finished runs); with it,
+/// the directory's other outputs are replaced and the stream continued.
+pub fn campaign(opts: &CampaignOptions, progress_bar: bool) -> Result<Completed, CommandError> {
+    let c = Campaign::resolve(opts.file.as_deref(), opts.runs, opts.seed)?;
+    let stream = opts.out.join(campaign::STREAM_FILE);
+    let mut dir = if opts.resume {
+        OutputDir::claim_keeping(&opts.out, &[campaign::STREAM_FILE])?
+    } else if stream.exists() {
+        return Err(CommandError::Campaign(format!(
+            "{} holds the finished runs of a campaign: pass --resume to continue it, or choose \
+             another --out",
+            stream.display()
+        )));
+    } else {
+        OutputDir::claim(&opts.out)?
+    };
+    let stream = dir.in_place(campaign::STREAM_FILE)?;
+    let start = Instant::now();
+    let report = campaign::run_shard_to_file(
+        &c,
+        opts.shard,
+        &stream,
+        opts.resume,
+        opts.threads,
+        if progress_bar {
+            campaign::Progress::Bar
+        } else {
+            campaign::Progress::Lines
+        },
+    )
+    .map_err(CommandError::Campaign)?;
+    let wall = start.elapsed().as_secs_f64();
+    let kept = match (report.kept, report.cut_bytes) {
+        (0, 0) => String::new(),
+        (k, 0) => format!(" ({k} kept from the earlier stream)"),
+        (k, cut) => format!(
+            " ({k} kept from the earlier stream, a partial last line of {cut} bytes cut off)"
+        ),
+    };
+    say(&format!(
+        "shard {}: {} runs in {wall:.2} s (wall){kept}; stream {}",
+        opts.shard,
+        report.ran,
+        stream.display()
+    ))?;
+    if opts.shard != Shard::WHOLE {
+        say("merge the shards' output directories with `quadsim merge DIR... --out DIR`")?;
+        return Ok(Completed { diverged: 0 });
+    }
+    let read = campaign::read_stream(&stream).map_err(|e| CommandError::Campaign(e.to_string()))?;
+    let merged = campaign::merge(vec![read]).map_err(|e| CommandError::Campaign(e.to_string()))?;
+    let done = write_campaign(dir, &merged)?;
+    say(&format!("outputs in {}", opts.out.display()))?;
+    Ok(done)
+}
+
+/// The directory of a `merge` input (a directory, or a stream file in one).
+fn input_dir(input: &Path) -> PathBuf {
+    if input.is_dir() {
+        input.to_path_buf()
+    } else {
+        input
+            .parent()
+            .unwrap_or_else(|| Path::new("."))
+            .to_path_buf()
+    }
+}
+
+/// `quadsim merge`: the shard streams in `inputs` (directories or stream files) merged into
+/// `out`'s campaign.json and summary, as the unsharded campaign writes them. `out` may not be
+/// the directory of an input (claiming it would replace that shard's stream).
+pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<Completed, CommandError> {
+    let streams = inputs
+        .iter()
+        .map(|p| campaign::read_stream(p))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| CommandError::Campaign(e.to_string()))?;
+    if let Ok(out_real) = out.canonicalize() {
+        if let Some(input) = inputs
+            .iter()
+            .find(|p| input_dir(p).canonicalize().is_ok_and(|d| d == out_real))
+        {
+            return Err(CommandError::Campaign(format!(
+                "--out {} is the directory of the input {}: merge into another directory",
+                out.display(),
+                input.display()
+            )));
+        }
+    }
+    let merged = campaign::merge(streams).map_err(|e| CommandError::Campaign(e.to_string()))?;
+    let dir = OutputDir::claim(out)?;
+    let done = write_campaign(dir, &merged)?;
+    say(&format!(
+        "{} runs from {} streams; outputs in {}",
+        merged.runs.len(),
+        inputs.len(),
+        out.display()
+    ))?;
+    Ok(done)
 }
