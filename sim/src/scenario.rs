@@ -1020,25 +1020,13 @@ fn resolve_actuators(a: ActuatorSection) -> Result<AllocationConfig, ScenarioErr
     Ok(alloc)
 }
 
-/// The controller of a scenario from its `[controller]`, `[nominal]` and `[actuators]` sections
-/// (the controller's model and limits are part of its configuration).
+/// The controller of a scenario from its `[controller]` section, the controller's model (the
+/// `[nominal]` section) and its actuator limits (the `[actuators]` section).
 fn resolve_controller(
     c: ControllerSection,
-    nominal: Option<ParamsSection>,
-    actuators: Option<ActuatorSection>,
+    nominal: Params,
+    allocation: Option<AllocationConfig>,
 ) -> Result<ControllerConfig, ScenarioError> {
-    let nominal = match nominal {
-        Some(p) => checked_params(
-            "nominal",
-            Params {
-                mass: p.mass,
-                gravity: p.gravity,
-                inertia: p.inertia,
-            },
-        )?,
-        None => Params::PAPER,
-    };
-    let allocation = actuators.map(resolve_actuators).transpose()?;
     let mut config = ControllerConfig::paper(c.linearization);
     config.sample_time = positive("controller.sample_time", c.sample_time)?;
     config.nominal = nominal;
@@ -1100,8 +1088,19 @@ fn resolve(file: ScenarioFile, default_name: &str) -> Result<Scenario, ScenarioE
     let sim = file.simulation;
     let end_time = positive("simulation.end_time", sim.end_time)?;
     let output_rate = positive("simulation.output_rate", sim.output_rate)?;
-    let controller = resolve_controller(file.controller, file.nominal, file.actuators)?;
-    let nominal = controller.nominal;
+    let nominal = match file.nominal {
+        Some(p) => checked_params(
+            "nominal",
+            Params {
+                mass: p.mass,
+                gravity: p.gravity,
+                inertia: p.inertia,
+            },
+        )?,
+        None => Params::PAPER,
+    };
+    let allocation = file.actuators.map(resolve_actuators).transpose()?;
+    let controller = resolve_controller(file.controller, nominal, allocation)?;
     let mass_factor = positive("plant.mass_factor", file.plant.mass_factor)?;
     let inertia_factor = positive("plant.inertia_factor", file.plant.inertia_factor)?;
     let plant = Params {
