@@ -7,7 +7,8 @@
 //!   survives beside the new one.
 //! - **Atomic files.** Every file is written to a temporary name in the same directory
 //!   (`.quadsim-tmp-<pid>-<name>`), flushed to disk and renamed: a file under its final name is
-//!   always complete. A write error removes the temporary.
+//!   always complete. A write error removes the temporary. The directory is synced after the
+//!   completion file, so the renames survive a crash of the machine too.
 //! - **Completion last.** [`OutputDir::finish`] writes the completion file (e.g. `results.json`)
 //!   last, so its presence means the command finished.
 //! - **Signals.** Temporaries are registered; [`remove_temporaries_and_exit`] (called on
@@ -391,6 +392,13 @@ impl OutputDir {
     /// command finished.
     pub fn finish(mut self, name: &str, contents: &[u8]) -> Result<PathBuf, OutputError> {
         self.write_bytes(name, contents)?;
+        // The renames are durable once the directory itself is synced.
+        File::open(&self.path)
+            .and_then(|d| d.sync_all())
+            .map_err(|source| OutputError::Write {
+                path: self.path.clone(),
+                source,
+            })?;
         Ok(self.path.join(name))
     }
 }
