@@ -228,3 +228,33 @@ fn scenarios_change_only_into_valid_scenarios() {
     assert_eq!(sparse.output_rate(), 1.0);
     assert_eq!(s.output_rate(), 200.0);
 }
+
+/// A bare word is a string for the string-valued keys (each of them), and only there.
+#[test]
+fn bare_words_are_strings_only_for_string_keys() {
+    let text = scenario::PAPER_SCENARIOS[0].1;
+    let with = |o: &str| scenario::parse_with_overrides(text, "p", &[o.to_string()]);
+    let s = with("name=hover-2").unwrap();
+    assert_eq!(s.name().as_str(), "hover-2");
+    assert_eq!(with("description=plain").unwrap().description(), "plain");
+    let s = with("controller.linearization=feedforward").unwrap();
+    assert_eq!(
+        s.controller().linearization,
+        quad_controller::Linearization::Feedforward
+    );
+    let s = with("controller.position_law=quasi_continuous").unwrap();
+    assert_eq!(
+        s.controller().hosm.position_law,
+        quad_controller::PositionLaw::QuasiContinuous
+    );
+    assert!(with("controller.derivative_source=differentiator").is_ok());
+    assert!(with("initial_state.kind=on_reference").is_ok());
+    assert!(with("actuators.preset=ar_drone_2").unwrap().saturation());
+    // `reference.kind=hover` is a string; the hover then lacks its position (a schema error).
+    let e = with("reference.kind=hover").unwrap_err();
+    assert!(matches!(e, ScenarioError::Override { .. }), "{e}");
+    assert!(e.to_string().contains("position"), "{e}");
+    // Elsewhere a bare word is refused before anything is parsed.
+    let e = with("plant.mass_factor=big").unwrap_err();
+    assert!(matches!(e, ScenarioError::OverrideSyntax { .. }), "{e}");
+}
