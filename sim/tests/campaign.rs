@@ -131,7 +131,7 @@ fn merge_refuses_other_campaigns_and_reports_missing_and_repeated_runs() {
     assert!(err.to_string().contains("seed 1 vs 2"), "{err}");
 
     let mut other_base = c.clone();
-    other_base.base.end_time = 0.3;
+    other_base.base = other_base.base.clone().with_output_rate(100.0).unwrap();
     let err = merge(vec![s1.clone(), shard(&other_base, 2)]).unwrap_err();
     assert!(err.to_string().contains("base scenario (digest)"), "{err}");
 

@@ -226,7 +226,9 @@ where
     let state = Mutex::new((sink, Reporter::new(progress, label, pending_count)));
     let outcome = pool.install(|| {
         pending.par_bridge().try_for_each(|index| {
-            let (scenario, draw) = campaign.run_scenario(index);
+            let (scenario, draw) = campaign
+                .run_scenario(index)
+                .map_err(|e| format!("run {index}: {e}"))?;
             let outcome = simulate(&scenario).map_err(|e| format!("run {index}: {e}"))?;
             let result = RunResult::new(index, draw, outcome);
             let mut guard = state.lock().map_err(|_| "a campaign worker panicked")?;
