@@ -7,8 +7,8 @@
 //! one does not change the others). A run's result therefore depends only on (campaign, i),
 //! whatever the thread count, the shard or the machine.
 //!
-//! Past one machine ([`shard`], [`merge`]): a campaign is split into shards `K/N` (run i belongs
-//! to shard `i mod N + 1`); each shard streams its finished runs to a JSON Lines file as they
+//! Past one machine (modules `shard` and `merge`): a campaign is split into shards `K/N` (run i
+//! belongs to shard `i mod N + 1`); each shard streams its finished runs to a JSON Lines file as they
 //! complete (so an interrupted shard keeps them and `--resume` continues it), and merging the
 //! shards' streams gives the campaign's `campaign.json` and summary, identical to the unsharded
 //! run's, which is itself the merge of its single shard.

@@ -142,7 +142,7 @@ pub enum Progress {
     Hidden,
     /// A progress bar (stderr is a terminal).
     Bar,
-    /// A line every [`PROGRESS_INTERVAL`] (a log file, e.g. a Slurm task's).
+    /// A line every `PROGRESS_INTERVAL` (10 s; a log file, e.g. a Slurm task's).
     Lines,
 }
 
