@@ -730,6 +730,38 @@ fn resolve_controller(
     Ok(config)
 }
 
+/// The controller configured by a `[controller]` table given as a value rather than a file (the
+/// Python package's `quadflat.Controller(config)`): the same schema, defaults, validation and
+/// error texts as a scenario file's `[controller]` table, with `nominal` as the `[nominal]` table's
+/// result and `actuators` (if any) parsed as the `[actuators]` table.
+///
+/// # Errors
+/// [`ScenarioError::Parse`] for an unknown key or a mistyped value (the message is serde's, as
+/// in a file, prefixed with the table's name), otherwise as for a file.
+pub fn controller_from_tables(
+    controller: toml::Table,
+    nominal: Params,
+    actuators: Option<toml::Table>,
+) -> Result<ControllerConfig, ScenarioError> {
+    let controller: ControllerSection = from_table("controller", controller)?;
+    let allocation = actuators
+        .map(|table| from_table("actuators", table).and_then(resolve_actuators))
+        .transpose()?;
+    resolve_controller(controller, nominal, allocation)
+}
+
+/// One table of the schema deserialized from a value (unknown keys rejected as in a file).
+fn from_table<T: serde::de::DeserializeOwned>(
+    name: &str,
+    table: toml::Table,
+) -> Result<T, ScenarioError> {
+    toml::Value::Table(table)
+        .try_into()
+        .map_err(|e: toml::de::Error| {
+            ScenarioError::Parse(format!("[{name}]: {}", e.to_string().trim_end()))
+        })
+}
+
 fn resolve(file: ScenarioFile, default_name: &str) -> Result<Scenario, ScenarioError> {
     let sim = file.simulation;
     let end_time = positive("simulation.end_time", sim.end_time)?;

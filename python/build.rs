@@ -1,0 +1,62 @@
+//! Writes the docstrings of the four maps from the IR (`generated/flat_maps.ir.json`, the
+//! committed review copy of what `quadflat` compiles; CI keeps the two equal), so that
+//! `help(quadflat.flat_to_state)` reads like the generated Rust doc header: one text file per map
+//! in `$OUT_DIR/docs/`, included by `src/maps.rs`.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use quadflat_codegen::ir::{self, IrFunction, Port};
+
+const IR: &str = "../generated/flat_maps.ir.json";
+
+fn main() {
+    println!("cargo:rerun-if-changed=build.rs");
+    println!("cargo:rerun-if-changed={IR}");
+    let text = std::fs::read_to_string(IR).unwrap_or_else(|e| panic!("{IR}: {e}"));
+    let file = ir::parse(&text).unwrap_or_else(|e| panic!("{IR}: {e}"));
+    let out = PathBuf::from(std::env::var("OUT_DIR").expect("OUT_DIR")).join("docs");
+    std::fs::create_dir_all(&out).unwrap_or_else(|e| panic!("{}: {e}", out.display()));
+    for function in &file.functions {
+        let path = out.join(format!("{}.txt", function.name));
+        std::fs::write(&path, docstring(function))
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    }
+}
+
+fn port_line(port: &Port) -> String {
+    let size = if port.size == 1 {
+        "scalar".to_string()
+    } else {
+        format!("{} components", port.size)
+    };
+    let components = if port.size == 1 {
+        String::new()
+    } else {
+        format!(" Components: {}.", port.components.join(", "))
+    };
+    format!("    {} ({size}): {}.{components}\n", port.name, port.doc)
+}
+
+fn docstring(f: &IrFunction) -> String {
+    let mut doc = String::new();
+    let _ = writeln!(doc, "{}\n\nPaper: {}.\n", f.summary, f.equations);
+    doc.push_str(
+        "Each input is one point (a 1-D array of its components) or a batch (an (N, size) \
+         array);\n1-D inputs are broadcast over the batch, batched ones must share N. \
+         The loop runs in Rust\nwithout the GIL.\n\nInputs (keyword names):\n",
+    );
+    f.inputs.iter().for_each(|p| doc.push_str(&port_line(p)));
+    doc.push_str(
+        "\nReturns a dict of numpy float64 arrays, by output name (shape (size,) or () for one \
+         point,\n(N, size) or (N,) for a batch):\n",
+    );
+    f.outputs.iter().for_each(|p| doc.push_str(&port_line(p)));
+    doc.push_str(
+        "\nRaises ValueError (naming the argument) for a wrong shape, mismatched batch sizes, a \
+         non-finite\ninput, parameters outside the physical domain (m, g, Ixx, Iyy, Izz must be \
+         > 0), or a point\noutside the maps' domain (thrust <= 0 or |phi|, |theta| >= 90 deg, \
+         where the results are not finite).",
+    );
+    doc
+}

@@ -1,0 +1,39 @@
+"""quadflat: the flat maps and the flatness-based HOSM controller of a quadrotor.
+
+After L. Bascetta and G. P. Incremona, "Design of Sliding Mode Controllers for Quadrotor Vehicles
+via Flatness-based Feedback and Feedforward Linearization Strategies", ECC 2021. The maps are the
+Rust functions generated from the CasADi derivation (crate ``quadflat``), the controller is the
+Rust crate ``quad-controller``; this package calls them through the extension ``quadflat._native``.
+
+- :func:`flat_to_state`, :func:`flat_to_input`, :func:`state_to_flat`, :func:`linearizing_law`:
+  the maps, on one point or a batch (numpy arrays).
+- :class:`Controller`, :class:`Command`, :class:`Diagnostics`, :class:`ControlError`: the controller.
+- :mod:`quadflat.rotorpy`: a RotorPy controller (``pip install ./python[rotorpy]``).
+
+Layouts (``codegen/contract.py``): ``jet`` = [x x' x'' x''' x'''', y ..., z ..., psi psi' psi'']
+(18), ``params`` = [m g Ixx Iyy Izz], ``chi`` = [x y z phi theta psi x' y' z' p q r] (ZXY Euler
+angles, R = Rz(psi) Rx(phi) Ry(theta); body rates), ``z`` = [x..x''', y..y''', z..z''', psi psi']
+(14), ``v`` = [x'''' y'''' z'''' psi''].
+"""
+
+from ._native import (
+    Command,
+    ControlError,
+    Controller,
+    Diagnostics,
+    flat_to_input,
+    flat_to_state,
+    linearizing_law,
+    state_to_flat,
+)
+
+__all__ = [
+    "Command",
+    "ControlError",
+    "Controller",
+    "Diagnostics",
+    "flat_to_input",
+    "flat_to_state",
+    "linearizing_law",
+    "state_to_flat",
+]

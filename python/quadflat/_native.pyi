@@ -1,0 +1,86 @@
+"""Type stubs of the extension module quadflat._native (Rust, PyO3). Docstrings with units are
+on the functions themselves (``help(quadflat.flat_to_state)``)."""
+
+from typing import Mapping, Optional, Sequence, Union
+
+import numpy as np
+import numpy.typing as npt
+
+ArrayLike = npt.ArrayLike
+FloatArray = npt.NDArray[np.float64]
+
+def flat_to_state(jet: ArrayLike, params: ArrayLike) -> dict[str, FloatArray]:
+    """Eq. (3)-(5): ``{"chi": (12,) | (N, 12), "u1": () | (N,)}`` from ``jet`` (18) and
+    ``params`` [m g Ixx Iyy Izz]."""
+
+def flat_to_input(jet: ArrayLike, params: ArrayLike) -> dict[str, FloatArray]:
+    """Eq. (5)-(6): ``{"u1", "u1_dot", "u1_ddot": () | (N,), "u2": (3,) | (N, 3)}``."""
+
+def state_to_flat(
+    chi: ArrayLike, xi: ArrayLike, xi_dot: ArrayLike, params: ArrayLike
+) -> dict[str, FloatArray]:
+    """Inverse map: ``{"z": (14,) | (N, 14)}`` from ``chi`` (12), ``xi``, ``xi_dot`` (scalars
+    or (N,))."""
+
+def linearizing_law(z: ArrayLike, v: ArrayLike, params: ArrayLike) -> dict[str, FloatArray]:
+    """Eq. (7): ``{"xi_ddot": () | (N,), "u2": (3,) | (N, 3)}`` from ``z`` (14) and ``v`` (4)."""
+
+ConfigValue = Union[bool, int, float, str, Sequence["ConfigValue"], Mapping[str, "ConfigValue"]]
+
+class ControlError(RuntimeError):
+    """The controller produced no command (the Rust ControlError's text)."""
+
+class Diagnostics:
+    @property
+    def z(self) -> FloatArray:
+        """(14,) the state the linearizing law used."""
+    @property
+    def sliding(self) -> FloatArray:
+        """(4, 4) s, s', s'', s''' per channel x, y, z, psi (Eq. 9)."""
+    @property
+    def v(self) -> FloatArray:
+        """(4,) v = v* + v_sm (Eq. 10)."""
+    @property
+    def xi(self) -> float:
+        """Thrust state xi [N] at the start of the sample."""
+    @property
+    def xi_dot(self) -> float:
+        """d(xi)/dt [N/s] at the start of the sample."""
+    @property
+    def xi_ddot(self) -> float:
+        """d2(xi)/dt2 [N/s^2] held over the sample."""
+
+class Command:
+    @property
+    def u1(self) -> float:
+        """Total thrust [N]."""
+    @property
+    def u2(self) -> FloatArray:
+        """(3,) body torques [N m]."""
+    @property
+    def rotor_thrusts(self) -> Optional[FloatArray]:
+        """(4,) F1..F4 [N] if the allocation is on, else None."""
+    @property
+    def saturated(self) -> bool:
+        """Whether the allocation clipped the request."""
+    @property
+    def diagnostics(self) -> Diagnostics: ...
+
+class Controller:
+    def __init__(
+        self,
+        config: Optional[Mapping[str, ConfigValue]] = None,
+        params: Optional[ArrayLike] = None,
+        actuators: Optional[Mapping[str, ConfigValue]] = None,
+    ) -> None: ...
+    @property
+    def sample_time(self) -> float:
+        """Ts [s]."""
+    @property
+    def params(self) -> FloatArray:
+        """The controller's model [m g Ixx Iyy Izz]."""
+    @property
+    def allocation(self) -> bool:
+        """Whether the rotor allocation is on."""
+    def reset(self, t: float, chi: ArrayLike, jet: ArrayLike) -> None: ...
+    def step(self, t: float, chi: ArrayLike, jet: ArrayLike) -> Command: ...

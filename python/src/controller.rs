@@ -1,0 +1,296 @@
+//! `quadflat.Controller`: `quad_controller::Controller` configured from a `[controller]` table
+//! through the scenario files' own parser, its commands, and `ControlError`.
+
+use numpy::PyArray1;
+use numpy::PyArray2;
+use pyo3::create_exception;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use quad_controller::{Command, Controller, Diagnostics, Params};
+
+use crate::arrays::Rows;
+
+create_exception!(
+    quadflat,
+    ControlError,
+    PyRuntimeError,
+    "The controller produced no command: the Rust `quad_controller::ControlError`'s text (stepped \
+     before reset, a non-finite input or result, a thrust or tilt outside the flat maps' domain)."
+);
+
+/// A Python value of a configuration table as TOML (`key` names it in errors).
+fn to_toml(key: &str, value: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
+    let unsupported =
+        || {
+            PyValueError::new_err(format!(
+            "{key}: unsupported value {} of type {} (expected a bool, int, float, str, list or \
+             dict)",
+            value.repr().map_or_else(|_| "?".into(), |r| r.to_string()),
+            value.get_type().name().map_or_else(|_| "?".into(), |n| n.to_string()),
+        ))
+        };
+    if value.is_instance_of::<PyBool>() {
+        Ok(toml::Value::Boolean(value.extract()?))
+    } else if value.is_instance_of::<PyInt>() {
+        value
+            .extract::<i64>()
+            .map(toml::Value::Integer)
+            .map_err(|_| unsupported())
+    } else if value.is_instance_of::<PyFloat>() {
+        Ok(toml::Value::Float(value.extract()?))
+    } else if value.is_instance_of::<PyString>() {
+        Ok(toml::Value::String(value.extract()?))
+    } else if let Ok(dict) = value.cast::<PyDict>() {
+        to_table(key, dict).map(toml::Value::Table)
+    } else if value.is_instance_of::<PyList>() || value.is_instance_of::<PyTuple>() {
+        let items = value
+            .try_iter()?
+            .enumerate()
+            .map(|(i, item)| to_toml(&format!("{key}[{i}]"), &item?))
+            .collect::<PyResult<Vec<_>>>()?;
+        Ok(toml::Value::Array(items))
+    } else if value.hasattr("tolist")? {
+        // numpy arrays and scalars.
+        to_toml(key, &value.call_method0("tolist")?)
+    } else {
+        Err(unsupported())
+    }
+}
+
+fn to_table(key: &str, dict: &Bound<'_, PyDict>) -> PyResult<toml::Table> {
+    let mut table = toml::Table::new();
+    for (name, value) in dict.iter() {
+        let name: String = name
+            .extract()
+            .map_err(|_| PyValueError::new_err(format!("{key}: keys must be strings")))?;
+        let value = to_toml(&format!("{key}.{name}"), &value)?;
+        table.insert(name, value);
+    }
+    Ok(table)
+}
+
+fn point<const N: usize>(name: &'static str, value: &Bound<'_, PyAny>) -> PyResult<[f64; N]> {
+    let rows = Rows::extract(name, N, value, false)?;
+    let data = rows.data();
+    Ok(core::array::from_fn(|i| data[i]))
+}
+
+/// The flatness-based HOSM controller of `quad-controller` (Bascetta & Incremona, ECC 2021,
+/// Section III-B and IV).
+///
+/// Controller(config=None, params=None, actuators=None)
+///
+/// config: the keys of a scenario file's `[controller]` table (scenarios/README.md):
+///     linearization ("feedback" | "feedforward"), sample_time [s], position_law ("nested" |
+///     "quasi_continuous"), gains [g1..g4], time_scales [4], derivative_source ("model" |
+///     "differentiator"), differentiator_lipschitz [4]. Missing keys take the paper's values;
+///     unknown keys are rejected with the same error text as in a file.
+/// params: the controller's model [m, g, Ixx, Iyy, Izz] (kg, m/s^2, kg m^2); default the
+///     paper's Table I with g = 9.81.
+/// actuators: the keys of an `[actuators]` table (rotor allocation with limits, plus layout
+///     u2 = [L(F2 - F4), L(F3 - F1), k(F1 + F3 - F2 - F4)]); None: no allocation.
+///
+/// Raises ValueError with the scenario parser's message for an invalid configuration.
+/// Call reset(t, chi, jet) once, then step(t, chi, jet) every sample_time seconds.
+#[pyclass(name = "Controller", module = "quadflat")]
+pub struct PyController {
+    inner: Controller,
+}
+
+fn control_error(error: quad_controller::ControlError) -> PyErr {
+    ControlError::new_err(error.to_string())
+}
+
+#[pymethods]
+impl PyController {
+    #[new]
+    #[pyo3(signature = (config = None, params = None, actuators = None))]
+    fn new(
+        config: Option<&Bound<'_, PyDict>>,
+        params: Option<&Bound<'_, PyAny>>,
+        actuators: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let table = config.map_or_else(|| Ok(toml::Table::new()), |c| to_table("config", c))?;
+        let nominal = match params {
+            None => Params::PAPER,
+            Some(p) => {
+                let [mass, gravity, ixx, iyy, izz] = point::<5>("params", p)?;
+                Params {
+                    mass,
+                    gravity,
+                    inertia: [ixx, iyy, izz],
+                }
+            }
+        };
+        let actuators = actuators.map(|a| to_table("actuators", a)).transpose()?;
+        let config = quadsim::scenario::controller_from_tables(table, nominal, actuators)
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let inner = Controller::new(config).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        Ok(PyController { inner })
+    }
+
+    /// Ts [s]: the controller must be stepped every sample_time seconds.
+    #[getter]
+    fn sample_time(&self) -> f64 {
+        self.inner.config().sample_time
+    }
+
+    /// The controller's model [m, g, Ixx, Iyy, Izz].
+    #[getter]
+    fn params<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.inner.config().nominal.to_array())
+    }
+
+    /// Whether the rotor allocation is on (then commands carry rotor_thrusts).
+    #[getter]
+    fn allocation(&self) -> bool {
+        self.inner.config().allocation.is_some()
+    }
+
+    /// The configuration as Rust prints it (every resolved value).
+    fn __repr__(&self) -> String {
+        format!("Controller({:?})", self.inner.config())
+    }
+
+    /// Initialise the dynamic extension (xi = u1*, xi_dot = u1_dot* of the reference) and, with
+    /// the differentiator source, the estimates, at time t [s], state chi (12) and reference jet
+    /// (18). Raises ValueError for a wrong shape, ControlError if the controller refuses.
+    #[pyo3(signature = (t, chi, jet))]
+    fn reset(&mut self, t: f64, chi: &Bound<'_, PyAny>, jet: &Bound<'_, PyAny>) -> PyResult<()> {
+        let chi = point::<12>("chi", chi)?;
+        let jet = point::<18>("jet", jet)?;
+        self.inner.reset(t, &chi, &jet).map_err(control_error)
+    }
+
+    /// One sample at time t [s]: measured state chi (12), reference jet (18) -> Command (apply it
+    /// during the next sample_time). On ControlError the controller's state is unchanged.
+    #[pyo3(signature = (t, chi, jet))]
+    fn step(
+        &mut self,
+        t: f64,
+        chi: &Bound<'_, PyAny>,
+        jet: &Bound<'_, PyAny>,
+    ) -> PyResult<PyCommand> {
+        let chi = point::<12>("chi", chi)?;
+        let jet = point::<18>("jet", jet)?;
+        self.inner
+            .step(t, &chi, &jet)
+            .map(|command| PyCommand { command })
+            .map_err(control_error)
+    }
+}
+
+/// What to apply during the next sample: u1 [N], u2 [N m] (body torques), rotor_thrusts [N]
+/// (F1..F4, None without allocation), saturated (the allocation clipped the request),
+/// diagnostics (internal signals).
+#[pyclass(name = "Command", module = "quadflat", frozen)]
+pub struct PyCommand {
+    command: Command,
+}
+
+#[pymethods]
+impl PyCommand {
+    /// Total thrust u1 [N] (xi at the start of the sample, after allocation clipping).
+    #[getter]
+    fn u1(&self) -> f64 {
+        self.command.u1
+    }
+
+    /// Body torques u2 [N m] from Eq. (7) (after allocation clipping).
+    #[getter]
+    fn u2<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.command.u2)
+    }
+
+    /// Rotor thrusts F1..F4 [N] if the allocation is on, else None.
+    #[getter]
+    fn rotor_thrusts<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.command
+            .rotor_thrusts
+            .map(|f| PyArray1::from_slice(py, &f))
+    }
+
+    /// Whether the allocation clipped the request.
+    #[getter]
+    fn saturated(&self) -> bool {
+        self.command.saturated
+    }
+
+    /// Internal signals of the sample.
+    #[getter]
+    fn diagnostics(&self) -> PyDiagnostics {
+        PyDiagnostics {
+            diagnostics: self.command.diagnostics,
+        }
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Command(u1={:?}, u2={:?}, rotor_thrusts={:?}, saturated={})",
+            self.command.u1,
+            self.command.u2,
+            self.command.rotor_thrusts,
+            if self.command.saturated {
+                "True"
+            } else {
+                "False"
+            }
+        )
+    }
+}
+
+/// Internal signals of one sample: z (14, the state the linearizing law used), sliding (4x4:
+/// s, s', s'', s''' per channel x, y, z, psi), v (4, Eq. 10), xi, xi_dot (at the start of the
+/// sample) and xi_ddot (held over it).
+#[pyclass(name = "Diagnostics", module = "quadflat", frozen)]
+pub struct PyDiagnostics {
+    diagnostics: Diagnostics,
+}
+
+#[pymethods]
+impl PyDiagnostics {
+    #[getter]
+    fn z<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.diagnostics.z)
+    }
+
+    #[getter]
+    fn sliding<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let rows: Vec<Vec<f64>> = self
+            .diagnostics
+            .sliding
+            .iter()
+            .map(|r| r.to_vec())
+            .collect();
+        PyArray2::from_vec2(py, &rows).map_err(|e| PyValueError::new_err(e.to_string()))
+    }
+
+    #[getter]
+    fn v<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.diagnostics.v)
+    }
+
+    #[getter]
+    fn xi(&self) -> f64 {
+        self.diagnostics.xi
+    }
+
+    #[getter]
+    fn xi_dot(&self) -> f64 {
+        self.diagnostics.xi_dot
+    }
+
+    #[getter]
+    fn xi_ddot(&self) -> f64 {
+        self.diagnostics.xi_ddot
+    }
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyController>()?;
+    m.add_class::<PyCommand>()?;
+    m.add_class::<PyDiagnostics>()?;
+    m.add("ControlError", m.py().get_type::<ControlError>())?;
+    Ok(())
+}

@@ -1,0 +1,22 @@
+//! `quadflat._native`: the extension module behind the Python package `quadflat`.
+//!
+//! - [`maps`]: the four generated flat maps of `quadflat::maps` on one point or a batch of numpy
+//!   arrays (the batch loop runs without the GIL);
+//! - [`controller`]: `quad_controller::Controller` configured from a `[controller]` table
+//!   (`quadsim::scenario::controller_from_tables`, the scenario files' own parser), its commands,
+//!   and `ControlError`.
+//!
+//! Nothing below this crate knows Python: it only converts arrays and errors.
+
+mod arrays;
+mod controller;
+mod maps;
+
+use pyo3::prelude::*;
+
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    maps::register(m)?;
+    controller::register(m)?;
+    Ok(())
+}

@@ -1,0 +1,233 @@
+//! The four generated maps of `quadflat::maps` on numpy arrays: one point or a batch, the batch
+//! loop in Rust without the GIL. Docstrings come from the IR (`build.rs`).
+
+use numpy::ndarray::IxDyn;
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use quadflat::maps;
+
+use crate::arrays::Rows;
+
+/// The largest number of inputs and of output values per point over the four maps.
+const MAX_INPUTS: usize = 4;
+const MAX_OUTPUT_VALUES: usize = 16;
+
+/// A map's ports (name, size) in the contract's order, and its evaluation on one point:
+/// `eval(inputs, out)` writes the outputs concatenated into `out`.
+struct Map {
+    name: &'static str,
+    inputs: &'static [(&'static str, usize)],
+    outputs: &'static [(&'static str, usize)],
+    eval: fn(&[&[f64]; MAX_INPUTS], &mut [f64; MAX_OUTPUT_VALUES]),
+}
+
+const PARAMS: (&str, usize) = ("params", 5);
+
+/// The first `N` values of a point (its shape was checked on extraction).
+#[inline(always)]
+fn fixed<const N: usize>(values: &[f64]) -> [f64; N] {
+    core::array::from_fn(|i| values[i])
+}
+
+const FLAT_TO_STATE: Map = Map {
+    name: "flat_to_state",
+    inputs: &[("jet", 18), PARAMS],
+    outputs: &[("chi", 12), ("u1", 1)],
+    eval: |x, out| {
+        let r = maps::flat_to_state(&fixed(x[0]), &fixed(x[1]));
+        out[..12].copy_from_slice(&r.chi);
+        out[12] = r.u1;
+    },
+};
+
+const FLAT_TO_INPUT: Map = Map {
+    name: "flat_to_input",
+    inputs: &[("jet", 18), PARAMS],
+    outputs: &[("u1", 1), ("u1_dot", 1), ("u1_ddot", 1), ("u2", 3)],
+    eval: |x, out| {
+        let r = maps::flat_to_input(&fixed(x[0]), &fixed(x[1]));
+        out[0] = r.u1;
+        out[1] = r.u1_dot;
+        out[2] = r.u1_ddot;
+        out[3..6].copy_from_slice(&r.u2);
+    },
+};
+
+const STATE_TO_FLAT: Map = Map {
+    name: "state_to_flat",
+    inputs: &[("chi", 12), ("xi", 1), ("xi_dot", 1), PARAMS],
+    outputs: &[("z", 14)],
+    eval: |x, out| {
+        let r = maps::state_to_flat(&fixed(x[0]), x[1][0], x[2][0], &fixed(x[3]));
+        out[..14].copy_from_slice(&r.z);
+    },
+};
+
+const LINEARIZING_LAW: Map = Map {
+    name: "linearizing_law",
+    inputs: &[("z", 14), ("v", 4), PARAMS],
+    outputs: &[("xi_ddot", 1), ("u2", 3)],
+    eval: |x, out| {
+        let r = maps::linearizing_law(&fixed(x[0]), &fixed(x[1]), &fixed(x[2]));
+        out[0] = r.xi_ddot;
+        out[1..4].copy_from_slice(&r.u2);
+    },
+};
+
+/// Checks, evaluates and packs one call of `map` on `args` (in the contract's input order).
+fn call<'py>(
+    py: Python<'py>,
+    map: &Map,
+    args: &[&Bound<'py, PyAny>],
+) -> PyResult<Bound<'py, PyDict>> {
+    let inputs = map
+        .inputs
+        .iter()
+        .zip(args)
+        .map(|(&(name, size), value)| {
+            let rows = Rows::extract(name, size, value, true)?;
+            rows.check_finite()?;
+            Ok(rows)
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    let mut batch: Option<(usize, &'static str)> = None;
+    for input in &inputs {
+        match (input.rows, batch) {
+            (Some(n), None) => batch = Some((n, input.name)),
+            (Some(n), Some((m, first))) if n != m => {
+                return Err(PyValueError::new_err(format!(
+                    "{}: batch of {n} points, but {first} has {m}",
+                    input.name
+                )))
+            }
+            _ => {}
+        }
+    }
+    if let Some(params) = inputs.iter().find(|input| input.name == PARAMS.0) {
+        check_params(params)?;
+    }
+    let n = batch.map_or(1, |(n, _)| n);
+    let width: usize = map.outputs.iter().map(|&(_, size)| size).sum();
+    let slices: Vec<(&[f64], usize)> = inputs
+        .iter()
+        .map(|input| {
+            (
+                input.data(),
+                if input.rows.is_some() { input.size } else { 0 },
+            )
+        })
+        .collect();
+    let eval = map.eval;
+    let (values, first_bad) = py.detach(|| {
+        let mut values = vec![0.0; n * width];
+        let mut first_bad = None;
+        let mut out = [0.0; MAX_OUTPUT_VALUES];
+        let mut point: [&[f64]; MAX_INPUTS] = [&[]; MAX_INPUTS];
+        for (i, row) in values.chunks_exact_mut(width).enumerate() {
+            for (slot, &(data, stride)) in point.iter_mut().zip(&slices) {
+                *slot = &data[i * stride..];
+            }
+            eval(&point, &mut out);
+            row.copy_from_slice(&out[..width]);
+            if first_bad.is_none() && !row.iter().all(|v| v.is_finite()) {
+                first_bad = Some(i);
+            }
+        }
+        (values, first_bad)
+    });
+    if let Some(i) = first_bad {
+        let at = batch.map_or(String::new(), |_| format!(" (point {i} of the batch)"));
+        return Err(PyValueError::new_err(format!(
+            "{}: input outside the maps' domain{at}: the results are not finite (the maps need \
+             thrust > 0, i.e. [x_d2, y_d2, z_d2 + g] != 0, and |phi|, |theta| < 90 deg)",
+            map.name
+        )));
+    }
+    let result = PyDict::new(py);
+    let mut offset = 0;
+    for &(name, size) in map.outputs {
+        let column: Vec<f64> = values
+            .chunks_exact(width)
+            .flat_map(|row| row[offset..offset + size].iter().copied())
+            .collect();
+        offset += size;
+        let shape: Vec<usize> = match (batch.is_some(), size) {
+            (true, 1) => vec![n],
+            (true, _) => vec![n, size],
+            (false, 1) => vec![],
+            (false, _) => vec![size],
+        };
+        let array = PyArray1::from_vec(py, column).reshape(IxDyn(&shape))?;
+        result.set_item(name, array)?;
+    }
+    Ok(result)
+}
+
+/// m, g, Ixx, Iyy, Izz > 0 on every row.
+fn check_params(params: &Rows<'_>) -> PyResult<()> {
+    match params.data().iter().position(|&v| v <= 0.0) {
+        None => Ok(()),
+        Some(k) => Err(PyValueError::new_err(format!(
+            "params: {} = {} is outside the physical domain (m, g, Ixx, Iyy, Izz must be > 0)",
+            params.index_text(k),
+            params.data()[k]
+        ))),
+    }
+}
+
+#[doc = include_str!(concat!(env!("OUT_DIR"), "/docs/flat_to_state.txt"))]
+#[pyfunction]
+#[pyo3(signature = (jet, params))]
+fn flat_to_state<'py>(
+    py: Python<'py>,
+    jet: &Bound<'py, PyAny>,
+    params: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyDict>> {
+    call(py, &FLAT_TO_STATE, &[jet, params])
+}
+
+#[doc = include_str!(concat!(env!("OUT_DIR"), "/docs/flat_to_input.txt"))]
+#[pyfunction]
+#[pyo3(signature = (jet, params))]
+fn flat_to_input<'py>(
+    py: Python<'py>,
+    jet: &Bound<'py, PyAny>,
+    params: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyDict>> {
+    call(py, &FLAT_TO_INPUT, &[jet, params])
+}
+
+#[doc = include_str!(concat!(env!("OUT_DIR"), "/docs/state_to_flat.txt"))]
+#[pyfunction]
+#[pyo3(signature = (chi, xi, xi_dot, params))]
+fn state_to_flat<'py>(
+    py: Python<'py>,
+    chi: &Bound<'py, PyAny>,
+    xi: &Bound<'py, PyAny>,
+    xi_dot: &Bound<'py, PyAny>,
+    params: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyDict>> {
+    call(py, &STATE_TO_FLAT, &[chi, xi, xi_dot, params])
+}
+
+#[doc = include_str!(concat!(env!("OUT_DIR"), "/docs/linearizing_law.txt"))]
+#[pyfunction]
+#[pyo3(signature = (z, v, params))]
+fn linearizing_law<'py>(
+    py: Python<'py>,
+    z: &Bound<'py, PyAny>,
+    v: &Bound<'py, PyAny>,
+    params: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyDict>> {
+    call(py, &LINEARIZING_LAW, &[z, v, params])
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(flat_to_state, m)?)?;
+    m.add_function(wrap_pyfunction!(flat_to_input, m)?)?;
+    m.add_function(wrap_pyfunction!(state_to_flat, m)?)?;
+    m.add_function(wrap_pyfunction!(linearizing_law, m)?)?;
+    Ok(())
+}
