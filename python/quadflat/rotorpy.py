@@ -1,0 +1,278 @@
+"""A RotorPy controller: the flatness-based HOSM controller of ``quadflat`` behind RotorPy's
+controller interface (``update(t, state, flat_output) -> dict``).
+
+RotorPy (PyPI ``rotorpy`` 3.0.0, ``pip install ./python[rotorpy]``) is only needed to *run* it in
+RotorPy's simulator; this module imports nothing from RotorPy, it reads RotorPy's dicts.
+
+Conventions, taken from RotorPy's own code (``rotorpy/vehicles/multirotor.py``,
+``rotorpy/controllers/quadrotor_control.py``) and tested against it (``python/tests``):
+
+- world frame z up, gravity 9.81 m/s^2 (RotorPy's ``Multirotor.g``), as in model (1);
+- ``state["q"]`` is the body-to-world rotation as a unit quaternion ``[i, j, k, w]`` (scalar last,
+  scipy's ``Rotation.from_quat``); ``state["w"]`` the body-frame angular velocity, which is our
+  (p, q, r); ``state["v"]`` the world-frame velocity;
+- our attitude is ZXY Euler angles, R = Rz(psi) Rx(phi) Ry(theta), extracted from R as
+  phi = atan2(R21, hypot(R20, R22)), theta = atan2(-R20, R22), psi = atan2(-R01, R11) (valid for
+  |phi| < 90 deg, the flat maps' domain); psi is unwrapped from call to call (the first call takes
+  the branch nearest the reference yaw);
+- ``cmd_moment`` is the body-frame torque M in RotorPy's ``w_dot = I^-1 (M - w x I w)``, i.e.
+  our u2 (``I w_dot = u2 - w x I w``) with no sign change, and ``cmd_thrust`` is our u1;
+- rotor thrusts: RotorPy's allocation ``f_to_TM`` (rows: sum F_i; (r_i x e3)_x,y F_i; k_m/k_eta
+  times the rotor direction F_i), inverted; rotor i at ``rotor_pos["r<i>"]``, spinning as
+  ``rotor_directions`` (Hummingbird and Crazyflie: X layout, r1 front-left, directions
+  [1, -1, 1, -1]). The controller's own plus-layout allocation is not used here.
+
+``control_abstraction`` is ``"cmd_ctbm"``; the returned dict also carries ``cmd_motor_thrusts``
+and ``cmd_motor_speeds`` computed from (u1, u2) with that allocation, exactly as RotorPy's
+``Multirotor`` would for ``cmd_ctbm``, so the controller can drive a Multirotor built with any of
+the three abstractions with the same result.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Mapping, Optional
+
+import numpy as np
+
+from ._native import Command, ControlError, Controller
+
+#: RotorPy's gravitational acceleration (``Multirotor.g``), m/s^2.
+GRAVITY = 9.81
+
+_POSITION_KEYS = ("x", "x_dot", "x_ddot", "x_dddot", "x_ddddot")
+
+
+def params_from_rotorpy(quad_params: Mapping[str, Any], gravity: float = GRAVITY) -> np.ndarray:
+    """Our vehicle parameters ``[m, g, Ixx, Iyy, Izz]`` from RotorPy's ``quad_params`` dict.
+
+    Raises ValueError for a missing key or a non-diagonal inertia (model (1) has a diagonal one).
+    """
+    try:
+        mass, ixx, iyy, izz = (float(quad_params[k]) for k in ("mass", "Ixx", "Iyy", "Izz"))
+        products = [float(quad_params.get(k, 0.0)) for k in ("Ixy", "Ixz", "Iyz")]
+    except KeyError as e:
+        raise ValueError(f"quad_params: missing key {e}") from None
+    if any(p != 0.0 for p in products):
+        raise ValueError(
+            f"quad_params: products of inertia Ixy, Ixz, Iyz = {products}: model (1) needs a "
+            "diagonal inertia"
+        )
+    return np.array([mass, gravity, ixx, iyy, izz])
+
+
+class RotorGeometry:
+    """RotorPy's rotor allocation and limits for one vehicle (``quad_params``).
+
+    ``f_to_tm`` maps rotor thrusts [N] to [thrust N, moments N m] exactly as RotorPy builds it;
+    ``min_thrust``/``max_thrust`` are k_eta * rotor_speed_{min,max}^2 [N].
+    """
+
+    def __init__(self, quad_params: Mapping[str, Any]):
+        try:
+            positions = [np.asarray(quad_params["rotor_pos"][k], float) for k in quad_params["rotor_pos"]]
+            directions = np.asarray(quad_params["rotor_directions"], float)
+            self.k_eta = float(quad_params["k_eta"])
+            k_m = float(quad_params["k_m"])
+            speed_min = float(quad_params["rotor_speed_min"])
+            speed_max = float(quad_params["rotor_speed_max"])
+        except KeyError as e:
+            raise ValueError(f"quad_params: missing key {e}") from None
+        if len(positions) != 4 or directions.shape != (4,):
+            raise ValueError(f"quad_params: {len(positions)} rotors, expected 4")
+        e3 = np.array([0.0, 0.0, 1.0])
+        moments = np.column_stack([np.cross(r, e3)[:2] for r in positions])
+        self.f_to_tm = np.vstack([np.ones(4), moments, (k_m / self.k_eta) * directions])
+        self.tm_to_f = np.linalg.inv(self.f_to_tm)
+        self.speed_min, self.speed_max = speed_min, speed_max
+        self.min_thrust = self.k_eta * speed_min**2
+        self.max_thrust = self.k_eta * speed_max**2
+
+    def rotor_thrusts(self, u1: float, u2: np.ndarray) -> np.ndarray:
+        """F1..F4 [N] giving thrust u1 and moments u2 (unclipped)."""
+        return self.tm_to_f @ np.array([u1, u2[0], u2[1], u2[2]])
+
+    def motor_speeds(self, thrusts: np.ndarray) -> np.ndarray:
+        """Signed motor speeds [rad/s] for rotor thrusts, as RotorPy computes them."""
+        s = thrusts / self.k_eta
+        return np.sign(s) * np.sqrt(np.abs(s))
+
+
+def rotation_from_quaternion(q: np.ndarray) -> np.ndarray:
+    """Rotation matrix (body to world) of a unit quaternion ``[i, j, k, w]``."""
+    x, y, z, w = np.asarray(q, float) / np.linalg.norm(q)
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def euler_zxy_from_rotation(r: np.ndarray) -> tuple[float, float, float]:
+    """(phi, theta, psi) with R = Rz(psi) Rx(phi) Ry(theta), |phi| <= 90 deg, psi in (-pi, pi]."""
+    phi = math.atan2(r[2, 1], math.hypot(r[2, 0], r[2, 2]))
+    theta = math.atan2(-r[2, 0], r[2, 2])
+    psi = math.atan2(-r[0, 1], r[1, 1])
+    return phi, theta, psi
+
+
+def euler_zxy_from_quaternion(q: np.ndarray) -> tuple[float, float, float]:
+    """(phi, theta, psi), ZXY, of a RotorPy quaternion ``[i, j, k, w]``."""
+    return euler_zxy_from_rotation(rotation_from_quaternion(q))
+
+
+def quaternion_from_euler_zxy(phi: float, theta: float, psi: float) -> np.ndarray:
+    """RotorPy quaternion ``[i, j, k, w]`` of R = Rz(psi) Rx(phi) Ry(theta)."""
+
+    def axis(k: int, angle: float) -> np.ndarray:
+        q = np.zeros(4)
+        q[k], q[3] = math.sin(angle / 2), math.cos(angle / 2)
+        return q
+
+    def product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        (ax, ay, az, aw), (bx, by, bz, bw) = a, b
+        return np.array(
+            [
+                aw * bx + ax * bw + ay * bz - az * by,
+                aw * by - ax * bz + ay * bw + az * bx,
+                aw * bz + ax * by - ay * bx + az * bw,
+                aw * bw - ax * bx - ay * by - az * bz,
+            ]
+        )
+
+    q = product(product(axis(2, psi), axis(0, phi)), axis(1, theta))
+    return q if q[3] >= 0 else -q
+
+
+def wrap_angle(a: float) -> float:
+    """a wrapped to (-pi, pi]."""
+    w = math.remainder(a, 2 * math.pi)
+    return math.pi if w == -math.pi else w
+
+
+def jet_from_flat_output(flat_output: Mapping[str, Any]) -> np.ndarray:
+    """Our jet (18) from RotorPy's flat output: ``x`` .. ``x_ddddot`` (3 each), ``yaw``,
+    ``yaw_dot`` and ``yaw_ddot`` (0 when absent: RotorPy's controller template does not list it).
+
+    Raises ValueError for a missing key or a wrong shape.
+    """
+    jet = np.empty(18)
+    for order, key in enumerate(_POSITION_KEYS):
+        if key not in flat_output:
+            raise ValueError(f"flat_output: missing key {key!r}")
+        value = np.asarray(flat_output[key], float)
+        if value.shape != (3,):
+            raise ValueError(f"flat_output[{key!r}]: expected shape (3,), got {value.shape}")
+        jet[order:15:5] = value
+    for order, key in enumerate(("yaw", "yaw_dot", "yaw_ddot")):
+        if key not in flat_output and key != "yaw_ddot":
+            raise ValueError(f"flat_output: missing key {key!r}")
+        jet[15 + order] = float(flat_output.get(key, 0.0))
+    return jet
+
+
+class StateConverter:
+    """RotorPy state dict -> our chi (12), with yaw unwrapped from call to call."""
+
+    def __init__(self) -> None:
+        self._psi: Optional[float] = None
+
+    def reset(self) -> None:
+        self._psi = None
+
+    def __call__(self, state: Mapping[str, Any], reference_yaw: float = 0.0) -> np.ndarray:
+        try:
+            x, v, q, w = (np.asarray(state[k], float) for k in ("x", "v", "q", "w"))
+        except KeyError as e:
+            raise ValueError(f"state: missing key {e}") from None
+        for key, value, size in (("x", x, 3), ("v", v, 3), ("q", q, 4), ("w", w, 3)):
+            if value.shape != (size,):
+                raise ValueError(f"state[{key!r}]: expected shape ({size},), got {value.shape}")
+        phi, theta, psi = euler_zxy_from_quaternion(q)
+        anchor = reference_yaw if self._psi is None else self._psi
+        psi = anchor + wrap_angle(psi - anchor)
+        self._psi = psi
+        return np.array([x[0], x[1], x[2], phi, theta, psi, v[0], v[1], v[2], w[0], w[1], w[2]])
+
+
+class HosmController:
+    """The flatness-based HOSM controller (``quadflat.Controller``) as a RotorPy controller.
+
+    HosmController(quad_params, config=None)
+
+    quad_params: RotorPy's vehicle dict (e.g. ``rotorpy.vehicles.hummingbird_params.quad_params``):
+        mass, Ixx, Iyy, Izz (products of inertia must be 0), rotor_pos, rotor_directions, k_eta,
+        k_m, rotor_speed_min/max. The controller's model is [mass, 9.81, Ixx, Iyy, Izz].
+    config: the keys of a scenario file's ``[controller]`` table (see ``quadflat.Controller``);
+        missing keys take the paper's values, including sample_time = 1e-4 s.
+
+    Sample time: the controller runs at its own Ts = ``config["sample_time"]``, on the samples
+    t0, t0 + Ts, ... (t0 = the first update's t). Each ``update(t, ...)`` runs every sample that
+    is due by t (t_k <= t, up to a millionth of Ts), all on the state and reference given at t,
+    and returns the latest command; RotorPy then holds it over its own step. So with RotorPy's
+    step equal to Ts (e.g. 1 kHz and Ts = 1e-3) there is one controller sample per update; with a
+    shorter RotorPy step the command is held over several updates (zero-order hold at Ts); with a
+    longer one (e.g. the paper's Ts = 1e-4 at 1 kHz) several samples run on the same measurement
+    and only the last command reaches the vehicle, for RotorPy's whole step.
+
+    ``update`` raises ``quadflat.ControlError`` when the controller refuses the sample (thrust or
+    tilt outside the flat maps' domain, non-finite values); the sample's time is in the message.
+    ``last_command`` is the latest :class:`quadflat.Command` (diagnostics included).
+    """
+
+    #: The RotorPy control abstraction of ``update``'s output (``cmd_thrust``, ``cmd_moment``).
+    control_abstraction = "cmd_ctbm"
+
+    def __init__(self, quad_params: Mapping[str, Any], config: Optional[Mapping[str, Any]] = None):
+        self.params = params_from_rotorpy(quad_params)
+        self.geometry = RotorGeometry(quad_params)
+        self.controller = Controller(dict(config or {}), self.params)
+        self.sample_time = self.controller.sample_time
+        self._state = StateConverter()
+        self._t0: Optional[float] = None
+        self._samples = 0
+        self._output: Optional[dict[str, Any]] = None
+        self.last_command: Optional[Command] = None
+
+    def reset(self) -> None:
+        """Forget the past: the next update re-initialises the controller at its t."""
+        self._state.reset()
+        self._t0 = None
+        self._samples = 0
+        self._output = None
+        self.last_command = None
+
+    def update(self, t: float, state: Mapping[str, Any], flat_output: Mapping[str, Any]) -> dict[str, Any]:
+        """RotorPy's controller interface: the command for time t (see the class doc)."""
+        jet = jet_from_flat_output(flat_output)
+        chi = self._state(state, reference_yaw=jet[15])
+        if self._t0 is None:
+            self.controller.reset(t, chi, jet)
+            self._t0 = t
+        due = math.floor((t - self._t0) / self.sample_time + 1e-6) + 1
+        stepped = False
+        while self._samples < due:
+            t_k = self._t0 + self._samples * self.sample_time
+            try:
+                self.last_command = self.controller.step(t_k, chi, jet)
+            except ControlError as e:
+                raise ControlError(f"t = {t_k:.6f} s: {e}") from None
+            self._samples += 1
+            stepped = True
+        if stepped or self._output is None:
+            self._output = self._rotorpy_output(self.last_command)
+        return self._output
+
+    def _rotorpy_output(self, command: Optional[Command]) -> dict[str, Any]:
+        if command is None:
+            raise ValueError(f"update: t is before the controller's first sample t0 = {self._t0}")
+        u2 = command.u2
+        thrusts = self.geometry.rotor_thrusts(command.u1, u2)
+        return {
+            "cmd_thrust": command.u1,
+            "cmd_moment": u2,
+            "cmd_motor_thrusts": thrusts,
+            "cmd_motor_speeds": self.geometry.motor_speeds(thrusts),
+        }

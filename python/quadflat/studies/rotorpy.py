@@ -1,0 +1,496 @@
+"""Our controller against RotorPy's ``SE3Control`` on RotorPy's own vehicles and trajectories.
+
+``python -m quadflat.studies.rotorpy --out docs/rotorpy --doc docs/ROTORPY.md`` regenerates every
+number and figure of docs/ROTORPY.md: it writes ``results.json`` (every run, every metric),
+``errors.png`` (error traces) and rewrites the marked tables of the document.
+
+The flight loop (:func:`fly`) is RotorPy's ``simulate`` loop without the sensors it does not need
+(IMU, motion capture, estimator: with ``use_mocap=False`` they do not reach the controller), in
+the same order: the wind is sampled at the new time on the old position, ``Multirotor.step``
+integrates over one step with the command held, then the trajectory and the controller are
+evaluated at the new time on the new state. ``python/tests`` checks that it gives RotorPy's
+``simulate`` states bit for bit. Unlike ``simulate`` it records a controller error as a divergence
+instead of losing the flight.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import re
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+from typing import Any, Callable, Mapping, Optional
+
+import numpy as np
+
+from .. import ControlError, flat_to_input, flat_to_state
+from ..rotorpy import (
+    HosmController,
+    RotorGeometry,
+    euler_zxy_from_quaternion,
+    jet_from_flat_output,
+    params_from_rotorpy,
+    quaternion_from_euler_zxy,
+    wrap_angle,
+)
+
+#: RotorPy's own divergence limits (``rotorpy.simulate.safety_exit``), plus ours on the position.
+MAX_SPEED = 20.0  # m/s, any axis
+MAX_BODY_RATE = 100.0  # rad/s, any axis
+MAX_POSITION_ERROR = 5.0  # m, norm
+
+
+def vehicles() -> dict[str, dict[str, Any]]:
+    from rotorpy.vehicles.crazyflie_params import quad_params as crazyflie
+    from rotorpy.vehicles.hummingbird_params import quad_params as hummingbird
+
+    return {"hummingbird": hummingbird, "crazyflie": crazyflie}
+
+
+def trajectory(name: str) -> Any:
+    """A fresh RotorPy trajectory object; yaw 0 on all three."""
+    if name == "circle":
+        from rotorpy.trajectories.circular_traj import ThreeDCircularTraj
+
+        # 2 m radius, 0.2 Hz, horizontal (the issue's "new user" case).
+        return ThreeDCircularTraj(
+            center=np.zeros(3), radius=np.array([2.0, 2.0, 0.0]), freq=np.array([0.2, 0.2, 0.0])
+        )
+    if name == "lissajous":
+        from rotorpy.trajectories.lissajous_traj import TwoDLissajous
+
+        # Figure eight, x = sin(t), y = sin(2t) (m, rad/s), at 1 m.
+        return TwoDLissajous(A=1.0, B=1.0, a=1.0, b=2.0, height=1.0)
+    if name == "minsnap":
+        from rotorpy.trajectories.minsnap import MinSnap
+
+        points = np.array(
+            [[0.0, 0.0, 0.0], [1.5, 0.0, 0.5], [1.5, 1.5, 1.0], [0.0, 1.5, 0.5], [0.0, 0.0, 0.0]]
+        )
+        return MinSnap(points=points, v_avg=1.0, verbose=False)
+    raise ValueError(f"unknown trajectory {name!r}")
+
+
+def wind(name: str) -> Any:
+    from rotorpy.wind.default_winds import NoWind, SinusoidWind
+
+    if name == "none":
+        return NoWind()
+    if name == "sinusoid":
+        return SinusoidWind(
+            amplitudes=np.array([1.0, 1.0, 0.5]),
+            frequencies=np.array([0.5, 0.4, 0.3]),
+            phase=np.zeros(3),
+        )
+    raise ValueError(f"unknown wind {name!r}")
+
+
+def initial_state(quad_params: Mapping[str, Any], flat_output: Mapping[str, Any]) -> dict[str, np.ndarray]:
+    """The reference's flat state at t = 0 (Eq. 3-4) with the rotor speeds of its thrust and
+    torques (Eq. 5-6 through RotorPy's allocation): the same start for every controller."""
+    params = params_from_rotorpy(quad_params)
+    jet = jet_from_flat_output(flat_output)
+    chi = flat_to_state(jet, params)["chi"]
+    inputs = flat_to_input(jet, params)
+    geometry = RotorGeometry(quad_params)
+    thrusts = geometry.rotor_thrusts(float(inputs["u1"]), inputs["u2"])
+    return {
+        "x": chi[0:3].copy(),
+        "v": chi[6:9].copy(),
+        "q": quaternion_from_euler_zxy(*chi[3:6]),
+        "w": chi[9:12].copy(),
+        "wind": np.zeros(3),
+        "rotor_speeds": geometry.motor_speeds(thrusts),
+    }
+
+
+@dataclass
+class Flight:
+    """Time series of one flight (one row per RotorPy step, from t = 0)."""
+
+    t: np.ndarray
+    position: np.ndarray
+    reference: np.ndarray
+    yaw: np.ndarray
+    reference_yaw: np.ndarray
+    motor_speed_command: np.ndarray
+    diverged_at: Optional[float] = None
+    cause: Optional[str] = None
+    wall_time: float = 0.0
+
+
+def fly(
+    quad_params: Mapping[str, Any],
+    controller: Any,
+    trajectory: Any,
+    wind_profile: Any,
+    t_final: float,
+    rate: float = 1000.0,
+    aero: bool = True,
+    start_offset: Optional[np.ndarray] = None,
+) -> Flight:
+    """RotorPy's simulate loop (see the module doc), ``cmd_ctbm``, until t_final or divergence;
+    the vehicle starts on the reference, displaced by ``start_offset`` [m] if given."""
+    from rotorpy.vehicles.multirotor import Multirotor
+
+    dt = 1.0 / rate
+    flat = trajectory.update(0.0)
+    state = initial_state(quad_params, flat)
+    if start_offset is not None:
+        state["x"] = state["x"] + start_offset
+    vehicle = Multirotor(quad_params, initial_state=state, control_abstraction="cmd_ctbm", aero=aero)
+    geometry = RotorGeometry(quad_params)
+    steps = int(round(t_final * rate))
+    rows: list[tuple] = []
+    diverged_at, cause = None, None
+    start = time.perf_counter()
+    t = 0.0
+    state["wind"] = wind_profile.update(0.0, state["x"])
+    for k in range(steps + 1):
+        try:
+            control = controller.update(t, state, flat)
+        except ControlError as e:
+            diverged_at, cause = t, f"controller: {e}"
+            break
+        speeds = geometry.motor_speeds(geometry.rotor_thrusts(control["cmd_thrust"], control["cmd_moment"]))
+        yaw = euler_zxy_from_quaternion(state["q"])[2]
+        rows.append((t, state["x"].copy(), flat["x"].copy(), yaw, float(flat["yaw"]), speeds))
+        error = np.linalg.norm(state["x"] - flat["x"])
+        if not all(np.all(np.isfinite(state[key])) for key in ("x", "v", "q", "w")):
+            diverged_at, cause = t, "non-finite state"
+        elif np.any(np.abs(state["v"]) > MAX_SPEED) or np.any(np.abs(state["w"]) > MAX_BODY_RATE):
+            diverged_at, cause = t, "RotorPy safety limit (speed > 20 m/s or body rate > 100 rad/s)"
+        elif error > MAX_POSITION_ERROR:
+            diverged_at, cause = t, f"position error > {MAX_POSITION_ERROR} m"
+        if diverged_at is not None or k == steps:
+            break
+        t += dt  # accumulated, as RotorPy's simulate does (so the same bits)
+        state["wind"] = wind_profile.update(t, state["x"])
+        state = vehicle.step(state, control, dt)
+        flat = trajectory.update(t)
+    columns = list(zip(*rows)) if rows else [[] for _ in range(6)]
+    return Flight(
+        t=np.array(columns[0]),
+        position=np.array(columns[1]).reshape(-1, 3),
+        reference=np.array(columns[2]).reshape(-1, 3),
+        yaw=np.array(columns[3]),
+        reference_yaw=np.array(columns[4]),
+        motor_speed_command=np.array(columns[5]).reshape(-1, 4),
+        diverged_at=diverged_at,
+        cause=cause,
+        wall_time=time.perf_counter() - start,
+    )
+
+
+def metrics(flight: Flight, quad_params: Mapping[str, Any], settle: float) -> dict[str, Any]:
+    """Errors after ``settle`` s: RMS and max per axis and of the norm [m], RMS and max yaw error
+    [rad]; effort = integral of the squared commanded rotor thrusts (clipped to the rotor
+    limits as RotorPy clips the speeds) [N^2 s]; fraction of samples with some commanded rotor
+    speed at or beyond a limit; divergence time and cause."""
+    geometry = RotorGeometry(quad_params)
+    window = flight.t >= settle
+    out: dict[str, Any] = {
+        "diverged_at": flight.diverged_at,
+        "cause": flight.cause,
+        "duration": float(flight.t[-1]) if len(flight.t) else 0.0,
+        "wall_time": flight.wall_time,
+    }
+    if flight.diverged_at is not None or not window.any():
+        return out
+    e = (flight.position - flight.reference)[window]
+    yaw_error = np.array([wrap_angle(a) for a in flight.yaw[window] - flight.reference_yaw[window]])
+    speeds = flight.motor_speed_command[window]
+    clipped = np.clip(speeds, geometry.speed_min, geometry.speed_max)
+    thrust = geometry.k_eta * clipped**2
+    dt = float(np.median(np.diff(flight.t)))
+    at_limit = np.any((speeds <= geometry.speed_min) | (speeds >= geometry.speed_max), axis=1)
+    out.update(
+        rms=np.sqrt((e**2).mean(axis=0)).tolist(),
+        max=np.abs(e).max(axis=0).tolist(),
+        rms_norm=float(np.sqrt((e**2).sum(axis=1).mean())),
+        max_norm=float(np.linalg.norm(e, axis=1).max()),
+        yaw_rms=float(np.sqrt((yaw_error**2).mean())),
+        yaw_max=float(np.abs(yaw_error).max()),
+        effort=float((thrust**2).sum() * dt),
+        at_limit=float(at_limit.mean()),
+    )
+    return out
+
+
+# ----------------------------------------------------------------------------------------------
+# The study.
+# ----------------------------------------------------------------------------------------------
+
+#: Gain grid of the rule (x, y, z gain gamma; psi gets gamma / 5): x2 steps around the issue's 50.
+GAIN_GRID = (12.5, 25.0, 50.0, 100.0, 200.0)
+SAMPLE_TIME = 1e-3  # s, = RotorPy's step at 1 kHz: one controller sample per update
+VARIANTS = {
+    "FB model": ("feedback", "model"),
+    "FF model": ("feedforward", "model"),
+    "FB diff": ("feedback", "differentiator"),
+    "FF diff": ("feedforward", "differentiator"),
+}
+
+
+def hosm_config(gain: float, linearization: str, source: str, yaw_gain: Optional[float] = None) -> dict[str, Any]:
+    """The ``[controller]`` table of a variant: gains (g, g, g, g/5), Ts = 1 ms, and with the
+    differentiator L = 2 x the gain per channel (|x''''| <= |v*| + g, with |v*| < g here)."""
+    yaw = gain / 5 if yaw_gain is None else yaw_gain
+    config: dict[str, Any] = {
+        "linearization": linearization,
+        "sample_time": SAMPLE_TIME,
+        "gains": [gain, gain, gain, yaw],
+        "derivative_source": source,
+    }
+    if source == "differentiator":
+        config["differentiator_lipschitz"] = [2 * gain, 2 * gain, 2 * gain, 2 * yaw]
+    return config
+
+
+@dataclass(frozen=True)
+class Run:
+    """One flight of the study (picklable: built again in the worker)."""
+
+    group: str
+    vehicle: str
+    trajectory: str
+    wind: str
+    controller: str  # "SE3" or a key of VARIANTS
+    gain: float = 0.0
+    yaw_gain: Optional[float] = None
+    aero: bool = True
+    tau_m: Optional[float] = None  # motor time constant override [s]
+    t_final: float = 10.0
+    settle: float = 3.0
+    label: str = ""
+
+
+def execute(run: Run) -> dict[str, Any]:
+    params = dict(vehicles()[run.vehicle])
+    if run.tau_m is not None:
+        params["tau_m"] = run.tau_m
+    if run.controller == "SE3":
+        from rotorpy.controllers.quadrotor_control import SE3Control
+
+        controller: Any = SE3Control(params)
+    else:
+        linearization, source = VARIANTS[run.controller]
+        controller = HosmController(params, hosm_config(run.gain, linearization, source, run.yaw_gain))
+    flight = fly(params, controller, trajectory(run.trajectory), wind(run.wind), run.t_final, aero=run.aero)
+    result = {"run": run.__dict__.copy(), **metrics(flight, params, run.settle)}
+    if run.group in ("main",) and run.trajectory == "circle":
+        step = 10  # 100 Hz traces for the figure
+        result["trace"] = {
+            "t": flight.t[::step].tolist(),
+            "error": np.linalg.norm(flight.position - flight.reference, axis=1)[::step].tolist(),
+        }
+    return result
+
+
+def sweep_runs(t_final: float, settle: float) -> list[Run]:
+    return [
+        Run("sweep", v, "circle", "none", "FB model", gain=g, t_final=t_final, settle=settle)
+        for v in vehicles()
+        for g in GAIN_GRID
+    ]
+
+
+def chosen_gains(results: list[dict[str, Any]]) -> dict[str, float]:
+    """The rule: per vehicle, the grid gain with the smallest RMS position-error norm on the
+    circle without wind (FB, model derivatives); a diverged run never wins."""
+    best: dict[str, tuple[float, float]] = {}
+    for r in results:
+        if r["run"]["group"] != "sweep":
+            continue
+        v, score = r["run"]["vehicle"], r.get("rms_norm", math.inf)
+        if v not in best or score < best[v][1]:
+            best[v] = (r["run"]["gain"], score)
+    return {v: g for v, (g, _) in best.items()}
+
+
+def study_runs(gains: Mapping[str, float], t_final: float, settle: float) -> list[Run]:
+    runs = []
+    for v in vehicles():
+        for traj in ("circle", "lissajous", "minsnap"):
+            for w in ("none", "sinusoid"):
+                runs.append(Run("main", v, traj, w, "SE3", t_final=t_final, settle=settle))
+                for name in VARIANTS:
+                    runs.append(Run("main", v, traj, w, name, gain=gains[v], t_final=t_final, settle=settle))
+    # Causes, on the circle without wind, FB with model derivatives.
+    for v in vehicles():
+        g = gains[v]
+        base = dict(group="causes", vehicle=v, trajectory="circle", wind="none", t_final=t_final, settle=settle)
+        fb = dict(base, controller="FB model", gain=g)
+        runs += [
+            Run(**fb, label="as in the table"),
+            Run(**fb, aero=False, label="drag off"),
+            Run(**fb, tau_m=1e-4, label="motors 0.1 ms"),
+            Run(**fb, aero=False, tau_m=1e-4, label="drag off, motors 0.1 ms"),
+            Run(**fb, yaw_gain=1.0, label="yaw gain γ4 = 1"),
+            Run(**fb, yaw_gain=1.0, aero=False, tau_m=1e-4, label="yaw gain γ4 = 1, drag off, motors 0.1 ms"),
+            Run(**base, controller="SE3", label="SE3, as in the table"),
+            Run(**base, controller="SE3", aero=False, tau_m=1e-4, label="SE3, drag off, motors 0.1 ms"),
+            Run(**dict(base, controller="FB model", gain=800.0), yaw_gain=400.0, label="paper gains 800/400"),
+        ]
+    return runs
+
+
+def run_all(runs: list[Run], jobs: int) -> list[dict[str, Any]]:
+    if jobs <= 1:
+        return [execute(r) for r in runs]
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        return list(pool.map(execute, runs))
+
+
+# ----------------------------------------------------------------------------------------------
+# Reporting.
+# ----------------------------------------------------------------------------------------------
+
+
+def _cell(r: dict[str, Any], key: str, index: Optional[int] = None, scale: float = 1.0, digits: int = 3) -> str:
+    if r.get("diverged_at") is not None:
+        return f"div. {r['diverged_at']:.2f} s"
+    value = r.get(key)
+    if value is None:
+        return "-"
+    if index is not None:
+        value = value[index]
+    return f"{value * scale:.{digits}g}"
+
+
+def main_table(results: list[dict[str, Any]]) -> str:
+    lines = [
+        "| vehicle | trajectory | wind | controller | RMS x, y, z [mm] | max ‖e‖ [mm] | RMS yaw [mrad] | ∫‖F‖² [N² s] | at limit | diverged |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in results:
+        run = r["run"]
+        if run["group"] != "main":
+            continue
+        name = run["controller"] + ("" if run["controller"] == "SE3" else f" γ={run['gain']:g}")
+        if r.get("diverged_at") is not None:
+            rms = maxe = yaw = effort = limit = "–"
+            div = f"{r['diverged_at']:.2f} s ({r['cause']})"
+        else:
+            rms = ", ".join(f"{1000 * v:.3g}" for v in r["rms"])
+            maxe, yaw = f"{1000 * r['max_norm']:.3g}", f"{1000 * r['yaw_rms']:.3g}"
+            effort, limit, div = f"{r['effort']:.3g}", f"{100 * r['at_limit']:.1f} %", "no"
+        lines.append(
+            f"| {run['vehicle']} | {run['trajectory']} | {run['wind']} | {name} | {rms} | {maxe} | {yaw} | {effort} | {limit} | {div} |"
+        )
+    return "\n".join(lines)
+
+
+def simple_table(results: list[dict[str, Any]], group: str, label: Callable[[dict[str, Any]], str]) -> str:
+    lines = [
+        "| vehicle | run | RMS x, y, z [mm] | max ‖e‖ [mm] | at limit | diverged |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in results:
+        run = r["run"]
+        if run["group"] != group:
+            continue
+        if r.get("diverged_at") is not None:
+            rms = maxe = limit = "–"
+            div = f"{r['diverged_at']:.2f} s ({r['cause']})"
+        else:
+            rms = ", ".join(f"{1000 * v:.3g}" for v in r["rms"])
+            maxe, limit, div = f"{1000 * r['max_norm']:.3g}", f"{100 * r['at_limit']:.1f} %", "no"
+        lines.append(f"| {run['vehicle']} | {label(run)} | {rms} | {maxe} | {limit} | {div} |")
+    return "\n".join(lines)
+
+
+def figure(results: list[dict[str, Any]], path: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = list(vehicles())
+    fig, axes = plt.subplots(len(names), 2, figsize=(11, 6.5), sharex=True, squeeze=False)
+    for i, v in enumerate(names):
+        for j, w in enumerate(("none", "sinusoid")):
+            ax = axes[i][j]
+            for r in results:
+                run = r["run"]
+                if run["group"] != "main" or run["vehicle"] != v or run["wind"] != w or "trace" not in r:
+                    continue
+                label = run["controller"] + ("" if run["controller"] == "SE3" else f" γ={run['gain']:g}")
+                if r.get("diverged_at") is not None:
+                    label += f" (diverged {r['diverged_at']:.2f} s)"
+                ax.semilogy(r["trace"]["t"], np.maximum(r["trace"]["error"], 1e-5), label=label, lw=1)
+            ax.set_title(f"{v}, circle, wind: {w}", fontsize=9)
+            ax.set_ylabel("‖position error‖ [m]")
+            ax.grid(True, which="both", lw=0.3)
+            if i == len(names) - 1:
+                ax.set_xlabel("t [s]")
+            ax.legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110, metadata={"Software": None})
+    plt.close(fig)
+
+
+def replace_block(text: str, name: str, body: str) -> str:
+    pattern = re.compile(rf"(<!-- BEGIN {re.escape(name)} -->\n).*?(<!-- END {re.escape(name)} -->)", re.S)
+    if not pattern.search(text):
+        raise SystemExit(f"marker block {name!r} not found in the document")
+    return pattern.sub(lambda m: m.group(1) + body + "\n" + m.group(2), text)
+
+
+def main(argv: Optional[list[str]] = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m quadflat.studies.rotorpy", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--out", default="docs/rotorpy", help="directory for results.json and errors.png")
+    parser.add_argument("--doc", default="docs/ROTORPY.md", help="document whose marked tables are rewritten ('' to skip)")
+    parser.add_argument("--duration", type=float, default=10.0, help="flight time [s]")
+    parser.add_argument("--settle", type=float, default=3.0, help="start of the metrics window [s]")
+    parser.add_argument("--jobs", type=int, default=2, help="worker processes")
+    args = parser.parse_args(argv)
+    if not 0 <= args.settle < args.duration:
+        parser.error("--settle must be in [0, --duration)")
+    os.makedirs(args.out, exist_ok=True)
+    started = time.time()
+    sweep = run_all(sweep_runs(args.duration, args.settle), args.jobs)
+    gains = chosen_gains(sweep)
+    results = sweep + run_all(study_runs(gains, args.duration, args.settle), args.jobs)
+    import rotorpy
+
+    summary = {
+        "command": "python -m quadflat.studies.rotorpy " + " ".join(argv if argv is not None else sys.argv[1:]),
+        "rotorpy": getattr(rotorpy, "__version__", "3.0.0"),
+        "python": platform.python_version(),
+        "chosen_gains": gains,
+        "elapsed_s": time.time() - started,
+        "runs": results,
+    }
+    tmp = os.path.join(args.out, "results.json.partial")
+    figure(results, os.path.join(args.out, "errors.png"))
+    for r in results:
+        r.pop("trace", None)  # in the figure only
+    with open(tmp, "w") as f:
+        json.dump(summary, f, indent=1)
+    os.replace(tmp, os.path.join(args.out, "results.json"))
+    if args.doc:
+        with open(args.doc) as f:
+            text = f.read()
+        text = replace_block(text, "rotorpy:main", main_table(results))
+        text = replace_block(
+            text, "rotorpy:sweep", simple_table(results, "sweep", lambda run: f"γ = {run['gain']:g}, γ4 = {run['gain'] / 5:g}")
+        )
+        text = replace_block(text, "rotorpy:causes", simple_table(results, "causes", lambda run: run["label"]))
+        text = replace_block(
+            text, "rotorpy:gains", ", ".join(f"{v}: γ = {g:g} (γ4 = {g / 5:g})" for v, g in gains.items())
+        )
+        with open(args.doc, "w") as f:
+            f.write(text)
+    print(f"{len(results)} runs in {time.time() - started:.0f} s; gains {gains}; wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,191 @@
+"""quadflat.rotorpy against RotorPy's own code: frames, quaternions, rotor allocation and moment
+sign, the flight loop, sample-time handling, and a short flight."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+# rotorpy is a test dependency (pip install ./python[rotorpy]): a missing one fails, not skips.
+from rotorpy.controllers.quadrotor_control import SE3Control  
+from rotorpy.environments import Environment  
+from rotorpy.trajectories.circular_traj import ThreeDCircularTraj  
+from rotorpy.trajectories.hover_traj import HoverTraj  
+from rotorpy.vehicles.crazyflie_params import quad_params as crazyflie  
+from rotorpy.vehicles.hummingbird_params import quad_params as hummingbird  
+from rotorpy.vehicles.multirotor import Multirotor  
+from rotorpy.wind.default_winds import NoWind  
+from scipy.spatial.transform import Rotation  
+
+import quadflat  
+from quadflat.rotorpy import (  
+    HosmController,
+    RotorGeometry,
+    StateConverter,
+    euler_zxy_from_quaternion,
+    jet_from_flat_output,
+    params_from_rotorpy,
+    quaternion_from_euler_zxy,
+    rotation_from_quaternion,
+)
+from quadflat.studies.rotorpy import fly, initial_state  
+
+
+def rz(a):
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+
+
+def rx(a):
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
+
+
+def ry(a):
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
+
+
+def test_quaternion_convention_is_scipys_scalar_last():
+    rng = np.random.default_rng(1)
+    for q in rng.normal(size=(200, 4)):
+        q /= np.linalg.norm(q)
+        np.testing.assert_allclose(rotation_from_quaternion(q), Rotation.from_quat(q).as_matrix(), atol=1e-15)
+
+
+def test_euler_angles_are_zxy_and_round_trip():
+    rng = np.random.default_rng(2)
+    for _ in range(500):
+        phi, theta = rng.uniform(-1.5, 1.5, 2)
+        psi = rng.uniform(-math.pi, math.pi)
+        q = quaternion_from_euler_zxy(phi, theta, psi)
+        np.testing.assert_allclose(Rotation.from_quat(q).as_matrix(), rz(psi) @ rx(phi) @ ry(theta), atol=1e-15)
+        np.testing.assert_allclose(euler_zxy_from_quaternion(q), (phi, theta, psi), atol=1e-13)
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+@pytest.mark.parametrize("margin_deg, tolerance", [(0.1, 1e-13), (1e-4, 1e-9)])
+def test_round_trip_near_plus_minus_90_degrees_of_roll(sign, margin_deg, tolerance):
+    # ZXY is singular at phi = +-90 deg; theta and psi lose ~eps / cos(phi) of accuracy there.
+    phi = sign * math.radians(90.0 - margin_deg)
+    for theta, psi in [(0.3, -2.0), (-1.2, 3.1), (0.0, 0.0)]:
+        got = euler_zxy_from_quaternion(quaternion_from_euler_zxy(phi, theta, psi))
+        np.testing.assert_allclose(got, (phi, theta, psi), atol=tolerance)
+
+
+def test_attitude_agrees_with_the_flat_maps_thrust_direction():
+    """Model (1): m q'' = -m g e3 + R u1 e3, so R's third column is alpha / |alpha| for the
+    attitude flat_to_state returns, and the heading is psi."""
+    rng = np.random.default_rng(3)
+    params = params_from_rotorpy(hummingbird)
+    for _ in range(100):
+        jet = rng.uniform(-3, 3, 18)
+        chi = quadflat.flat_to_state(jet, params)["chi"]
+        r = rotation_from_quaternion(quaternion_from_euler_zxy(*chi[3:6]))
+        alpha = np.array([jet[2], jet[7], jet[12] + 9.81])
+        np.testing.assert_allclose(r[:, 2], alpha / np.linalg.norm(alpha), atol=1e-14)
+
+
+def test_yaw_is_unwrapped_across_plus_minus_pi():
+    convert = StateConverter()
+    base = {"x": np.zeros(3), "v": np.zeros(3), "w": np.zeros(3)}
+    yaws = np.linspace(2.9, 3.5, 13)  # crosses pi: RotorPy's quaternion gives a jump to -pi
+    got = [convert({**base, "q": quaternion_from_euler_zxy(0.1, -0.2, y)}, reference_yaw=0.0)[5] for y in yaws]
+    np.testing.assert_allclose(got, yaws, atol=1e-13)
+    # The first call takes the branch nearest the reference's yaw.
+    convert.reset()
+    psi = convert({**base, "q": quaternion_from_euler_zxy(0.0, 0.0, 0.1)}, reference_yaw=2 * math.pi)[5]
+    assert psi == pytest.approx(2 * math.pi + 0.1, abs=1e-13)
+
+
+@pytest.mark.parametrize("quad_params", [hummingbird, crazyflie], ids=["hummingbird", "crazyflie"])
+def test_allocation_and_moment_sign_are_rotorpys(quad_params):
+    """Our (u1, u2) -> rotor speeds, fed to RotorPy's own wrench (no aero, no rotation), gives
+    thrust u1 along body z and moment u2: cmd_moment is our u2 without a sign change."""
+    geometry = RotorGeometry(quad_params)
+    np.testing.assert_array_equal(geometry.tm_to_f, SE3Control(quad_params).TM_to_f)
+    vehicle = Multirotor(quad_params, aero=False, control_abstraction="cmd_ctbm")
+    rng = np.random.default_rng(4)
+    mass = quad_params["mass"]
+    for _ in range(20):
+        u1 = mass * 9.81 * rng.uniform(0.8, 1.2)
+        u2 = rng.uniform(-1, 1, 3) * 0.02 * u1 * np.array([0.1, 0.1, 0.01])
+        speeds = geometry.motor_speeds(geometry.rotor_thrusts(u1, u2))
+        assert np.all(speeds > 0)
+        force, moment = vehicle.compute_body_wrench(np.zeros(3), speeds, np.zeros(3))
+        np.testing.assert_allclose(force, [0.0, 0.0, u1], rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose(moment, u2, rtol=1e-9, atol=1e-15)
+        # and RotorPy's own cmd_ctbm path commands the same speeds
+        rotorpy_speeds = vehicle.get_cmd_motor_speeds({}, {"cmd_thrust": u1, "cmd_moment": u2})
+        np.testing.assert_allclose(rotorpy_speeds, speeds, rtol=1e-14)
+
+
+def test_params_and_jet_from_rotorpy_dicts():
+    assert params_from_rotorpy(hummingbird).tolist() == [0.5, 9.81, 3.65e-3, 3.68e-3, 7.03e-3]
+    with pytest.raises(ValueError, match="products of inertia"):
+        params_from_rotorpy({**hummingbird, "Ixy": 1e-5})
+    with pytest.raises(ValueError, match="missing key 'Izz'"):
+        params_from_rotorpy({k: v for k, v in hummingbird.items() if k != "Izz"})
+    flat = ThreeDCircularTraj(radius=np.array([2.0, 2.0, 1.0])).update(0.7)
+    jet = jet_from_flat_output(flat)
+    keys = ["x", "x_dot", "x_ddot", "x_dddot", "x_ddddot"]
+    for axis in range(3):
+        assert jet[5 * axis : 5 * axis + 5].tolist() == [flat[k][axis] for k in keys]
+    assert jet[15:].tolist() == [flat["yaw"], flat["yaw_dot"], flat["yaw_ddot"]]
+    no_yaw_ddot = {k: v for k, v in flat.items() if k != "yaw_ddot"}
+    assert jet_from_flat_output(no_yaw_ddot)[17] == 0.0
+    with pytest.raises(ValueError, match="missing key 'x_ddddot'"):
+        jet_from_flat_output({k: v for k, v in flat.items() if k != "x_ddddot"})
+    with pytest.raises(ValueError, match=r"flat_output\['x_dot'\]: expected shape \(3,\)"):
+        jet_from_flat_output({**flat, "x_dot": np.zeros(2)})
+    with pytest.raises(ValueError, match=r"state\['q'\]: expected shape \(4,\)"):
+        StateConverter()({"x": np.zeros(3), "v": np.zeros(3), "q": np.zeros(3), "w": np.zeros(3)})
+
+
+def test_flight_loop_is_rotorpys_simulate():
+    """quadflat.studies.rotorpy.fly gives RotorPy's Environment/simulate states bit for bit."""
+    traj = ThreeDCircularTraj(radius=np.array([2.0, 2.0, 0.0]), freq=np.array([0.2, 0.2, 0.0]))
+    start = initial_state(hummingbird, traj.update(0.0))
+    vehicle = Multirotor(hummingbird, initial_state=start, control_abstraction="cmd_ctbm")
+    env = Environment(vehicle, SE3Control(hummingbird), traj, sim_rate=1000)
+    reference = env.run(t_final=0.05, terminate=False)["state"]["x"]
+    ours = fly(hummingbird, SE3Control(hummingbird), traj, NoWind(), 0.05).position
+    assert ours.shape == reference.shape
+    np.testing.assert_array_equal(ours, reference)
+
+
+def test_sample_time_runs_every_due_sample():
+    start = initial_state(hummingbird, HoverTraj().update(0.0))
+    flat = HoverTraj().update(0.0)
+    slow = HosmController(hummingbird, {"sample_time": 2e-3, "gains": [50.0, 50.0, 50.0, 10.0]})
+    outputs = [slow.update(k * 1e-3, start, flat) for k in range(6)]
+    assert slow._samples == 3  # t = 0, 2, 4 ms
+    assert outputs[1] is outputs[0] and outputs[3] is outputs[2] and outputs[2] is not outputs[1]
+    fast = HosmController(hummingbird, {"sample_time": 1e-4})
+    for k in range(4):
+        fast.update(k * 1e-3, start, flat)
+    assert fast._samples == 31  # 0 .. 3 ms every 0.1 ms
+    assert HosmController.control_abstraction == "cmd_ctbm"
+
+
+def test_short_flight_converges_to_hover():
+    """Hummingbird (drag on, 5 ms motors) starts 0.1 m off a hover point on each axis: after 3 s
+    at 1 kHz (gains 50, 50, 50 and yaw 1, model derivatives) the error must have shrunk tenfold,
+    below 1.7 cm, over the whole last quarter second.
+
+    Why this bound: the nested HOSM converges in finite time on model (1), and at hover RotorPy's
+    drag terms vanish, so only the 5 ms motor lag is left to stop it. A controller that merely
+    held its position (or altitude) keeps the 17 cm; a wrong frame, rotor order or moment sign
+    diverges. The yaw gain is lowered from the study's 10 because the Hummingbird's yaw authority
+    is small (k_m / k_eta = 2.4 cm): a +-10 rad/s^2 switching yaw law needs +-2.9 N of rotor
+    thrust differences, whose lagged squares bias the total thrust (docs/ROTORPY.md, Causes).
+    """
+    target = np.array([0.0, 0.0, 1.0])
+    controller = HosmController(hummingbird, {"sample_time": 1e-3, "gains": [50.0, 50.0, 50.0, 1.0]})
+    flight = fly(hummingbird, controller, HoverTraj(x0=target), NoWind(), 3.0, start_offset=np.full(3, 0.1))
+    assert flight.diverged_at is None, flight.cause
+    error = np.linalg.norm(flight.position - target, axis=1)
+    assert error[0] == pytest.approx(math.sqrt(3) * 0.1)
+    assert error[-250:].max() < error[0] / 10, error[-250:].max()
