@@ -25,7 +25,8 @@ Conventions, taken from RotorPy's own code (``rotorpy/vehicles/multirotor.py``,
 ``control_abstraction`` is ``"cmd_ctbm"``; the returned dict also carries ``cmd_motor_thrusts``
 and ``cmd_motor_speeds`` computed from (u1, u2) with that allocation, exactly as RotorPy's
 ``Multirotor`` would for ``cmd_ctbm``, so the controller can drive a Multirotor built with any of
-the three abstractions with the same result.
+the three abstractions with the same result, and ``cmd_q``, ``cmd_w``: the attitude and body
+rates of the reference (Eq. 3-4), which RotorPy's plotter reads (the simulator does not).
 """
 
 from __future__ import annotations
@@ -35,7 +36,7 @@ from typing import Any, Mapping, Optional
 
 import numpy as np
 
-from ._native import Command, ControlError, Controller
+from ._native import Command, ControlError, Controller, flat_to_state
 
 #: RotorPy's gravitational acceleration (``Multirotor.g``), m/s^2.
 GRAVITY = 9.81
@@ -262,17 +263,22 @@ class HosmController:
             self._samples += 1
             stepped = True
         if stepped or self._output is None:
-            self._output = self._rotorpy_output(self.last_command)
+            self._output = self._rotorpy_output(self.last_command, jet)
         return self._output
 
-    def _rotorpy_output(self, command: Optional[Command]) -> dict[str, Any]:
+    def _rotorpy_output(self, command: Optional[Command], jet: np.ndarray) -> dict[str, Any]:
         if command is None:
             raise ValueError(f"update: t is before the controller's first sample t0 = {self._t0}")
         u2 = command.u2
         thrusts = self.geometry.rotor_thrusts(command.u1, u2)
+        # The reference's attitude and body rates (Eq. 3-4): RotorPy's plots read them; the
+        # simulator does not use them with cmd_ctbm.
+        reference = flat_to_state(jet, self.params)["chi"]
         return {
             "cmd_thrust": command.u1,
             "cmd_moment": u2,
             "cmd_motor_thrusts": thrusts,
             "cmd_motor_speeds": self.geometry.motor_speeds(thrusts),
+            "cmd_q": quaternion_from_euler_zxy(*reference[3:6]),
+            "cmd_w": reference[9:12],
         }

@@ -266,8 +266,8 @@ class Run:
     yaw_gain: Optional[float] = None
     aero: bool = True
     tau_m: Optional[float] = None  # motor time constant override [s]
-    t_final: float = 10.0
-    settle: float = 3.0
+    t_final: float = 5.0
+    settle: float = 2.0
     label: str = ""
 
 
@@ -284,7 +284,7 @@ def execute(run: Run) -> dict[str, Any]:
         controller = HosmController(params, hosm_config(run.gain, linearization, source, run.yaw_gain))
     flight = fly(params, controller, trajectory(run.trajectory), wind(run.wind), run.t_final, aero=run.aero)
     result = {"run": run.__dict__.copy(), **metrics(flight, params, run.settle)}
-    if run.group in ("main",) and run.trajectory == "circle":
+    if run.trajectory == "circle":
         step = 10  # 100 Hz traces for the figure
         result["trace"] = {
             "t": flight.t[::step].tolist(),
@@ -322,7 +322,8 @@ def study_runs(gains: Mapping[str, float], t_final: float, settle: float) -> lis
                 runs.append(Run("main", v, traj, w, "SE3", t_final=t_final, settle=settle))
                 for name in VARIANTS:
                     runs.append(Run("main", v, traj, w, name, gain=gains[v], t_final=t_final, settle=settle))
-    # Causes, on the circle without wind, FB with model derivatives.
+    # Causes, on the circle without wind, FB with model derivatives (runs equal to one above are
+    # not flown twice: see run_all).
     for v in vehicles():
         g = gains[v]
         base = dict(group="causes", vehicle=v, trajectory="circle", wind="none", t_final=t_final, settle=settle)
@@ -330,22 +331,38 @@ def study_runs(gains: Mapping[str, float], t_final: float, settle: float) -> lis
         runs += [
             Run(**fb, label="as in the table"),
             Run(**fb, aero=False, label="drag off"),
-            Run(**fb, tau_m=1e-4, label="motors 0.1 ms"),
-            Run(**fb, aero=False, tau_m=1e-4, label="drag off, motors 0.1 ms"),
             Run(**fb, yaw_gain=1.0, label="yaw gain γ4 = 1"),
+            Run(**fb, aero=False, tau_m=1e-4, label="drag off, motors 0.1 ms"),
             Run(**fb, yaw_gain=1.0, aero=False, tau_m=1e-4, label="yaw gain γ4 = 1, drag off, motors 0.1 ms"),
             Run(**base, controller="SE3", label="SE3, as in the table"),
             Run(**base, controller="SE3", aero=False, tau_m=1e-4, label="SE3, drag off, motors 0.1 ms"),
             Run(**dict(base, controller="FB model", gain=800.0), yaw_gain=400.0, label="paper gains 800/400"),
         ]
+        if v == "hummingbird":
+            runs.append(Run(**fb, tau_m=1e-4, label="motors 0.1 ms"))
     return runs
 
 
-def run_all(runs: list[Run], jobs: int) -> list[dict[str, Any]]:
-    if jobs <= 1:
-        return [execute(r) for r in runs]
-    with ProcessPoolExecutor(max_workers=jobs) as pool:
-        return list(pool.map(execute, runs))
+def _physics(run: Run) -> tuple:
+    """What determines a flight (not its group or label)."""
+    return tuple(v for k, v in run.__dict__.items() if k not in ("group", "label"))
+
+
+def run_all(runs: list[Run], jobs: int, done: Optional[list[dict[str, Any]]] = None) -> list[dict[str, Any]]:
+    """Flies every run (in `jobs` processes), reusing the result of an identical flight among
+    `done` or earlier in `runs`; results in the order of `runs`."""
+    known = {_physics(Run(**r["run"])): r for r in done or []}
+    todo = list({_physics(r): r for r in runs if _physics(r) not in known}.values())
+    with ProcessPoolExecutor(max_workers=max(jobs, 1)) as pool:
+        for i, result in enumerate(pool.map(execute, todo)):
+            known[_physics(todo[i])] = result
+            print(f"  {i + 1}/{len(todo)} {todo[i]}: {result['wall_time']:.0f} s", flush=True)
+    out = []
+    for r in runs:
+        result = dict(known[_physics(r)])
+        result["run"] = r.__dict__.copy()
+        out.append(result)
+    return out
 
 
 # ----------------------------------------------------------------------------------------------
@@ -447,17 +464,19 @@ def main(argv: Optional[list[str]] = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m quadflat.studies.rotorpy", description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", default="docs/rotorpy", help="directory for results.json and errors.png")
     parser.add_argument("--doc", default="docs/ROTORPY.md", help="document whose marked tables are rewritten ('' to skip)")
-    parser.add_argument("--duration", type=float, default=10.0, help="flight time [s]")
-    parser.add_argument("--settle", type=float, default=3.0, help="start of the metrics window [s]")
-    parser.add_argument("--jobs", type=int, default=2, help="worker processes")
+    parser.add_argument("--duration", type=float, default=5.0, help="flight time [s]")
+    parser.add_argument("--settle", type=float, default=2.0, help="start of the metrics window [s]")
+    parser.add_argument("--jobs", type=int, default=3, help="worker processes")
     args = parser.parse_args(argv)
     if not 0 <= args.settle < args.duration:
         parser.error("--settle must be in [0, --duration)")
     os.makedirs(args.out, exist_ok=True)
     started = time.time()
+    print("gain sweep", flush=True)
     sweep = run_all(sweep_runs(args.duration, args.settle), args.jobs)
     gains = chosen_gains(sweep)
-    results = sweep + run_all(study_runs(gains, args.duration, args.settle), args.jobs)
+    print(f"chosen gains {gains}; the study", flush=True)
+    results = sweep + run_all(study_runs(gains, args.duration, args.settle), args.jobs, done=sweep)
     import rotorpy
 
     summary = {
