@@ -53,17 +53,17 @@ def maps_table(repeats: int) -> str:
     with open(ROOT / "generated" / "reference_vectors.json") as f:
         vectors = json.load(f)["functions"]
     lines = [
-        "| map | N = 1: per call [µs] | N = 10³: per point [ns] | N = 10⁶: per point [ns] | N = 10⁶: points/s |",
+        "| map | N = 1: per call [µs] | N = 10³: per point [ns] | N = 10⁶: per point [ns] | N = 10⁶: points/s |",  # noqa: E501
         "|---|---:|---:|---:|---:|",
     ]
     for name, (function, ports) in MAPS.items():
         cases = vectors[name]
         single = {port: np.asarray(cases[0]["inputs"][port], dtype=np.float64) for port in ports}
-        t1 = best(lambda: function(**single), repeats, 20_000)
+        t1 = best(lambda f=function, a=single: f(**a), repeats, 20_000)
         mid = batch_inputs(cases, ports, 1_000)
-        t3 = best(lambda: function(**mid), repeats, 2_000)
+        t3 = best(lambda f=function, a=mid: f(**a), repeats, 2_000)
         big = batch_inputs(cases, ports, 1_000_000)
-        t6 = best(lambda: function(**big), repeats, 3)
+        t6 = best(lambda f=function, a=big: f(**a), repeats, 3)
         lines.append(
             f"| {name} | {t1 * 1e6:.2f} | {t3 / 1e3 * 1e9:.1f} | {t6 / 1e6 * 1e9:.1f} | {1e6 / t6:.3g} |"
         )
@@ -108,7 +108,9 @@ def update_table(repeats: int) -> str:
         "HosmController.update, FF differentiator": ("feedforward", "differentiator"),
     }.items():
         rows.append((variant, best(hosm(hosm_config(50.0, lin, source)), repeats, 1)))
-    construct = best(lambda: HosmController(quad_params, hosm_config(50.0, "feedback", "model")), repeats, 100)
+    construct = best(
+        lambda: HosmController(quad_params, hosm_config(50.0, "feedback", "model")), repeats, 100
+    )
     lines = ["| call | per call [µs] |", "|---|---:|"]
     for label, total in rows:
         per_call = total / len(samples)
@@ -116,12 +118,14 @@ def update_table(repeats: int) -> str:
             per_call -= construct / len(samples)  # construction amortised out
         lines.append(f"| {label} | {per_call * 1e6:.1f} |")
     step = quadflat.Controller(hosm_config(50.0, "feedback", "model"), [0.5, 9.81, 3.65e-3, 3.68e-3, 7.03e-3])
-    t0, state0, flat0 = samples[0]
+    _, state0, flat0 = samples[0]
     from quadflat.rotorpy import StateConverter, jet_from_flat_output
 
     chi, jet = StateConverter()(state0), jet_from_flat_output(flat0)
     step.reset(0.0, chi, jet)
-    lines.append(f"| of which quadflat.Controller.step (binding + Rust) | {best(lambda: step.step(0.0, chi, jet), repeats, 20_000) * 1e6:.2f} |")
+    lines.append(
+        f"| of which quadflat.Controller.step (binding + Rust) | {best(lambda: step.step(0.0, chi, jet), repeats, 20_000) * 1e6:.2f} |"  # noqa: E501
+    )
     return "\n".join(lines)
 
 

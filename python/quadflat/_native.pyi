@@ -1,13 +1,15 @@
 """Type stubs of the extension module quadflat._native (Rust, PyO3). Docstrings with units are
 on the functions themselves (``help(quadflat.flat_to_state)``)."""
 
-from typing import Mapping, Optional, Sequence, Union
+from collections.abc import Mapping, Sequence
+from typing import Optional, Union
 
 import numpy as np
 import numpy.typing as npt
+from typing_extensions import TypeAlias
 
 ArrayLike = npt.ArrayLike
-FloatArray = npt.NDArray[np.float64]
+FloatArray: TypeAlias = npt.NDArray[np.float64]
 
 def flat_to_state(jet: ArrayLike, params: ArrayLike) -> dict[str, FloatArray]:
     """Eq. (3)-(5): ``{"chi": (12,) | (N, 12), "u1": () | (N,)}`` from ``jet`` (18) and
@@ -25,7 +27,7 @@ def state_to_flat(
 def linearizing_law(z: ArrayLike, v: ArrayLike, params: ArrayLike) -> dict[str, FloatArray]:
     """Eq. (7): ``{"xi_ddot": () | (N,), "u2": (3,) | (N, 3)}`` from ``z`` (14) and ``v`` (4)."""
 
-ConfigValue = Union[bool, int, float, str, Sequence["ConfigValue"], Mapping[str, "ConfigValue"]]
+ConfigValue: TypeAlias = Union[bool, int, float, str, Sequence[ConfigValue], Mapping[str, ConfigValue]]
 
 class ControlError(RuntimeError):
     """The controller produced no command (the Rust ControlError's text)."""

@@ -32,7 +32,8 @@ rates of the reference (Eq. 3-4), which RotorPy's plotter reads (the simulator d
 from __future__ import annotations
 
 import math
-from typing import Any, Mapping, Optional
+from collections.abc import Mapping
+from typing import Any, Optional
 
 import numpy as np
 
@@ -56,8 +57,7 @@ def params_from_rotorpy(quad_params: Mapping[str, Any], gravity: float = GRAVITY
         raise ValueError(f"quad_params: missing key {e}") from None
     if any(p != 0.0 for p in products):
         raise ValueError(
-            f"quad_params: products of inertia Ixy, Ixz, Iyz = {products}: model (1) needs a "
-            "diagonal inertia"
+            f"quad_params: products of inertia Ixy, Ixz, Iyz = {products}: model (1) needs a diagonal inertia"
         )
     return np.array([mass, gravity, ixx, iyy, izz])
 

@@ -7,9 +7,9 @@ import json
 
 import numpy as np
 import pytest
+from conftest import PAPER_PARAMS, cargo_example
 
 import quadflat
-from conftest import PAPER_PARAMS, cargo_example
 
 SAMPLES = 1000
 
@@ -51,10 +51,14 @@ def test_step_equals_a_rust_closed_loop_bit_for_bit(case, tmp_path):
     scenario = (
         toml_table("controller", config)
         + (toml_table("actuators", actuators) if actuators else "")
-        + toml_table("nominal", {"mass": PAPER_PARAMS[0], "gravity": PAPER_PARAMS[1], "inertia": PAPER_PARAMS[2:]})
+        + toml_table(
+            "nominal", {"mass": PAPER_PARAMS[0], "gravity": PAPER_PARAMS[1], "inertia": PAPER_PARAMS[2:]}
+        )
         + toml_table("plant", {"mass_factor": 1.1, "inertia_factor": 1.1})
         + toml_table("reference", {"kind": "hover", "position": [0.0, 0.0, 1.0], "yaw": 0.5})
-        + toml_table("initial_state", {"kind": "explicit", "state": [0.3, -0.2, 0.8, 0.05, -0.05, 0.4] + [0.0] * 6})
+        + toml_table(
+            "initial_state", {"kind": "explicit", "state": [0.3, -0.2, 0.8, 0.05, -0.05, 0.4] + [0.0] * 6}
+        )
         + toml_table("metrics", {"skip": 0.0})
     )
     path = tmp_path / "trace.toml"
@@ -93,12 +97,18 @@ def test_step_equals_a_rust_closed_loop_bit_for_bit(case, tmp_path):
 
 def test_configuration_errors_are_the_scenario_files():
     for config, message in [
-        ({"gainz": [1.0, 1.0, 1.0, 1.0]}, "[controller]: unknown field `gainz`, expected one of `linearization`"),
-        ({"gains": [1.0, 2.0, 3.0, -4.0]}, "invalid `controller.gains[3]` = -4: expected a finite number > 0"),
+        (
+            {"gainz": [1.0, 1.0, 1.0, 1.0]},
+            "[controller]: unknown field `gainz`, expected one of `linearization`",
+        ),
+        (
+            {"gains": [1.0, 2.0, 3.0, -4.0]},
+            "invalid `controller.gains[3]` = -4: expected a finite number > 0",
+        ),
         ({"gains": [1.0, 2.0, 3.0]}, "[controller]: invalid length 3, expected an array of length 4"),
         ({"linearization": "fb"}, "unknown variant `fb`, expected `feedback` or `feedforward`"),
         ({"sample_time": "fast"}, 'invalid type: string "fast", expected f64'),
-        ({"differentiator_lipschitz": [1.0] * 4}, "no value unless derivative_source = \"differentiator\""),
+        ({"differentiator_lipschitz": [1.0] * 4}, 'no value unless derivative_source = "differentiator"'),
         ({"gains": {"x": 1.0}}, "[controller]: invalid type: map"),
         ({"gains": [1.0, None, 1.0, 1.0]}, "config.gains[1]: unsupported value None"),
         ({1: 2}, "config: keys must be strings"),
@@ -117,7 +127,9 @@ def test_configuration_errors_are_the_scenario_files():
 
 
 def test_configuration_values_reach_the_controller():
-    c = quadflat.Controller({"sample_time": 2e-3, "gains": np.array([10, 20, 30, 4])}, [1.0, 9.8, 1e-2, 2e-2, 3e-2])
+    c = quadflat.Controller(
+        {"sample_time": 2e-3, "gains": np.array([10, 20, 30, 4])}, [1.0, 9.8, 1e-2, 2e-2, 3e-2]
+    )
     assert c.sample_time == 2e-3 and not c.allocation
     assert c.params.tolist() == [1.0, 9.8, 1e-2, 2e-2, 3e-2]
     assert "gains: [10.0, 20.0, 30.0, 4.0]" in repr(c)

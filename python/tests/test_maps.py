@@ -8,9 +8,9 @@ import threading
 
 import numpy as np
 import pytest
+from conftest import PAPER_PARAMS, cargo_example
 
 import quadflat
-from conftest import PAPER_PARAMS, cargo_example
 
 MAPS = {
     "flat_to_state": (quadflat.flat_to_state, {"jet": 18, "params": 5}, {"chi": 12, "u1": 1}),
@@ -112,14 +112,20 @@ def test_empty_batch():
 @pytest.mark.parametrize(
     "call, message",
     [
-        (lambda: quadflat.flat_to_state(np.zeros(17), PAPER_PARAMS), "jet: expected shape (18,) or (N, 18), got (17,)"),
+        (
+            lambda: quadflat.flat_to_state(np.zeros(17), PAPER_PARAMS),
+            "jet: expected shape (18,) or (N, 18), got (17,)",
+        ),
         (lambda: quadflat.flat_to_state(np.zeros((2, 3, 18)), PAPER_PARAMS), "jet: expected shape"),
         (lambda: quadflat.flat_to_state(np.zeros(18), PAPER_PARAMS[:4]), "params: expected shape (5,)"),
         (
             lambda: quadflat.flat_to_state(np.zeros((3, 18)), np.ones((2, 5))),
             "params: batch of 2 points, but jet has 3",
         ),
-        (lambda: quadflat.flat_to_state(np.full(18, np.nan), PAPER_PARAMS), "jet: non-finite value NaN at jet[0]"),
+        (
+            lambda: quadflat.flat_to_state(np.full(18, np.nan), PAPER_PARAMS),
+            "jet: non-finite value NaN at jet[0]",
+        ),
         (
             lambda: quadflat.state_to_flat(np.zeros(12), np.array([1.0, np.inf]), 0.0, PAPER_PARAMS),
             "xi: non-finite value inf at xi[1, 0]",
@@ -129,11 +135,16 @@ def test_empty_batch():
             "params: params[2] = 0 is outside the physical domain",
         ),
         (
-            lambda: quadflat.linearizing_law(np.zeros(14), np.zeros(4), [[0.5, 9.81, 1, 1, 1], [-1, 9.81, 1, 1, 1]]),
+            lambda: quadflat.linearizing_law(
+                np.zeros(14), np.zeros(4), [[0.5, 9.81, 1, 1, 1], [-1, 9.81, 1, 1, 1]]
+            ),
             "params: params[1, 0] = -1 is outside the physical domain",
         ),
         (lambda: quadflat.flat_to_state("jet", PAPER_PARAMS), "jet: expected an array of numbers"),
-        (lambda: quadflat.state_to_flat(np.zeros(12), np.zeros((2, 1)), 0.0, PAPER_PARAMS), "xi: expected shape () or (N,)"),
+        (
+            lambda: quadflat.state_to_flat(np.zeros(12), np.zeros((2, 1)), 0.0, PAPER_PARAMS),
+            "xi: expected shape () or (N,)",
+        ),
     ],
 )
 def test_bad_input_raises_value_error_naming_the_argument(call, message):
@@ -145,7 +156,9 @@ def test_bad_input_raises_value_error_naming_the_argument(call, message):
 def test_point_outside_the_domain_raises_instead_of_returning_nan():
     jets = np.zeros((3, 18))
     jets[1, 12] = -9.81  # z_d2 = -g: zero thrust, attitude undefined
-    with pytest.raises(ValueError, match=r"flat_to_state: input outside the maps' domain \(point 1 of the batch\)"):
+    with pytest.raises(
+        ValueError, match=r"flat_to_state: input outside the maps' domain \(point 1 of the batch\)"
+    ):
         quadflat.flat_to_state(jets, PAPER_PARAMS)
 
 
@@ -159,7 +172,12 @@ def test_keyword_names_are_the_contract_names():
 def test_docstrings_read_like_the_generated_rust_header():
     doc = quadflat.flat_to_state.__doc__
     assert str(inspect.signature(quadflat.flat_to_state)) == "(jet, params)"
-    for text in ("Paper: Eq. (3)-(5).", "jet (18 components): Flat-output jet", "u1 (scalar): Total thrust u1 = m |alpha| (N)", "Raises ValueError"):
+    for text in (
+        "Paper: Eq. (3)-(5).",
+        "jet (18 components): Flat-output jet",
+        "u1 (scalar): Total thrust u1 = m |alpha| (N)",
+        "Raises ValueError",
+    ):
         assert text in doc, text
     assert "Eq. (7)" in quadflat.linearizing_law.__doc__
 

@@ -9,18 +9,18 @@ import numpy as np
 import pytest
 
 # rotorpy is a test dependency (pip install ./python[rotorpy]): a missing one fails, not skips.
-from rotorpy.controllers.quadrotor_control import SE3Control  
-from rotorpy.environments import Environment  
-from rotorpy.trajectories.circular_traj import ThreeDCircularTraj  
-from rotorpy.trajectories.hover_traj import HoverTraj  
-from rotorpy.vehicles.crazyflie_params import quad_params as crazyflie  
-from rotorpy.vehicles.hummingbird_params import quad_params as hummingbird  
-from rotorpy.vehicles.multirotor import Multirotor  
-from rotorpy.wind.default_winds import NoWind  
-from scipy.spatial.transform import Rotation  
+from rotorpy.controllers.quadrotor_control import SE3Control
+from rotorpy.environments import Environment
+from rotorpy.trajectories.circular_traj import ThreeDCircularTraj
+from rotorpy.trajectories.hover_traj import HoverTraj
+from rotorpy.vehicles.crazyflie_params import quad_params as crazyflie
+from rotorpy.vehicles.hummingbird_params import quad_params as hummingbird
+from rotorpy.vehicles.multirotor import Multirotor
+from rotorpy.wind.default_winds import NoWind
+from scipy.spatial.transform import Rotation
 
-import quadflat  
-from quadflat.rotorpy import (  
+import quadflat
+from quadflat.rotorpy import (
     HosmController,
     RotorGeometry,
     StateConverter,
@@ -30,7 +30,7 @@ from quadflat.rotorpy import (
     quaternion_from_euler_zxy,
     rotation_from_quaternion,
 )
-from quadflat.studies.rotorpy import fly, initial_state  
+from quadflat.studies.rotorpy import fly, initial_state
 
 
 def rz(a):
@@ -61,7 +61,9 @@ def test_euler_angles_are_zxy_and_round_trip():
         phi, theta = rng.uniform(-1.5, 1.5, 2)
         psi = rng.uniform(-math.pi, math.pi)
         q = quaternion_from_euler_zxy(phi, theta, psi)
-        np.testing.assert_allclose(Rotation.from_quat(q).as_matrix(), rz(psi) @ rx(phi) @ ry(theta), atol=1e-15)
+        np.testing.assert_allclose(
+            Rotation.from_quat(q).as_matrix(), rz(psi) @ rx(phi) @ ry(theta), atol=1e-15
+        )
         np.testing.assert_allclose(euler_zxy_from_quaternion(q), (phi, theta, psi), atol=1e-13)
 
 
@@ -92,7 +94,9 @@ def test_yaw_is_unwrapped_across_plus_minus_pi():
     convert = StateConverter()
     base = {"x": np.zeros(3), "v": np.zeros(3), "w": np.zeros(3)}
     yaws = np.linspace(2.9, 3.5, 13)  # crosses pi: RotorPy's quaternion gives a jump to -pi
-    got = [convert({**base, "q": quaternion_from_euler_zxy(0.1, -0.2, y)}, reference_yaw=0.0)[5] for y in yaws]
+    got = [
+        convert({**base, "q": quaternion_from_euler_zxy(0.1, -0.2, y)}, reference_yaw=0.0)[5] for y in yaws
+    ]
     np.testing.assert_allclose(got, yaws, atol=1e-13)
     # The first call takes the branch nearest the reference's yaw.
     convert.reset()

@@ -23,9 +23,10 @@ import platform
 import re
 import sys
 import time
+from collections.abc import Mapping
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass, field
-from typing import Any, Callable, Mapping, Optional
+from dataclasses import dataclass
+from typing import Any, Callable, Optional
 
 import numpy as np
 
@@ -238,7 +239,9 @@ VARIANTS = {
 }
 
 
-def hosm_config(gain: float, linearization: str, source: str, yaw_gain: Optional[float] = None) -> dict[str, Any]:
+def hosm_config(
+    gain: float, linearization: str, source: str, yaw_gain: Optional[float] = None
+) -> dict[str, Any]:
     """The ``[controller]`` table of a variant: gains (g, g, g, g/5), Ts = 1 ms, and with the
     differentiator L = 2 x the gain per channel (|x''''| <= |v*| + g, with |v*| < g here)."""
     yaw = gain / 5 if yaw_gain is None else yaw_gain
@@ -326,7 +329,9 @@ def study_runs(gains: Mapping[str, float], t_final: float, settle: float) -> lis
     # not flown twice: see run_all).
     for v in vehicles():
         g = gains[v]
-        base = dict(group="causes", vehicle=v, trajectory="circle", wind="none", t_final=t_final, settle=settle)
+        base = dict(
+            group="causes", vehicle=v, trajectory="circle", wind="none", t_final=t_final, settle=settle
+        )
         fb = dict(base, controller="FB model", gain=g)
         runs += [
             Run(**fb, label="as in the table"),
@@ -370,7 +375,9 @@ def run_all(runs: list[Run], jobs: int, done: Optional[list[dict[str, Any]]] = N
 # ----------------------------------------------------------------------------------------------
 
 
-def _cell(r: dict[str, Any], key: str, index: Optional[int] = None, scale: float = 1.0, digits: int = 3) -> str:
+def _cell(
+    r: dict[str, Any], key: str, index: Optional[int] = None, scale: float = 1.0, digits: int = 3
+) -> str:
     if r.get("diverged_at") is not None:
         return f"div. {r['diverged_at']:.2f} s"
     value = r.get(key)
@@ -383,7 +390,7 @@ def _cell(r: dict[str, Any], key: str, index: Optional[int] = None, scale: float
 
 def main_table(results: list[dict[str, Any]]) -> str:
     lines = [
-        "| vehicle | trajectory | wind | controller | RMS x, y, z [mm] | max ‖e‖ [mm] | RMS yaw [mrad] | ∫‖F‖² [N² s] | at limit | diverged |",
+        "| vehicle | trajectory | wind | controller | RMS x, y, z [mm] | max ‖e‖ [mm] | RMS yaw [mrad] | ∫‖F‖² [N² s] | at limit | diverged |",  # noqa: E501
         "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in results:
@@ -399,7 +406,7 @@ def main_table(results: list[dict[str, Any]]) -> str:
             maxe, yaw = f"{1000 * r['max_norm']:.3g}", f"{1000 * r['yaw_rms']:.3g}"
             effort, limit, div = f"{r['effort']:.3g}", f"{100 * r['at_limit']:.1f} %", "no"
         lines.append(
-            f"| {run['vehicle']} | {run['trajectory']} | {run['wind']} | {name} | {rms} | {maxe} | {yaw} | {effort} | {limit} | {div} |"
+            f"| {run['vehicle']} | {run['trajectory']} | {run['wind']} | {name} | {rms} | {maxe} | {yaw} | {effort} | {limit} | {div} |"  # noqa: E501
         )
     return "\n".join(lines)
 
@@ -454,16 +461,22 @@ def figure(results: list[dict[str, Any]], path: str) -> None:
 
 
 def replace_block(text: str, name: str, body: str) -> str:
-    pattern = re.compile(rf"(<!-- BEGIN {re.escape(name)} -->\n).*?(<!-- END {re.escape(name)} -->)", re.S)
+    pattern = re.compile(
+        rf"(<!-- BEGIN {re.escape(name)} -->\n).*?(<!-- END {re.escape(name)} -->)", re.DOTALL
+    )
     if not pattern.search(text):
         raise SystemExit(f"marker block {name!r} not found in the document")
     return pattern.sub(lambda m: m.group(1) + body + "\n" + m.group(2), text)
 
 
 def main(argv: Optional[list[str]] = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m quadflat.studies.rotorpy", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(
+        prog="python -m quadflat.studies.rotorpy", description=__doc__.split("\n\n")[0]
+    )
     parser.add_argument("--out", default="docs/rotorpy", help="directory for results.json and errors.png")
-    parser.add_argument("--doc", default="docs/ROTORPY.md", help="document whose marked tables are rewritten ('' to skip)")
+    parser.add_argument(
+        "--doc", default="docs/ROTORPY.md", help="document whose marked tables are rewritten ('' to skip)"
+    )
     parser.add_argument("--duration", type=float, default=5.0, help="flight time [s]")
     parser.add_argument("--settle", type=float, default=2.0, help="start of the metrics window [s]")
     parser.add_argument("--jobs", type=int, default=3, help="worker processes")
@@ -480,7 +493,8 @@ def main(argv: Optional[list[str]] = None) -> int:
     import rotorpy
 
     summary = {
-        "command": "python -m quadflat.studies.rotorpy " + " ".join(argv if argv is not None else sys.argv[1:]),
+        "command": "python -m quadflat.studies.rotorpy "
+        + " ".join(argv if argv is not None else sys.argv[1:]),
         "rotorpy": getattr(rotorpy, "__version__", "3.0.0"),
         "python": platform.python_version(),
         "chosen_gains": gains,
@@ -499,9 +513,13 @@ def main(argv: Optional[list[str]] = None) -> int:
             text = f.read()
         text = replace_block(text, "rotorpy:main", main_table(results))
         text = replace_block(
-            text, "rotorpy:sweep", simple_table(results, "sweep", lambda run: f"γ = {run['gain']:g}, γ4 = {run['gain'] / 5:g}")
+            text,
+            "rotorpy:sweep",
+            simple_table(results, "sweep", lambda run: f"γ = {run['gain']:g}, γ4 = {run['gain'] / 5:g}"),
         )
-        text = replace_block(text, "rotorpy:causes", simple_table(results, "causes", lambda run: run["label"]))
+        text = replace_block(
+            text, "rotorpy:causes", simple_table(results, "causes", lambda run: run["label"])
+        )
         text = replace_block(
             text, "rotorpy:gains", ", ".join(f"{v}: γ = {g:g} (γ4 = {g / 5:g})" for v, g in gains.items())
         )
