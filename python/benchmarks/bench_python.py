@@ -5,10 +5,9 @@
 1. The batch API: each map on N = 1, 10^3, 10^6 points (the 64 reference points of
    generated/reference_vectors.json cycled, as bench/benches/batch_loop.rs does in Rust), inputs
    already numpy arrays; the minimum over repeats of the time per call, per point and points/s.
-2. One ``HosmController.update`` against one ``SE3Control.update`` in the same process, on the
-   same 1,000 (t, state, flat output) samples recorded from an SE3 flight of the Hummingbird on
-   the study's circle (docs/ROTORPY.md); the HOSM controller is re-created (not timed) before
-   each replay. Minimum over repeats of the mean per call.
+2. One ``HosmController.update`` against one ``SE3Control.update`` in the same process: each
+   controller flies the study's Hummingbird circle (docs/ROTORPY.md) for 1 s at 1 kHz, its
+   update calls timed one by one; minimum over repeats of the mean per call.
 
 Extra load only ever adds time: the minimum is the least disturbed measurement.
 """
@@ -78,54 +77,48 @@ def update_table(repeats: int) -> str:
     from quadflat.rotorpy import HosmController
     from quadflat.studies.rotorpy import fly, hosm_config, trajectory
 
-    class Recorder:
-        def __init__(self) -> None:
-            self.inner = SE3Control(quad_params)
-            self.samples: list[tuple] = []
+    class Timed:
+        """Times the wrapped controller's update calls inside a closed-loop flight."""
+
+        def __init__(self, inner) -> None:
+            self.inner, self.calls, self.total = inner, 0, 0.0
 
         def update(self, t, state, flat):
-            self.samples.append((t, {k: np.copy(v) for k, v in state.items()}, dict(flat)))
-            return self.inner.update(t, state, flat)
+            start = time.perf_counter()
+            out = self.inner.update(t, state, flat)
+            self.total += time.perf_counter() - start
+            self.calls += 1
+            return out
 
-    recorder = Recorder()
-    fly(quad_params, recorder, trajectory("circle"), NoWind(), 0.999)
-    samples = recorder.samples
-    se3 = SE3Control(quad_params)
+    def per_call(make) -> float:
+        best_mean = float("inf")
+        for _ in range(repeats):
+            timed = Timed(make())
+            fly(quad_params, timed, trajectory("circle"), NoWind(), 1.0)
+            best_mean = min(best_mean, timed.total / timed.calls)
+        return best_mean
 
-    def replay(controller):
-        for t, state, flat in samples:
-            controller.update(t, state, flat)
-
-    def hosm(config):
-        def run():
-            replay(HosmController(quad_params, config))
-
-        return run
-
-    rows = [("SE3Control.update (RotorPy)", best(lambda: replay(se3), repeats, 1))]
-    for variant, (lin, source) in {
-        "HosmController.update, FB model": ("feedback", "model"),
-        "HosmController.update, FF differentiator": ("feedforward", "differentiator"),
-    }.items():
-        rows.append((variant, best(hosm(hosm_config(50.0, lin, source)), repeats, 1)))
-    construct = best(
-        lambda: HosmController(quad_params, hosm_config(50.0, "feedback", "model")), repeats, 100
+    rows = {
+        "SE3Control.update (RotorPy)": lambda: SE3Control(quad_params),
+        "HosmController.update, FB model, γ = 12.5": lambda: HosmController(
+            quad_params, hosm_config(12.5, "feedback", "model")
+        ),
+        "HosmController.update, FF differentiator, γ = 12.5": lambda: HosmController(
+            quad_params, hosm_config(12.5, "feedforward", "differentiator")
+        ),
+    }
+    lines = ["| call (closed loop, Hummingbird circle, 1 s at 1 kHz) | per call [µs] |", "|---|---:|"]
+    for label, make in rows.items():
+        lines.append(f"| {label} | {per_call(make) * 1e6:.1f} |")
+    controller = quadflat.Controller(
+        hosm_config(12.5, "feedback", "model"), [0.5, 9.81, 3.65e-3, 3.68e-3, 7.03e-3]
     )
-    lines = ["| call | per call [µs] |", "|---|---:|"]
-    for label, total in rows:
-        per_call = total / len(samples)
-        if label.startswith("HosmController"):
-            per_call -= construct / len(samples)  # construction amortised out
-        lines.append(f"| {label} | {per_call * 1e6:.1f} |")
-    step = quadflat.Controller(hosm_config(50.0, "feedback", "model"), [0.5, 9.81, 3.65e-3, 3.68e-3, 7.03e-3])
-    _, state0, flat0 = samples[0]
-    from quadflat.rotorpy import StateConverter, jet_from_flat_output
-
-    chi, jet = StateConverter()(state0), jet_from_flat_output(flat0)
-    step.reset(0.0, chi, jet)
-    lines.append(
-        f"| of which quadflat.Controller.step (binding + Rust) | {best(lambda: step.step(0.0, chi, jet), repeats, 20_000) * 1e6:.2f} |"  # noqa: E501
-    )
+    jet = np.zeros(18)
+    jet[10] = 1.0
+    chi = quadflat.flat_to_state(jet, controller.params)["chi"]
+    controller.reset(0.0, chi, jet)
+    step = best(lambda: controller.step(0.0, chi, jet), repeats, 20_000)
+    lines.append(f"| of which quadflat.Controller.step (binding + Rust), at hover | {step * 1e6:.2f} |")
     return "\n".join(lines)
 
 

@@ -25,10 +25,11 @@ struct Map {
 
 const PARAMS: (&str, usize) = ("params", 5);
 
-/// The first `N` values of a point (its shape was checked on extraction).
+/// The first `N` values of a point, by reference (its shape was checked on extraction; a short
+/// slice, which cannot occur, reads as NaN and is reported as a non-finite result).
 #[inline(always)]
-fn fixed<const N: usize>(values: &[f64]) -> [f64; N] {
-    core::array::from_fn(|i| values[i])
+fn fixed<const N: usize>(values: &[f64]) -> &[f64; N] {
+    values.first_chunk().unwrap_or(&[f64::NAN; N])
 }
 
 const FLAT_TO_STATE: Map = Map {
@@ -36,7 +37,7 @@ const FLAT_TO_STATE: Map = Map {
     inputs: &[("jet", 18), PARAMS],
     outputs: &[("chi", 12), ("u1", 1)],
     eval: |x, out| {
-        let r = maps::flat_to_state(&fixed(x[0]), &fixed(x[1]));
+        let r = maps::flat_to_state(fixed(x[0]), fixed(x[1]));
         out[..12].copy_from_slice(&r.chi);
         out[12] = r.u1;
     },
@@ -47,7 +48,7 @@ const FLAT_TO_INPUT: Map = Map {
     inputs: &[("jet", 18), PARAMS],
     outputs: &[("u1", 1), ("u1_dot", 1), ("u1_ddot", 1), ("u2", 3)],
     eval: |x, out| {
-        let r = maps::flat_to_input(&fixed(x[0]), &fixed(x[1]));
+        let r = maps::flat_to_input(fixed(x[0]), fixed(x[1]));
         out[0] = r.u1;
         out[1] = r.u1_dot;
         out[2] = r.u1_ddot;
@@ -60,7 +61,12 @@ const STATE_TO_FLAT: Map = Map {
     inputs: &[("chi", 12), ("xi", 1), ("xi_dot", 1), PARAMS],
     outputs: &[("z", 14)],
     eval: |x, out| {
-        let r = maps::state_to_flat(&fixed(x[0]), x[1][0], x[2][0], &fixed(x[3]));
+        let r = maps::state_to_flat(
+            fixed(x[0]),
+            fixed::<1>(x[1])[0],
+            fixed::<1>(x[2])[0],
+            fixed(x[3]),
+        );
         out[..14].copy_from_slice(&r.z);
     },
 };
@@ -70,7 +76,7 @@ const LINEARIZING_LAW: Map = Map {
     inputs: &[("z", 14), ("v", 4), PARAMS],
     outputs: &[("xi_ddot", 1), ("u2", 3)],
     eval: |x, out| {
-        let r = maps::linearizing_law(&fixed(x[0]), &fixed(x[1]), &fixed(x[2]));
+        let r = maps::linearizing_law(fixed(x[0]), fixed(x[1]), fixed(x[2]));
         out[0] = r.xi_ddot;
         out[1..4].copy_from_slice(&r.u2);
     },
@@ -120,22 +126,31 @@ fn call<'py>(
         })
         .collect();
     let eval = map.eval;
-    let (values, first_bad) = py.detach(|| {
-        let mut values = vec![0.0; n * width];
+    let sizes: Vec<usize> = map.outputs.iter().map(|&(_, size)| size).collect();
+    let (columns, first_bad) = py.detach(|| {
+        let mut columns: Vec<Vec<f64>> = sizes
+            .iter()
+            .map(|&size| Vec::with_capacity(n * size))
+            .collect();
         let mut first_bad = None;
         let mut out = [0.0; MAX_OUTPUT_VALUES];
         let mut point: [&[f64]; MAX_INPUTS] = [&[]; MAX_INPUTS];
-        for (i, row) in values.chunks_exact_mut(width).enumerate() {
+        for i in 0..n {
             for (slot, &(data, stride)) in point.iter_mut().zip(&slices) {
                 *slot = &data[i * stride..];
             }
             eval(&point, &mut out);
-            row.copy_from_slice(&out[..width]);
-            if first_bad.is_none() && !row.iter().all(|v| v.is_finite()) {
+            let values = &out[..width];
+            if first_bad.is_none() && !values.iter().fold(true, |ok, v| ok & v.is_finite()) {
                 first_bad = Some(i);
             }
+            let mut offset = 0;
+            for (column, &size) in columns.iter_mut().zip(&sizes) {
+                column.extend_from_slice(&values[offset..offset + size]);
+                offset += size;
+            }
         }
-        (values, first_bad)
+        (columns, first_bad)
     });
     if let Some(i) = first_bad {
         let at = batch.map_or(String::new(), |_| format!(" (point {i} of the batch)"));
@@ -146,13 +161,7 @@ fn call<'py>(
         )));
     }
     let result = PyDict::new(py);
-    let mut offset = 0;
-    for &(name, size) in map.outputs {
-        let column: Vec<f64> = values
-            .chunks_exact(width)
-            .flat_map(|row| row[offset..offset + size].iter().copied())
-            .collect();
-        offset += size;
+    for (&(name, size), column) in map.outputs.iter().zip(columns) {
         let shape: Vec<usize> = match (batch.is_some(), size) {
             (true, 1) => vec![n],
             (true, _) => vec![n, size],
