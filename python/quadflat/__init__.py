@@ -9,6 +9,8 @@ Rust crate ``quad-controller``; this package calls them through the extension ``
   the maps, on one point or a batch (numpy arrays).
 - :class:`Controller`, :class:`Command`, :class:`Diagnostics`, :class:`ControlError`: the controller.
 - :mod:`quadflat.rotorpy`: a RotorPy controller (``pip install ./python[rotorpy]``).
+- :mod:`quadflat.campaign`: ``quadsim`` Monte Carlo campaigns on Ray, one task per shard
+  (``pip install ./python[ray]``).
 
 Layouts (``codegen/contract.py``): ``jet`` = [x x' x'' x''' x'''', y ..., z ..., psi psi' psi'']
 (18), ``params`` = [m g Ixx Iyy Izz], ``chi`` = [x y z phi theta psi x' y' z' p q r] (ZXY Euler

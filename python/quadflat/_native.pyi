@@ -1,6 +1,7 @@
 """Type stubs of the extension module quadflat._native (Rust, PyO3). Docstrings with units are
 on the functions themselves (``help(quadflat.flat_to_state)``)."""
 
+import os
 from collections.abc import Mapping, Sequence
 from typing import Optional, Union
 
@@ -86,3 +87,19 @@ class Controller:
         """Whether the rotor allocation is on."""
     def reset(self, t: float, chi: ArrayLike, jet: ArrayLike) -> None: ...
     def step(self, t: float, chi: ArrayLike, jet: ArrayLike) -> Command: ...
+
+def campaign_shard(
+    campaign: Optional[Union[str, "os.PathLike[str]"]] = None,
+    runs: Optional[int] = None,
+    seed: Optional[int] = None,
+    shard: int = 1,
+    shards: int = 1,
+    threads: Optional[int] = None,
+) -> str:
+    """Shard ``shard`` of ``shards`` of a ``quadsim`` campaign (file or the default one; ``runs``
+    and ``seed`` override it), run in Rust without the GIL; its JSON Lines stream (header, then
+    one record per run, in run order). ValueError for a bad campaign or shard."""
+
+def campaign_merge(streams: Sequence[str]) -> str:
+    """The ``campaign.json`` text of a campaign from its shards' streams, as ``quadsim merge``
+    writes it. ValueError for streams of different campaigns, missing or repeated runs."""

@@ -4,11 +4,14 @@
 //!   arrays (the batch loop runs without the GIL);
 //! - [`controller`]: `quad_controller::Controller` configured from a `[controller]` table
 //!   (`quadsim::scenario::controller_from_tables`, the scenario files' own parser), its commands,
-//!   and `ControlError`.
+//!   and `ControlError`;
+//! - [`campaign`]: one shard of a `quadsim` campaign and the merge of shard streams (for
+//!   `quadflat.campaign.run_ray`).
 //!
 //! Nothing below this crate knows Python: it only converts arrays and errors.
 
 mod arrays;
+mod campaign;
 mod controller;
 mod maps;
 
@@ -18,5 +21,6 @@ use pyo3::prelude::*;
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     maps::register(m)?;
     controller::register(m)?;
+    campaign::register(m)?;
     Ok(())
 }
