@@ -3,6 +3,8 @@
 use crate::campaign::{run_campaign, summarize, summary_markdown, Campaign};
 use crate::figures::{comparison_figure, run_figure, Trace};
 use crate::output::{tables_latex, tables_markdown, write_csv, PaperTables, ResultEntry};
+use crate::reading::{self, NamedReading};
+use crate::reproduce::{self, ReadingTables, TableScore};
 use crate::run::{simulate, RunOutcome};
 use crate::scenario::{self, Scenario};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -112,38 +114,118 @@ fn prepare(dir: &Path) -> Result<(), CommandError> {
     fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))
 }
 
-/// `quadsim paper`: every paper scenario, then results.json, Tables II–III, figures, CSVs.
-pub fn paper(out: &Path, overrides: &[String], progress: bool) -> Result<(), CommandError> {
-    let scenarios = scenario::paper_scenarios(overrides).map_err(|e| e.to_string())?;
+/// `quadsim paper`: every paper scenario under the as-printed reading and the closest one
+/// ([`crate::reading::CLOSEST`]), or under the one reading `reading` names; then results.json
+/// (every entry with its `reading` and, for the table runs, the distance of its cells), Tables
+/// II–III side by side with the distances, figures and CSVs (the as-printed reading's in `out`,
+/// another reading's in `out/NAME/`).
+pub fn paper(
+    out: &Path,
+    overrides: &[String],
+    reading: Option<&str>,
+    progress: bool,
+) -> Result<(), CommandError> {
+    let readings: Vec<&NamedReading> = match reading {
+        Some(name) => vec![reading::named(name).map_err(|e| e.to_string())?],
+        None => [reading::AS_PRINTED, reading::CLOSEST]
+            .iter()
+            .map(|n| reading::named(n).map_err(|e| e.to_string()))
+            .collect::<Result<_, _>>()?,
+    };
+    let mut scenarios = Vec::new();
+    for r in &readings {
+        let list = reproduce::reading_scenarios(&r.reading(), overrides, false)
+            .map_err(|e| format!("reading {}: {e}", r.name))?;
+        scenarios.extend(list.into_iter().map(|s| (*r, s)));
+    }
     prepare(out)?;
     let started = Instant::now();
-    let outcomes = simulate_all(&scenarios, progress)?;
+    let plain: Vec<Scenario> = scenarios.iter().map(|(_, s)| s.clone()).collect();
+    let outcomes = simulate_all(&plain, progress)?;
     let simulated = started.elapsed().as_secs_f64();
     let entries: Vec<ResultEntry> = scenarios
         .iter()
         .zip(&outcomes)
-        .map(|(s, (o, _))| ResultEntry::new(s, o))
+        .map(|((r, s), (o, _))| {
+            let mut e = ResultEntry::new(s, o);
+            e.reading = Some(r.name.to_string());
+            e.distance = reproduce::entry_distance(&e);
+            e
+        })
         .collect();
     for (e, (_, wall)) in entries.iter().zip(&outcomes) {
+        say(&format!("[{}]", e.reading.as_deref().unwrap_or_default()));
         print_entry(e, *wall);
     }
     write_results(out, &entries)?;
-    let tables = PaperTables::from_entries(&entries);
-    let md = tables_markdown(&tables);
+    let per_reading: Vec<(&NamedReading, PaperTables)> = readings
+        .iter()
+        .map(|r| {
+            let mine: Vec<ResultEntry> = entries
+                .iter()
+                .filter(|e| e.reading.as_deref() == Some(r.name))
+                .cloned()
+                .collect();
+            (*r, PaperTables::from_entries(&mine))
+        })
+        .collect();
+    let scores: Vec<TableScore> = per_reading.iter().map(|(_, t)| TableScore::of(t)).collect();
+    let md = reproduce::reading_tables_markdown(
+        &per_reading
+            .iter()
+            .zip(&scores)
+            .map(|((r, t), score)| ReadingTables {
+                reading: r,
+                tables: t,
+                score,
+            })
+            .collect::<Vec<_>>(),
+    );
     write_file(&out.join("tables.md"), md.as_bytes())?;
-    write_file(&out.join("tables.tex"), tables_latex(&tables).as_bytes())?;
     let b = bar(scenarios.len() as u64 + 1, "figures", progress);
-    for (s, (o, _)) in scenarios.iter().zip(&outcomes) {
-        b.set_message(s.name.clone());
-        write_run_artifacts(out, s, o)?;
-        b.inc(1);
-    }
-    let saturated = |lin: Linearization| {
-        scenarios
+    for (r, tables) in &per_reading {
+        let dir = reading_dir(out, r);
+        prepare(&dir)?;
+        write_file(&dir.join("tables.tex"), tables_latex(tables).as_bytes())?;
+        let mine: Vec<(&Scenario, &RunOutcome)> = scenarios
             .iter()
             .zip(&outcomes)
+            .filter(|((rr, _), _)| rr.name == r.name)
+            .map(|((_, s), (o, _))| (s, o))
+            .collect();
+        for (s, o) in &mine {
+            b.set_message(s.name.clone());
+            write_run_artifacts(&dir, s, o)?;
+            b.inc(1);
+        }
+        saturation_figure(&dir, &mine)?;
+    }
+    b.finish_and_clear();
+    say(&format!("\n{md}"));
+    say(&format!(
+        "simulated {} scenarios in {simulated:.2} s (wall, parallel); outputs in {}",
+        scenarios.len(),
+        out.display()
+    ));
+    Ok(())
+}
+
+/// Where a reading's CSVs, figures and LaTeX tables go: `out` for the as-printed reading,
+/// `out/NAME` for another.
+fn reading_dir(out: &Path, r: &NamedReading) -> PathBuf {
+    if r.name == reading::AS_PRINTED {
+        out.to_path_buf()
+    } else {
+        out.join(r.name)
+    }
+}
+
+/// Fig. 6: the saturated FF and FB errors of one reading, if both were run.
+fn saturation_figure(dir: &Path, runs: &[(&Scenario, &RunOutcome)]) -> Result<(), CommandError> {
+    let saturated = |lin: Linearization| {
+        runs.iter()
             .find(|(s, _)| s.saturation() && s.controller.linearization == lin)
-            .map(|(_, (o, _))| Trace {
+            .map(|(_, o)| Trace {
                 samples: &o.samples,
                 diverged_at: o.divergence.as_ref().map(|d| d.time),
             })
@@ -153,19 +235,12 @@ pub fn paper(out: &Path, overrides: &[String], progress: bool) -> Result<(), Com
         saturated(Linearization::Feedback),
     ) {
         comparison_figure(
-            &out.join("fig6_saturation"),
+            &dir.join("fig6_saturation"),
             "Tracking errors with actuator saturation: feedforward (black) vs feedback (gray dashed)",
             ff,
             fb,
         )?;
     }
-    b.finish_and_clear();
-    say(&format!("\n{md}"));
-    say(&format!(
-        "simulated {} scenarios in {simulated:.2} s (wall, parallel); outputs in {}",
-        scenarios.len(),
-        out.display()
-    ));
     Ok(())
 }
 

@@ -55,6 +55,7 @@ impl SinusoidalDisturbance {
             moment_phases: phase(self.moment_phases, self.moment_amplitude),
             rk4_step,
             step_rotations: step_rotations(omega, rk4_step),
+            reading: DisturbanceReading::AS_PRINTED,
         }
     }
 }
@@ -62,6 +63,43 @@ impl SinusoidalDisturbance {
 /// (sin, cos) of Ω h/2 and of Ω h.
 fn step_rotations(omega: f64, h: f64) -> [(f64, f64); 2] {
     [(0.5 * omega * h).sin_cos(), (omega * h).sin_cos()]
+}
+
+/// In which frame the disturbance vectors of Section V are expressed (a reading of the paper:
+/// "expressed with respect to the world reference frame ... transformed ... using matrix ᵂR_B").
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum DisturbanceFrame {
+    /// As printed: world-frame vectors, rotated into the body frame by Rᵀ of the true attitude.
+    #[default]
+    World,
+    /// The printed vectors taken as body-frame components (no rotation): du1 is the third force
+    /// component, du2 the moment vector.
+    Body,
+}
+
+/// How the disturbance model deviates from the printed one (defaults: as printed).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DisturbanceReading {
+    /// Frame of the printed vectors.
+    pub frame: DisturbanceFrame,
+    /// Per body axis, the factor applied to du2 after the rotation: [1, 1, 1] when Du2 is a
+    /// torque [N m] (as printed); the plant's inertia [Ixx, Iyy, Izz] when Du2 is read as an
+    /// angular acceleration [rad/s²] (du2 = I Rᵀ Du2 [...]).
+    pub moment_scale: [f64; 3],
+}
+
+impl DisturbanceReading {
+    /// As printed: world frame, Du2 a torque.
+    pub const AS_PRINTED: DisturbanceReading = DisturbanceReading {
+        frame: DisturbanceFrame::World,
+        moment_scale: [1.0; 3],
+    };
+}
+
+impl Default for DisturbanceReading {
+    fn default() -> Self {
+        Self::AS_PRINTED
+    }
 }
 
 /// [`SinusoidalDisturbance`] ready for evaluation in the integrator's inner loop: one
@@ -78,6 +116,7 @@ pub struct DisturbanceEvaluator {
     moment_phases: [(f64, f64); 3],
     rk4_step: f64,
     step_rotations: [(f64, f64); 2],
+    reading: DisturbanceReading,
 }
 
 /// The world-frame disturbance force Du1 [sin(Ωt + aᵢ)] and moment Du2 [sin(Ωt + bᵢ)] at one
@@ -88,9 +127,16 @@ pub struct WorldDisturbance {
     pub force: [f64; 3],
     /// Moment components [N m].
     pub moment: [f64; 3],
+    /// How the vectors map to the inputs (as printed: world frame, torque).
+    pub reading: DisturbanceReading,
 }
 
 impl DisturbanceEvaluator {
+    /// The same evaluator under another reading of the disturbance model.
+    pub fn with_reading(self, reading: DisturbanceReading) -> Self {
+        DisturbanceEvaluator { reading, ..self }
+    }
+
     /// The world-frame sinusoids at time `t` (independent of the state, so one evaluation
     /// serves every integrator stage at that time).
     pub fn world(&self, t: f64) -> WorldDisturbance {
@@ -145,6 +191,7 @@ impl DisturbanceEvaluator {
         WorldDisturbance {
             force: wave(&self.force_phases),
             moment: wave(&self.moment_phases),
+            reading: self.reading,
         }
     }
 }
@@ -152,12 +199,21 @@ impl DisturbanceEvaluator {
 impl WorldDisturbance {
     /// (du1, du2) = (e3ᵀ Rᵀ force, Rᵀ moment) at `attitude`: du1 = (R e3) · force needs only
     /// the thrust axis (which the model computes too), du2 the rotation into the body frame.
+    /// Under [`DisturbanceFrame::Body`] the vectors are not rotated; du2 is then multiplied by
+    /// the reading's `moment_scale` (exactly 1 as printed, so the product is the same bits).
     #[inline]
     pub fn inputs(&self, attitude: &Attitude) -> (f64, [f64; 3]) {
-        let axis = attitude.thrust_axis();
         let f = &self.force;
-        let du1 = axis[0] * f[0] + axis[1] * f[1] + axis[2] * f[2];
-        (du1, attitude.to_body(&self.moment))
+        let (du1, du2) = match self.reading.frame {
+            DisturbanceFrame::World => {
+                let axis = attitude.thrust_axis();
+                let du1 = axis[0] * f[0] + axis[1] * f[1] + axis[2] * f[2];
+                (du1, attitude.to_body(&self.moment))
+            }
+            DisturbanceFrame::Body => (f[2], self.moment),
+        };
+        let k = self.reading.moment_scale;
+        (du1, [du2[0] * k[0], du2[1] * k[1], du2[2] * k[2]])
     }
 }
 

@@ -10,6 +10,8 @@
 //! - [`metrics`]: ISE, ISI, RMS and max errors;
 //! - [`output`], [`figures`]: `results.json`, CSV, Tables II–III, Figures 4–6;
 //! - [`campaign`]: seeded parallel Monte Carlo campaigns;
+//! - [`reading`], [`reproduce`]: the readings of the paper's unstated choices, the distance to
+//!   Tables II–III and the search for the closest reading;
 //! - [`commands`]: the `quadsim` subcommands.
 
 pub mod campaign;
@@ -19,6 +21,8 @@ pub mod figures;
 pub mod metrics;
 pub mod output;
 pub mod plant;
+pub mod reading;
 pub mod reference;
+pub mod reproduce;
 pub mod run;
 pub mod scenario;

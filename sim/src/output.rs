@@ -42,6 +42,22 @@ pub struct ResultEntry {
     pub substeps: u32,
     /// Scheduled end time [s].
     pub end_time: f64,
+    /// `quadsim paper`: the reading of the paper's unstated choices the run belongs to
+    /// (`"as_printed"` or a name from `quadsim::reading::NAMED`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reading: Option<String>,
+    /// `quadsim paper`, table runs: the distance of this run's cells to the paper's.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub distance: Option<CellDistance>,
+}
+
+/// The distance of one table run's cells to the paper's (see `quadsim::reproduce`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CellDistance {
+    /// d = |log₁₀(ours / paper)| per ISE cell, x, y, z, ψ (`null`: diverged).
+    pub ise_d: [Option<f64>; 4],
+    /// (ours − paper) / paper of the ISI (`null`: diverged).
+    pub isi_relative: Option<f64>,
 }
 
 /// Divergence in `results.json`.
@@ -84,6 +100,8 @@ impl ResultEntry {
             sample_time: scenario.controller.sample_time,
             substeps: scenario.substeps,
             end_time: scenario.end_time,
+            reading: None,
+            distance: None,
         }
     }
 }
@@ -156,7 +174,8 @@ pub enum Cell<T> {
 }
 
 impl<T: Copy> Cell<T> {
-    fn map<U>(self, f: impl FnOnce(T) -> U) -> Cell<U> {
+    /// The value mapped, a divergence or a missing run kept.
+    pub fn map<U>(self, f: impl FnOnce(T) -> U) -> Cell<U> {
         match self {
             Cell::Missing => Cell::Missing,
             Cell::Value(v) => Cell::Value(f(v)),

@@ -163,9 +163,10 @@ pub fn simulate(scenario: &Scenario) -> Result<RunOutcome, SetupError> {
     let ts = scenario.controller.sample_time;
     let plant = Plant {
         params: scenario.plant,
-        disturbance: scenario
-            .disturbance
-            .map(|d| d.evaluator(ts / f64::from(scenario.substeps))),
+        disturbance: scenario.disturbance.map(|d| {
+            d.evaluator(ts / f64::from(scenario.substeps))
+                .with_reading(scenario.disturbance_reading)
+        }),
     };
     let mut noise = scenario.noise.as_ref().map(NoiseSource::new);
     let steps = (scenario.end_time / ts).round() as u64;

@@ -4,7 +4,9 @@
 //! keys; every value is checked, and an error names the key, the value and what was expected.
 //! Every section is optional: an empty file is the paper's feedback-linearized nominal run.
 
-use crate::disturbance::{MeasurementNoise, SinusoidalDisturbance};
+use crate::disturbance::{
+    DisturbanceFrame, DisturbanceReading, MeasurementNoise, SinusoidalDisturbance,
+};
 use crate::reference::{paper_helix, Helix, Hover, Reference, SmoothHelix, StepHelix};
 use quad_controller::{
     AllocationConfig, ControllerConfig, DerivativeSource, DifferentiatorConfig, Linearization,
@@ -36,6 +38,8 @@ pub struct Scenario {
     pub initial_state: InitialState,
     /// Additive input disturbance, if any.
     pub disturbance: Option<SinusoidalDisturbance>,
+    /// How the disturbance vectors map to the inputs (frame, torque or angular acceleration).
+    pub disturbance_reading: DisturbanceReading,
     /// Measurement noise, if any.
     pub noise: Option<MeasurementNoise>,
     /// Start of the metrics window [s] (paper: 10).
@@ -255,11 +259,24 @@ fn default_gravity() -> f64 {
     Params::PAPER.gravity
 }
 
+/// Which model carries the "modeling error of 10 % on mass and inertia" (a reading: the paper
+/// does not say).
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq)]
+#[serde(rename_all = "snake_case")]
+enum ErrorOn {
+    /// The plant = factor × nominal; the controller keeps `[nominal]` (our default).
+    Plant,
+    /// The controller's model = factor × nominal; the plant keeps `[nominal]` (Table I is the
+    /// simulated vehicle's).
+    Controller,
+}
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 struct PlantSection {
     mass_factor: f64,
     inertia_factor: f64,
+    error_on: ErrorOn,
 }
 
 impl Default for PlantSection {
@@ -267,6 +284,7 @@ impl Default for PlantSection {
         PlantSection {
             mass_factor: 1.0,
             inertia_factor: 1.0,
+            error_on: ErrorOn::Plant,
         }
     }
 }
@@ -317,6 +335,22 @@ enum InitialStateSection {
     },
 }
 
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq)]
+#[serde(rename_all = "snake_case")]
+enum FrameName {
+    World,
+    Body,
+}
+
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq)]
+#[serde(rename_all = "snake_case")]
+enum MomentKind {
+    /// Du2 in N m (as printed).
+    Torque,
+    /// Du2 in rad/s²: du2 = I Rᵀ Du2 [...] with the plant's inertia.
+    AngularAcceleration,
+}
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 struct DisturbanceSection {
@@ -325,6 +359,8 @@ struct DisturbanceSection {
     frequency_hz: f64,
     force_phases: [f64; 3],
     moment_phases: [f64; 3],
+    frame: FrameName,
+    moment_kind: MomentKind,
 }
 
 impl Default for DisturbanceSection {
@@ -336,6 +372,8 @@ impl Default for DisturbanceSection {
             frequency_hz: p.frequency_hz,
             force_phases: p.force_phases,
             moment_phases: p.moment_phases,
+            frame: FrameName::World,
+            moment_kind: MomentKind::Torque,
         }
     }
 }
@@ -737,16 +775,20 @@ fn resolve(file: ScenarioFile, default_name: &str) -> Result<Scenario, ScenarioE
         return Err(invalid("simulation.substeps", 0, "an integer >= 1"));
     }
     let output_rate = positive("simulation.output_rate", sim.output_rate)?;
-    let nominal = match file.nominal {
+    let given = match file.nominal {
         Some(p) => resolve_params("nominal", p)?,
         None => Params::PAPER,
     };
     let mass_factor = positive("plant.mass_factor", file.plant.mass_factor)?;
     let inertia_factor = positive("plant.inertia_factor", file.plant.inertia_factor)?;
-    let plant = Params {
-        mass: nominal.mass * mass_factor,
-        gravity: nominal.gravity,
-        inertia: nominal.inertia.map(|i| i * inertia_factor),
+    let erroneous = Params {
+        mass: given.mass * mass_factor,
+        gravity: given.gravity,
+        inertia: given.inertia.map(|i| i * inertia_factor),
+    };
+    let (nominal, plant) = match file.plant.error_on {
+        ErrorOn::Plant => (given, erroneous),
+        ErrorOn::Controller => (erroneous, given),
     };
     let allocation = file.actuators.map(resolve_actuators).transpose()?;
     let sample_time = file.controller.sample_time;
@@ -765,6 +807,19 @@ fn resolve(file: ScenarioFile, default_name: &str) -> Result<Scenario, ScenarioE
             InitialState::Explicit(finite("initial_state.state", state)?)
         }
     };
+    let disturbance_reading =
+        file.disturbance
+            .as_ref()
+            .map_or(DisturbanceReading::AS_PRINTED, |d| DisturbanceReading {
+                frame: match d.frame {
+                    FrameName::World => DisturbanceFrame::World,
+                    FrameName::Body => DisturbanceFrame::Body,
+                },
+                moment_scale: match d.moment_kind {
+                    MomentKind::Torque => [1.0; 3],
+                    MomentKind::AngularAcceleration => plant.inertia,
+                },
+            });
     let disturbance = file
         .disturbance
         .map(|d| -> Result<_, ScenarioError> {
@@ -820,6 +875,7 @@ fn resolve(file: ScenarioFile, default_name: &str) -> Result<Scenario, ScenarioE
         reference,
         initial_state,
         disturbance,
+        disturbance_reading,
         noise,
         metrics_start,
         divergence: DivergenceLimits {
