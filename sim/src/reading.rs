@@ -204,6 +204,13 @@ fn held_xyz(v: &mut Values, lambda: f64) {
     v.gain_xyz = 800.0 / lambda.powi(4);
 }
 
+/// One time scale λ for all four laws, the applied gains held at the printed 800 and 400.
+fn held_all(v: &mut Values, lambda: f64) {
+    held_xyz(v, lambda);
+    v.lambda_yaw = lambda;
+    v.gain_yaw = 400.0 / (lambda * lambda);
+}
+
 /// Du2 as 20 % of the largest torque command of the as-printed nominal run, max |u23| = 1.13 N m
 /// (FB, whole run; `quadsim paper`, fb_nominal.csv) — the rule that gives Du1 = 0.2 × max u1
 /// = 0.2 × 6.81 N = 1.36 N ≈ the printed 1.4 N.
@@ -287,21 +294,36 @@ pub const FAMILY: &[Dimension] = &[
         ],
     },
     Dimension {
-        name: "lambda_xyz",
-        question: "time scale λ of the x, y, z surfaces (Eq. (11) has none: λ = 1), gain held (γλ⁴ = 800) or scaled (γ = 800)",
+        name: "time_scale",
+        question: "time scale λ of the sliding surfaces (Eq. (11) has none: λ = 1), of x, y, z or of \
+                   all four laws, the applied gain held (γλ^ρ as printed) or scaled (γ as printed)",
         choices: &[
             argued("1", "Eq. (11) as printed", |_| {}),
-            fitted("1.5_held", "surfaces 1.5× faster, applied gain 800 as printed", |v| held_xyz(v, 1.5)),
-            fitted("2_held", "surfaces 2× faster, applied gain 800 as printed", |v| held_xyz(v, 2.0)),
-            fitted("2.5_held", "surfaces 2.5× faster, applied gain 800 as printed", |v| held_xyz(v, 2.5)),
-            fitted("3_held", "surfaces 3× faster, applied gain 800 as printed", |v| held_xyz(v, 3.0)),
-            fitted("1.5_scaled", "surfaces 1.5× faster, gain 800 × 1.5⁴", |v| v.lambda_xyz = 1.5),
-            fitted("2_scaled", "surfaces 2× faster, gain 800 × 16", |v| v.lambda_xyz = 2.0),
+            fitted("xyz_1.5_held", "x, y, z surfaces 1.5× faster, applied gain 800 as printed", |v| held_xyz(v, 1.5)),
+            fitted("xyz_2_held", "x, y, z surfaces 2× faster, applied gain 800 as printed", |v| held_xyz(v, 2.0)),
+            fitted("xyz_2.5_held", "x, y, z surfaces 2.5× faster, applied gain 800 as printed", |v| held_xyz(v, 2.5)),
+            fitted("xyz_3_held", "x, y, z surfaces 3× faster, applied gain 800 as printed", |v| held_xyz(v, 3.0)),
+            fitted("xyz_1.5_scaled", "x, y, z surfaces 1.5× faster, gain 800 × 1.5⁴", |v| v.lambda_xyz = 1.5),
+            fitted("xyz_2_scaled", "x, y, z surfaces 2× faster, gain 800 × 16", |v| v.lambda_xyz = 2.0),
+            fitted(
+                "all_1.5_held",
+                "one time scale for the whole battery, 1.5, applied gains 800 and 400 as printed",
+                |v| held_all(v, 1.5),
+            ),
+            fitted(
+                "all_2_held",
+                "one time scale for the whole battery, 2, applied gains 800 and 400 as printed",
+                |v| held_all(v, 2.0),
+            ),
+            fitted("all_2_scaled", "one time scale 2 for the whole battery, gains as printed", |v| {
+                v.lambda_xyz = 2.0;
+                v.lambda_yaw = 2.0;
+            }),
         ],
     },
     Dimension {
-        name: "lambda_yaw",
-        question: "time scale λ of the yaw surface, gain held (γ4λ² = 400) or scaled",
+        name: "yaw_time_scale",
+        question: "time scale λ of the yaw surface alone (after `time_scale`), gain held (γ4λ² = 400) or scaled",
         choices: &[
             argued("1", "Eq. (11) as printed", |_| {}),
             fitted("2_held", "yaw surface 2× faster, applied gain 400 as printed", |v| {
@@ -530,7 +552,7 @@ pub const NAMED: &[NamedReading] = &[
         name: CLOSEST,
         keys: &[
             ("sample_time", "1e-3"),
-            ("lambda_xyz", "2_held"),
+            ("time_scale", "all_2_held"),
             ("model_error", "controller_plus_10"),
             ("moment_amplitude", "twenty_percent"),
         ],
@@ -578,9 +600,22 @@ mod tests {
     }
 
     #[test]
+    fn one_time_scale_for_the_battery_holds_both_applied_gains() {
+        let r = Reading::from_keys(&[("time_scale", "all_2_held")]).unwrap();
+        assert_eq!(
+            r.overrides(false),
+            [
+                "controller.time_scales=[2.0, 2.0, 2.0, 2.0]",
+                "controller.gains=[50.0, 50.0, 50.0, 100.0]"
+            ]
+        );
+        assert_eq!(r.fitted_knobs(), 1);
+    }
+
+    #[test]
     fn held_gain_keeps_the_applied_gain_and_both_arrays_combine() {
-        let r =
-            Reading::from_keys(&[("lambda_xyz", "2_held"), ("lambda_yaw", "2_scaled")]).unwrap();
+        let r = Reading::from_keys(&[("time_scale", "xyz_2_held"), ("yaw_time_scale", "2_scaled")])
+            .unwrap();
         assert_eq!(
             r.overrides(false),
             [
@@ -600,11 +635,11 @@ mod tests {
         let e = Reading::from_keys(&[("lambda", "2")])
             .unwrap_err()
             .to_string();
-        assert!(e.contains("lambda_xyz"), "{e}");
-        let e = Reading::from_keys(&[("lambda_xyz", "7")])
+        assert!(e.contains("time_scale"), "{e}");
+        let e = Reading::from_keys(&[("time_scale", "7")])
             .unwrap_err()
             .to_string();
-        assert!(e.contains("2_held"), "{e}");
+        assert!(e.contains("all_2_held"), "{e}");
     }
 
     #[test]
