@@ -471,8 +471,8 @@ pub fn reading_tables_markdown(readings: &[ReadingTables]) -> String {
     for (row, name) in ["FB", "FF"].iter().enumerate() {
         for (a, axis) in ["x", "y", "z", "ψ"].iter().enumerate() {
             s.push_str(&format!("| {name} | {axis} |"));
-            for c in 0..2 {
-                s.push_str(&format!(" {} |", sci(PAPER_ISE[row][a][c])));
+            for (c, paper) in PAPER_ISE[row][a].iter().enumerate() {
+                s.push_str(&format!(" {} |", sci(*paper)));
                 for r in readings {
                     let ours = cell_text(r.tables.ise[row][c].map(|v| v[a]), sci);
                     s.push_str(&format!(" {ours} | {} |", fmt_d(r.score.ise_d[row][a][c])));
@@ -499,8 +499,8 @@ pub fn reading_tables_markdown(readings: &[ReadingTables]) -> String {
     let isi = |v: f64| format!("{v:.2}");
     for (row, name) in ["FB", "FF"].iter().enumerate() {
         s.push_str(&format!("| {name} |"));
-        for c in 0..2 {
-            s.push_str(&format!(" {} |", isi(PAPER_ISI[row][c])));
+        for (c, paper) in PAPER_ISI[row].iter().enumerate() {
+            s.push_str(&format!(" {} |", isi(*paper)));
             for r in readings {
                 let ours = cell_text(r.tables.isi[row][c], isi);
                 s.push_str(&format!(

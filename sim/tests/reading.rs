@@ -1,0 +1,93 @@
+//! Readings of the paper's unstated choices: the as-printed reading is the scenario files
+//! unchanged, `quadsim paper --reading` selects one reading (an unknown name is an error), and
+//! the search's ranking does not depend on the thread count.
+
+use quadsim::reading::{self, Reading};
+use quadsim::reproduce::{self, SearchOptions};
+use quadsim::scenario;
+
+#[test]
+fn the_as_printed_reading_is_the_scenario_files_unchanged() {
+    let files = scenario::paper_scenarios(&[]).unwrap();
+    let read = reproduce::reading_scenarios(&Reading::as_printed(), &[], false).unwrap();
+    assert_eq!(files, read);
+    // And a reading changes the table runs it should: the closest one's perturbed runs carry
+    // its disturbance amplitude, its nominal runs stay undisturbed and nominal.
+    let closest = reading::named(reading::CLOSEST).unwrap().reading();
+    let s = reproduce::reading_scenarios(&closest, &[], true).unwrap();
+    assert_eq!(s.len(), 4);
+    assert!(s[0].disturbance.is_none() && s[0].condition() == "nominal");
+    assert_eq!(s[2].condition(), "perturbed");
+    assert_eq!(
+        s[2].disturbance.unwrap().moment_amplitude,
+        reading::DU2_TWENTY_PERCENT
+    );
+}
+
+#[test]
+fn paper_runs_one_named_reading_and_rejects_an_unknown_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let err = quadsim::commands::paper(dir.path(), &[], Some("no_such_reading"), false)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("no_such_reading") && err.contains(reading::CLOSEST),
+        "{err}"
+    );
+    assert!(!dir.path().join("results.json").exists());
+
+    quadsim::commands::paper(dir.path(), &[], Some(reading::AS_PRINTED), false).unwrap();
+    let text = std::fs::read_to_string(dir.path().join("results.json")).unwrap();
+    let entries: Vec<serde_json::Value> = serde_json::from_str(&text).unwrap();
+    assert_eq!(entries.len(), 6);
+    assert!(entries.iter().all(|e| e["reading"] == reading::AS_PRINTED));
+    // The as-printed runs are the scenario files' runs, bit for bit.
+    for (e, s) in entries.iter().zip(scenario::paper_scenarios(&[]).unwrap()) {
+        let o = quadsim::run::simulate(&s).unwrap();
+        // Through the same text as results.json (serde_json's parser rounds some decimals).
+        let direct = quadsim::output::ResultEntry::new(&s, &o);
+        let direct: serde_json::Value =
+            serde_json::from_str(&serde_json::to_string_pretty(&direct).unwrap()).unwrap();
+        for key in ["ise", "isi", "divergence", "diverged"] {
+            assert_eq!(e[key], direct[key], "{} {key}", s.name);
+        }
+    }
+    // Table runs carry the distance of their cells; the saturated ones do not.
+    assert!(
+        entries[2]["distance"]["ise_d"][0].is_null(),
+        "diverged: d = ∞ is null"
+    );
+    assert!(entries[0]["distance"]["ise_d"][3].is_number());
+    assert!(entries[4].get("distance").is_none());
+    let tables = std::fs::read_to_string(dir.path().join("tables.md")).unwrap();
+    assert!(tables.contains("N (as_printed) | d |"), "{tables}");
+    assert!(!tables.contains("(closest)"), "{tables}");
+}
+
+#[test]
+fn the_search_ranking_does_not_depend_on_the_thread_count() {
+    let opts = SearchOptions {
+        starts: 1,
+        seed: 3,
+        max_fitted: 1,
+        passes: 1,
+    };
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| reproduce::search(&opts, |_| {}).unwrap())
+    };
+    let (one, two) = (run(1), run(2));
+    assert!(one.len() > 10, "{} readings", one.len());
+    assert_eq!(
+        serde_json::to_string(&one).unwrap(),
+        serde_json::to_string(&two).unwrap()
+    );
+    // Ranked closest first: the misses never decrease down the list.
+    assert!(one
+        .windows(2)
+        .all(|w| w[0].score.misses <= w[1].score.misses));
+    assert!(one.iter().all(|r| r.fitted_knobs <= 1));
+}
