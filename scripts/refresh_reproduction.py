@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """Rewrites the generated parts of REPRODUCTION.md, so the document quotes exactly what the tools
-print: Tables II–III of `quadsim paper` as printed and with time scale 2 (between the
-`tables:printed` and `tables:lambda2` markers) and the study tables of
-`scripts/reproduction_studies.py` (between the `studies` markers).
+print: Tables II–III of `quadsim paper` as printed beside the closest reading (between the
+`tables:printed` markers), as printed with time scale 2 (`tables:lambda2`) and the study tables of
+`scripts/reproduction_studies.py` (`studies`). The search's ranking (`quadsim reproduce
+--search`, minutes) is not rerun here.
 
     cargo build --release -p quadsim && python3 scripts/refresh_reproduction.py
 """
@@ -16,8 +17,10 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 QUADSIM = str(ROOT / "target" / "release" / "quadsim")
 
 
-def paper_tables(out, *overrides):
+def paper_tables(out, *overrides, reading=None):
     command = [QUADSIM, "paper", "--out", out]
+    if reading:
+        command += ["--reading", reading]
     for override in overrides:
         command += ["--set", override]
     subprocess.run(command, cwd=ROOT, check=True, capture_output=True)
@@ -53,6 +56,7 @@ document = ROOT / "REPRODUCTION.md"
 text = document.read_text()
 text = replace_between(text, "tables:printed", paper_tables("out/paper"))
 text = replace_between(text, "tables:lambda2",
-                       paper_tables("out/paper-lambda2", "controller.time_scales=[2,2,2,2]"))
+                       paper_tables("out/paper-lambda2", "controller.time_scales=[2,2,2,2]",
+                                    reading="as_printed"))
 text = replace_between(text, "studies", studies())
 document.write_text(text)

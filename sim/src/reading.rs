@@ -311,6 +311,16 @@ pub const FAMILY: &[Dimension] = &[
                 |v| held_all(v, 1.5),
             ),
             fitted(
+                "all_1.8_held",
+                "one time scale for the whole battery, 1.8, applied gains 800 and 400 as printed",
+                |v| held_all(v, 1.8),
+            ),
+            fitted(
+                "all_1.9_held",
+                "one time scale for the whole battery, 1.9, applied gains 800 and 400 as printed",
+                |v| held_all(v, 1.9),
+            ),
+            fitted(
                 "all_2_held",
                 "one time scale for the whole battery, 2, applied gains 800 and 400 as printed",
                 |v| held_all(v, 2.0),
@@ -551,12 +561,15 @@ pub const NAMED: &[NamedReading] = &[
     NamedReading {
         name: CLOSEST,
         keys: &[
-            ("sample_time", "1e-3"),
-            ("time_scale", "all_2_held"),
+            ("sample_time", "5e-4"),
+            ("substeps", "4"),
+            ("time_scale", "all_1.8_held"),
             ("model_error", "controller_plus_10"),
             ("moment_amplitude", "twenty_percent"),
         ],
-        summary: "closest to Tables II–III within two fitted knobs (quadsim reproduce --search)",
+        summary:
+            "rank 1 of `quadsim reproduce --search --starts 12 --passes 4` (seed 1, at most two \
+                  fitted knobs)",
     },
 ];
 

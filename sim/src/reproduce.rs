@@ -8,8 +8,9 @@
 //! the sum of the normalized distances capped at [`CAP`], fitted knobs).
 //!
 //! The search ([`search`]) is a coordinate descent over [`FAMILY`], from the as-printed reading and
-//! from seeded random starts (ChaCha8, stream = start index), limited to readings with at most
-//! `max_fitted` fitted knobs. Each candidate's four table runs (FB/FF × N/P) are simulated in
+//! from seeded random starts (ChaCha8, stream = start index), then a grid of every combination of
+//! fitted choices on the best argued choices, then a last descent, limited to readings with at
+//! most `max_fitted` fitted knobs. Each candidate's four table runs (FB/FF × N/P) are simulated in
 //! parallel (rayon) and memoized by their scenario overrides; every decision depends only on the
 //! simulated values, which are bit-identical whatever the thread count, so the ranking is too.
 
@@ -76,6 +77,10 @@ pub struct ColumnScore {
 /// The distance of every cell of Tables II–III and the table scores.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct TableScore {
+    /// Our ISE, [FB, FF] × [N, P] → [x, y, z, ψ] (`null`: diverged).
+    pub ise: [[Option<[f64; 4]>; 2]; 2],
+    /// Our ISI, [FB, FF] × [N, P] (`null`: diverged).
+    pub isi: [[Option<f64>; 2]; 2],
     /// d per ISE cell, [FB, FF] × [x, y, z, ψ] × [N, P] (`null`: diverged).
     pub ise_d: [[[Option<f64>; 2]; 4]; 2],
     /// ISI relative difference, [FB, FF] × [N, P].
@@ -131,7 +136,17 @@ impl TableScore {
                     .map(|r| r.map_or(f64::INFINITY, |r| r.abs() / ISI_GOAL_RELATIVE)),
             )
             .collect();
+        let value = |c: Cell<[f64; 4]>| match c {
+            Cell::Value(v) => Some(v),
+            _ => None,
+        };
+        let isi_value = |c: Cell<f64>| match c {
+            Cell::Value(v) => Some(v),
+            _ => None,
+        };
         TableScore {
+            ise: t.ise.map(|row| row.map(value)),
+            isi: t.isi.map(|row| row.map(isi_value)),
             ise_d: ise_d.map(|row| row.map(|a| a.map(finite_or_null))),
             isi_relative,
             nominal: column(0),
@@ -279,22 +294,50 @@ fn random_start(rng: &mut ChaCha8Rng, max_fitted: usize) -> Reading {
     }
 }
 
-/// Runs the search and ranks every reading it evaluated, closest first.
-pub fn search(opts: &SearchOptions, mut progress: impl FnMut(&str)) -> Result<Vec<Ranked>, String> {
-    let mut memo = Memo::new();
-    let mut scored: BTreeMap<Reading, TableScore> = BTreeMap::new();
-    let mut starts = vec![Reading::as_printed()];
-    for i in 0..opts.starts {
-        let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
-        rng.set_stream(i as u64);
-        starts.push(random_start(&mut rng, opts.max_fitted));
-    }
-    for (i, start) in starts.into_iter().enumerate() {
-        let mut current = start;
-        if !scored.contains_key(&current) {
-            let s = evaluate(std::slice::from_ref(&current), &mut memo)?;
-            scored.insert(current.clone(), s[0].clone());
+/// The readings evaluated so far, their scores and the memo of their runs.
+struct SearchState {
+    memo: Memo,
+    scored: BTreeMap<Reading, TableScore>,
+}
+
+impl SearchState {
+    /// Scores the readings not yet scored.
+    fn score_all(&mut self, readings: &[Reading]) -> Result<(), String> {
+        let new: Vec<Reading> = readings
+            .iter()
+            .filter(|r| !self.scored.contains_key(*r))
+            .cloned()
+            .collect();
+        for (r, s) in new.iter().zip(evaluate(&new, &mut self.memo)?) {
+            self.scored.insert(r.clone(), s);
         }
+        Ok(())
+    }
+
+    fn key(&self, r: &Reading) -> (usize, u64, usize, Vec<usize>) {
+        order_key(r, &self.scored[r])
+    }
+
+    /// The closest reading scored so far.
+    fn best(&self) -> Reading {
+        self.scored
+            .keys()
+            .min_by_key(|r| self.key(r))
+            .cloned()
+            .unwrap_or_else(Reading::as_printed)
+    }
+
+    /// Coordinate descent from `start`: per pass, each dimension in turn moves to its best
+    /// choice if that is strictly closer; ends after a pass without a move.
+    fn descend(
+        &mut self,
+        start: Reading,
+        opts: &SearchOptions,
+        label: &str,
+        progress: &mut impl FnMut(&str),
+    ) -> Result<Reading, String> {
+        let mut current = start;
+        self.score_all(std::slice::from_ref(&current))?;
         for pass in 0..opts.passes {
             let mut moved = false;
             for (d, dim) in FAMILY.iter().enumerate() {
@@ -307,40 +350,83 @@ pub fn search(opts: &SearchOptions, mut progress: impl FnMut(&str)) -> Result<Ve
                     })
                     .filter(|r| r.fitted_knobs() <= opts.max_fitted)
                     .collect();
-                let new: Vec<Reading> = candidates
-                    .iter()
-                    .filter(|r| !scored.contains_key(*r))
-                    .cloned()
-                    .collect();
-                for (r, s) in new.iter().zip(evaluate(&new, &mut memo)?) {
-                    scored.insert(r.clone(), s);
-                }
-                let best = candidates
-                    .iter()
-                    .min_by_key(|r| order_key(r, &scored[*r]))
-                    .cloned();
-                if let Some(b) = best {
-                    if order_key(&b, &scored[&b]) < order_key(&current, &scored[&current]) {
-                        current = b;
+                self.score_all(&candidates)?;
+                if let Some(b) = candidates.iter().min_by_key(|r| self.key(r)) {
+                    if self.key(b) < self.key(&current) {
+                        current = b.clone();
                         moved = true;
                     }
                 }
             }
-            let s = &scored[&current];
+            let s = &self.scored[&current];
             progress(&format!(
-                "start {i} pass {pass}: misses {} total {:.2} [{}] ({} readings, {} runs)",
+                "{label} pass {pass}: misses {} total {:.2} [{}] ({} readings, {} runs)",
                 s.misses,
                 s.total,
                 current.keys().join(", "),
-                scored.len(),
-                memo.len()
+                self.scored.len(),
+                self.memo.len()
             ));
             if !moved {
                 break;
             }
         }
+        Ok(current)
     }
-    let mut ranked: Vec<(Reading, TableScore)> = scored.into_iter().collect();
+}
+
+/// Every reading that keeps `base`'s argued choices and takes at most `max_fitted` fitted
+/// choices (in distinct dimensions), every other dimension as printed.
+fn fitted_grid(base: &Reading, max_fitted: usize) -> Vec<Reading> {
+    let mut root = base.clone();
+    for (d, dim) in FAMILY.iter().enumerate() {
+        if dim.choices[root.0[d]].fitted {
+            root.0[d] = 0;
+        }
+    }
+    fn extend(r: &Reading, from: usize, left: usize, out: &mut Vec<Reading>) {
+        out.push(r.clone());
+        if left == 0 {
+            return;
+        }
+        for (d, dim) in FAMILY.iter().enumerate().skip(from) {
+            for (c, choice) in dim.choices.iter().enumerate() {
+                if choice.fitted {
+                    let mut next = r.clone();
+                    next.0[d] = c;
+                    extend(&next, d + 1, left - 1, out);
+                }
+            }
+        }
+    }
+    let mut out = Vec::new();
+    extend(&root, 0, max_fitted, &mut out);
+    out
+}
+
+/// Runs the search and ranks every reading it evaluated, closest first: coordinate descents
+/// from the as-printed reading and `opts.starts` seeded random starts; then every combination
+/// of at most `opts.max_fitted` fitted choices on the argued choices of the closest reading so
+/// far ([`fitted_grid`]); then a last descent from the closest.
+pub fn search(opts: &SearchOptions, mut progress: impl FnMut(&str)) -> Result<Vec<Ranked>, String> {
+    let mut state = SearchState {
+        memo: Memo::new(),
+        scored: BTreeMap::new(),
+    };
+    let mut starts = vec![Reading::as_printed()];
+    for i in 0..opts.starts {
+        let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
+        rng.set_stream(i as u64);
+        starts.push(random_start(&mut rng, opts.max_fitted));
+    }
+    for (i, start) in starts.into_iter().enumerate() {
+        state.descend(start, opts, &format!("start {i}"), &mut progress)?;
+    }
+    let grid = fitted_grid(&state.best(), opts.max_fitted);
+    progress(&format!("grid of fitted choices: {} readings", grid.len()));
+    state.score_all(&grid)?;
+    state.descend(state.best(), opts, "final", &mut progress)?;
+    let mut ranked: Vec<(Reading, TableScore)> = state.scored.into_iter().collect();
     ranked.sort_by_key(|(r, s)| order_key(r, s));
     Ok(ranked
         .into_iter()
