@@ -109,6 +109,54 @@ STUDIES = [
 ]
 
 
+def closest_studies(quadsim, out):
+    """Studies of the committed `closest` reading, with its overrides as `quadsim reproduce`
+    reports them (readings.json), so they follow the reading in sim/src/reading.rs."""
+    target = out / "readings"
+    subprocess.run([quadsim, "reproduce", "--out", str(target)], check=True, capture_output=True)
+    rows = json.loads((target / "readings.json").read_text())
+    closest = next(r for r in rows if r["reading"] == "closest")["overrides"]
+    nominal, perturbed = closest["nominal"], closest["perturbed"]
+
+    def without(overrides, *prefixes):
+        return [o for o in overrides if not o.startswith(prefixes)]
+
+    def time_scale(overrides, lam):
+        g, gy = 800 / lam**4, 400 / lam**2
+        return without(overrides, "controller.time_scales", "controller.gains") + [
+            LAMBDA.format(lam), f"controller.gains=[{g},{g},{g},{gy}]"]
+
+    def sample_time(overrides, ts):
+        return without(overrides, "controller.sample_time") + [f"controller.sample_time={ts}"]
+
+    disturbance_only = without(perturbed, "plant.")
+    error_only = perturbed + NO_DISTURBANCE
+    keys = ", ".join(next(r for r in rows if r["reading"] == "closest")["keys"])
+    return [
+        (
+            f"Closest reading ({keys}), nominal: the cells against its two fitted knobs",
+            [(f"{lin}, closest", f"{lin.lower()}_nominal", nominal) for lin in ("FB", "FF")]
+            + [(f"{lin}, λ = {lam}", f"{lin.lower()}_nominal", time_scale(nominal, lam))
+               for lam in (1.75, 1.85, 1.9) for lin in ("FB", "FF")]
+            + [(f"{lin}, Ts = {ts} s", f"{lin.lower()}_nominal", sample_time(nominal, ts))
+               for ts in ("2e-4", "1e-3") for lin in ("FB", "FF")],
+        ),
+        (
+            "Closest reading, perturbed: which perturbation sets each cell",
+            [
+                ("FB, closest", "fb_perturbed", perturbed),
+                ("FF, closest", "ff_perturbed", perturbed),
+                ("FB, disturbances only (no model error)", "fb_perturbed", disturbance_only + NOMINAL_PLANT),
+                ("FB, model error only (controller's model +10 %)", "fb_perturbed", error_only),
+                ("FB, model error only, Levant differentiator", "fb_perturbed", error_only + [DIFFERENTIATOR]),
+                ("FB, closest, Levant differentiator", "fb_perturbed", perturbed + [DIFFERENTIATOR]),
+                ("FB, closest, error on the plant instead (+10 %)", "fb_perturbed", without(perturbed, "plant.error_on")),
+                ("FB, closest, Du2 = 1.41 N m as printed", "fb_perturbed", without(perturbed, "disturbance.moment_amplitude")),
+            ],
+        ),
+    ]
+
+
 def fmt(value):
     return "—" if value is None else f"{value:.3g}"
 
@@ -136,7 +184,8 @@ def main():
     args = parser.parse_args()
     root = pathlib.Path(__file__).resolve().parent.parent
     out = pathlib.Path(args.out)
-    for study, (title, runs) in enumerate(STUDIES, start=1):
+    studies = STUDIES + closest_studies(args.quadsim, out)
+    for study, (title, runs) in enumerate(studies, start=1):
         print(f"\n### {title}\n")
         print("| run | ISE x | ISE y | ISE z | ISE ψ | ISI | diverged |")
         print("|---|---|---|---|---|---|---|")

@@ -660,6 +660,10 @@ pub fn command(
                     "reading": named.name,
                     "keys": named.reading().keys(),
                     "fitted_knobs": named.reading().fitted_knobs(),
+                    "overrides": {
+                        "nominal": named.reading().overrides(false),
+                        "perturbed": named.reading().overrides(true),
+                    },
                     "meets_goal": score.meets_goal(),
                     "score": score,
                 }));

@@ -66,11 +66,13 @@ fn paper_runs_one_named_reading_and_rejects_an_unknown_one() {
 
 #[test]
 fn the_search_ranking_does_not_depend_on_the_thread_count() {
+    // Only argued choices (no fitted knob): a small but complete search (descents from the
+    // as-printed reading and a random start, the grid, the last descent).
     let opts = SearchOptions {
         starts: 1,
         seed: 3,
-        max_fitted: 1,
-        passes: 1,
+        max_fitted: 0,
+        passes: 2,
     };
     let run = |threads: usize| {
         rayon::ThreadPoolBuilder::new()
@@ -80,7 +82,7 @@ fn the_search_ranking_does_not_depend_on_the_thread_count() {
             .install(|| reproduce::search(&opts, |_| {}).unwrap())
     };
     let (one, two) = (run(1), run(2));
-    assert!(one.len() > 10, "{} readings", one.len());
+    assert!(one.len() > 5, "{} readings", one.len());
     assert_eq!(
         serde_json::to_string(&one).unwrap(),
         serde_json::to_string(&two).unwrap()
@@ -89,5 +91,5 @@ fn the_search_ranking_does_not_depend_on_the_thread_count() {
     assert!(one
         .windows(2)
         .all(|w| w[0].score.misses <= w[1].score.misses));
-    assert!(one.iter().all(|r| r.fitted_knobs <= 1));
+    assert!(one.iter().all(|r| r.fitted_knobs == 0));
 }
