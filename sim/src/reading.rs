@@ -56,6 +56,8 @@ pub struct Values {
     pub body_frame: bool,
     /// The printed phases are degrees.
     pub phases_in_degrees: bool,
+    /// The ISI integrates the plant's input u + du (perturbed runs).
+    pub isi_of_applied_input: bool,
 }
 
 impl Values {
@@ -79,6 +81,7 @@ impl Values {
         moment_is_acceleration: false,
         body_frame: false,
         phases_in_degrees: false,
+        isi_of_applied_input: false,
     };
 
     /// The scenario overrides for one table scenario: only the keys that differ from the
@@ -150,6 +153,9 @@ impl Values {
                     "disturbance.moment_phases={:?}",
                     d([0.2, -0.25, 0.0])
                 ));
+            }
+            if self.isi_of_applied_input {
+                o.push("metrics.isi_input=applied".into());
             }
         }
         o
@@ -404,6 +410,21 @@ pub const FAMILY: &[Dimension] = &[
             fitted("body", "the printed vectors as body-frame components (contradicts the text)", |v| {
                 v.body_frame = true;
             }),
+        ],
+    },
+    Dimension {
+        name: "isi_input",
+        question: "which input the ISI integrates under disturbance: the command u or the plant's input u + du",
+        choices: &[
+            argued("command", "the controller's command (u1, u21, u22, u23)", |_| {}),
+            argued(
+                "applied",
+                "du1, du2 are \"additive disturbances ... acting on quadrotor inputs\", \"transformed into \
+                 additive disturbances on the quadrotor inputs u1 and u2\": the perturbed plant's input \
+                 is u + du (considered because Table III's P − N difference, +20 and +15, is the size \
+                 of ∫|du|² ≈ 31 at Du2 = 0.23 N m; 89 more at the printed 1.41 N m)",
+                |v| v.isi_of_applied_input = true,
+            ),
         ],
     },
     Dimension {

@@ -227,7 +227,20 @@ pub fn simulate(scenario: &Scenario) -> Result<RunOutcome, SetupError> {
             });
         }
         until_recorded -= 1;
-        metrics.add_held_input(t, ts, input);
+        match (scenario.isi_of_applied_input, &plant.disturbance) {
+            // The plant's input u + du, du sampled with the command (`metrics.isi_input`).
+            (true, Some(d)) => {
+                let (du1, du2) = d.evaluate(t, &chi);
+                let applied = [
+                    input[0] + du1,
+                    input[1] + du2[0],
+                    input[2] + du2[1],
+                    input[3] + du2[2],
+                ];
+                metrics.add_held_input(t, ts, applied);
+            }
+            _ => metrics.add_held_input(t, ts, input),
+        }
         plant.advance(t, &mut chi, command.u1, &command.u2, ts, scenario.substeps);
         k += 1;
         if let Some(cause) = check_state(&chi, scenario) {

@@ -44,6 +44,9 @@ pub struct Scenario {
     pub noise: Option<MeasurementNoise>,
     /// Start of the metrics window [s] (paper: 10).
     pub metrics_start: f64,
+    /// The ISI integrates the plant's input u + du instead of the command u (`metrics.isi_input
+    /// = "applied"`; default "command").
+    pub isi_of_applied_input: bool,
     /// Divergence bounds.
     pub divergence: DivergenceLimits,
 }
@@ -410,15 +413,28 @@ struct ActuatorSection {
     max_rotor_thrust: Option<f64>,
 }
 
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq)]
+#[serde(rename_all = "snake_case")]
+enum IsiInput {
+    /// The controller's command u.
+    Command,
+    /// The plant's input u + du.
+    Applied,
+}
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 struct MetricsSection {
     skip: f64,
+    isi_input: IsiInput,
 }
 
 impl Default for MetricsSection {
     fn default() -> Self {
-        MetricsSection { skip: 10.0 }
+        MetricsSection {
+            skip: 10.0,
+            isi_input: IsiInput::Command,
+        }
     }
 }
 
@@ -878,6 +894,7 @@ fn resolve(file: ScenarioFile, default_name: &str) -> Result<Scenario, ScenarioE
         disturbance_reading,
         noise,
         metrics_start,
+        isi_of_applied_input: file.metrics.isi_input == IsiInput::Applied,
         divergence: DivergenceLimits {
             max_position_error: positive("divergence.max_position_error", d.max_position_error)?,
             max_yaw_error: positive("divergence.max_yaw_error", d.max_yaw_error)?,
