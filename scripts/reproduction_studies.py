@@ -19,7 +19,7 @@ import sys
 LAMBDA = "controller.time_scales=[{0},{0},{0},{0}]"
 NO_DISTURBANCE = ["disturbance.force_amplitude=0", "disturbance.moment_amplitude=0"]
 NOMINAL_PLANT = ["plant.mass_factor=1.0", "plant.inertia_factor=1.0"]
-DIFFERENTIATOR = "controller.derivative_source=differentiator"
+DIFFERENTIATOR = "controller.derivative_source='differentiator'"
 
 STUDIES = [
     (
@@ -28,12 +28,12 @@ STUDIES = [
             ("FB, as printed", "fb_nominal", []),
             ("FF, as printed", "ff_nominal", []),
             ("FB, smooth C⁴ blend into the helix", "smooth_perturbed", NO_DISTURBANCE + NOMINAL_PLANT),
-            ("FB, helix starts where the step ends (center −2.5)", "fb_nominal", ["reference.kind=step_helix", "reference.helix.center=[-2.5,0]"]),
+            ("FB, helix starts where the step ends (center −2.5)", "fb_nominal", ["reference.kind='step_helix'", "reference.helix.center=[-2.5,0]"]),
             ("FB, gains ×16 only (γ = 12800, γ4 = 1600)", "fb_nominal", ["controller.gains=[12800,12800,12800,1600]"]),
             ("FB, time scale λ = 1.5", "fb_nominal", [LAMBDA.format(1.5)]),
             ("FB, time scale λ = 2", "fb_nominal", [LAMBDA.format(2)]),
             ("FF, time scale λ = 2", "ff_nominal", [LAMBDA.format(2)]),
-            ("FB, quasi-continuous law", "fb_nominal", ["controller.position_law=quasi_continuous"]),
+            ("FB, quasi-continuous law", "fb_nominal", ["controller.position_law='quasi_continuous'"]),
         ],
     ),
     (
@@ -58,7 +58,7 @@ STUDIES = [
             ("FB, λ = 2 (gain ×16)", "fb_perturbed", [LAMBDA.format(2)]),
             ("FF, λ = 2", "ff_perturbed", [LAMBDA.format(2)]),
             ("FB, λ = 2.5", "fb_perturbed", [LAMBDA.format(2.5)]),
-            ("FB, λ = 2, quasi-continuous law", "fb_perturbed", [LAMBDA.format(2), "controller.position_law=quasi_continuous"]),
+            ("FB, λ = 2, quasi-continuous law", "fb_perturbed", [LAMBDA.format(2), "controller.position_law='quasi_continuous'"]),
         ],
     ),
     (

@@ -100,14 +100,14 @@ impl Values {
             o.push(format!("simulation.end_time={:?}", self.end_time));
         }
         if self.start_yaw_zero {
-            o.push("initial_state.kind=explicit".into());
+            o.push("initial_state.kind=\"explicit\"".into());
             o.push(format!("initial_state.state={:?}", [0.0; 12]));
         }
         if self.helix_center != p.helix_center
             || self.helix_radius != p.helix_radius
             || self.step_x != p.step_x
         {
-            o.push("reference.kind=step_helix".into());
+            o.push("reference.kind=\"step_helix\"".into());
             o.push(format!("reference.helix.center={:?}", self.helix_center));
             o.push(format!("reference.helix.radius={:?}", self.helix_radius));
             o.push(format!("reference.target={:?}", [self.step_x, 0.0, 4.0]));
@@ -121,7 +121,7 @@ impl Values {
             o.push(format!("controller.gains={:?}", [g, g, g, y]));
         }
         if self.differentiator {
-            o.push("controller.derivative_source=differentiator".into());
+            o.push("controller.derivative_source=\"differentiator\"".into());
         }
         if perturbed {
             if self.error_factor != p.error_factor {
@@ -129,7 +129,7 @@ impl Values {
                 o.push(format!("plant.inertia_factor={:?}", self.error_factor));
             }
             if self.error_on_controller {
-                o.push("plant.error_on=controller".into());
+                o.push("plant.error_on=\"controller\"".into());
             }
             if self.moment_amplitude != p.moment_amplitude {
                 o.push(format!(
@@ -138,10 +138,10 @@ impl Values {
                 ));
             }
             if self.moment_is_acceleration {
-                o.push("disturbance.moment_kind=angular_acceleration".into());
+                o.push("disturbance.moment_kind=\"angular_acceleration\"".into());
             }
             if self.body_frame {
-                o.push("disturbance.frame=body".into());
+                o.push("disturbance.frame=\"body\"".into());
             }
             if self.phases_in_degrees {
                 let d = |v: [f64; 3]| v.map(f64::to_radians);
@@ -155,7 +155,7 @@ impl Values {
                 ));
             }
             if self.isi_of_applied_input {
-                o.push("metrics.isi_input=applied".into());
+                o.push("metrics.isi_input=\"applied\"".into());
             }
         }
         o

@@ -17,7 +17,8 @@
 use crate::output::{Cell, CellDistance, PaperTables, ResultEntry, PAPER_ISE, PAPER_ISI};
 use crate::reading::{NamedReading, Reading, FAMILY};
 use crate::run::simulate;
-use crate::scenario::{self, Scenario, ScenarioError, PAPER_SCENARIOS};
+use crate::scenario::{self, Condition, Scenario, ScenarioError, PAPER_SCENARIOS};
+use quad_controller::Linearization;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -186,7 +187,7 @@ pub fn reading_scenarios(
     PAPER_SCENARIOS[..count]
         .iter()
         .map(|(name, text)| {
-            let perturbed = scenario::parse(text, name)?.condition() == "perturbed";
+            let perturbed = scenario::parse(text, name)?.condition() == Condition::Perturbed;
             let mut all = reading.overrides(perturbed);
             all.extend_from_slice(overrides);
             scenario::parse_with_overrides(text, name, &all)
@@ -265,7 +266,7 @@ fn evaluate(readings: &[Reading], memo: &mut Memo) -> Result<Vec<TableScore>, St
         .collect::<Vec<_>>()
         .into_par_iter()
         .map(|(key, s)| {
-            let o = simulate(&s).map_err(|e| format!("{}: {e}", s.name))?;
+            let o = simulate(&s).map_err(|e| format!("{}: {e}", s.name()))?;
             Ok((key, ResultEntry::new(&s, &o)))
         })
         .collect::<Result<Vec<_>, String>>()?;
@@ -605,8 +606,8 @@ pub fn entry_distance(e: &ResultEntry) -> Option<CellDistance> {
     if e.saturation {
         return None;
     }
-    let row = usize::from(e.linearization == "feedforward");
-    let col = usize::from(e.condition == "perturbed");
+    let row = usize::from(e.linearization == Linearization::Feedforward);
+    let col = usize::from(e.condition == Condition::Perturbed);
     let ise = e.ise.map(|i| i.to_array());
     Some(CellDistance {
         ise_d: core::array::from_fn(|a| {

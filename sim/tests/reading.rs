@@ -2,9 +2,10 @@
 //! unchanged, `quadsim paper --reading` selects one reading (an unknown name is an error), and
 //! the search's ranking does not depend on the thread count.
 
+use quadsim::commands::RunOptions;
 use quadsim::reading::{self, Reading};
 use quadsim::reproduce::{self, SearchOptions};
-use quadsim::scenario;
+use quadsim::scenario::{self, Condition};
 
 #[test]
 fn the_as_printed_reading_is_the_scenario_files_unchanged() {
@@ -16,10 +17,10 @@ fn the_as_printed_reading_is_the_scenario_files_unchanged() {
     let closest = reading::named(reading::CLOSEST).unwrap().reading();
     let s = reproduce::reading_scenarios(&closest, &[], true).unwrap();
     assert_eq!(s.len(), 4);
-    assert!(s[0].disturbance.is_none() && s[0].condition() == "nominal");
-    assert_eq!(s[2].condition(), "perturbed");
+    assert!(s[0].disturbance().is_none() && s[0].condition() == Condition::Nominal);
+    assert_eq!(s[2].condition(), Condition::Perturbed);
     assert_eq!(
-        s[2].disturbance.unwrap().moment_amplitude,
+        s[2].disturbance().unwrap().moment_amplitude,
         reading::DU2_TWENTY_PERCENT
     );
 }
@@ -27,17 +28,25 @@ fn the_as_printed_reading_is_the_scenario_files_unchanged() {
 #[test]
 fn paper_runs_one_named_reading_and_rejects_an_unknown_one() {
     let dir = tempfile::tempdir().unwrap();
-    let err = quadsim::commands::paper(dir.path(), &[], Some("no_such_reading"), false)
+    let opts = RunOptions {
+        out: dir.path().join("paper"),
+        overrides: Vec::new(),
+        progress_bar: false,
+    };
+    let err = quadsim::commands::paper(&opts, Some("no_such_reading"))
         .unwrap_err()
         .to_string();
     assert!(
         err.contains("no_such_reading") && err.contains(reading::CLOSEST),
         "{err}"
     );
-    assert!(!dir.path().join("results.json").exists());
+    assert!(
+        !opts.out.exists(),
+        "nothing is written for an unknown reading"
+    );
 
-    quadsim::commands::paper(dir.path(), &[], Some(reading::AS_PRINTED), false).unwrap();
-    let text = std::fs::read_to_string(dir.path().join("results.json")).unwrap();
+    quadsim::commands::paper(&opts, Some(reading::AS_PRINTED)).unwrap();
+    let text = std::fs::read_to_string(opts.out.join("results.json")).unwrap();
     let entries: Vec<serde_json::Value> = serde_json::from_str(&text).unwrap();
     assert_eq!(entries.len(), 6);
     assert!(entries.iter().all(|e| e["reading"] == reading::AS_PRINTED));
@@ -49,7 +58,7 @@ fn paper_runs_one_named_reading_and_rejects_an_unknown_one() {
         let direct: serde_json::Value =
             serde_json::from_str(&serde_json::to_string_pretty(&direct).unwrap()).unwrap();
         for key in ["ise", "isi", "divergence", "diverged"] {
-            assert_eq!(e[key], direct[key], "{} {key}", s.name);
+            assert_eq!(e[key], direct[key], "{} {key}", s.name());
         }
     }
     // Table runs carry the distance of their cells; the saturated ones do not.
@@ -59,7 +68,7 @@ fn paper_runs_one_named_reading_and_rejects_an_unknown_one() {
     );
     assert!(entries[0]["distance"]["ise_d"][3].is_number());
     assert!(entries[4].get("distance").is_none());
-    let tables = std::fs::read_to_string(dir.path().join("tables.md")).unwrap();
+    let tables = std::fs::read_to_string(opts.out.join("tables.md")).unwrap();
     assert!(tables.contains("N (as_printed) | d |"), "{tables}");
     assert!(!tables.contains("(closest)"), "{tables}");
 }
