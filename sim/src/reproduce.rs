@@ -377,12 +377,25 @@ impl SearchState {
 }
 
 /// Every reading that keeps `base`'s argued choices and takes at most `max_fitted` fitted
-/// choices (in distinct dimensions), every other dimension as printed.
+/// choices (in distinct dimensions), every other dimension as printed; where `base` has a fitted
+/// choice, each argued choice of that dimension is tried in its place.
 fn fitted_grid(base: &Reading, max_fitted: usize) -> Vec<Reading> {
-    let mut root = base.clone();
+    let mut roots = vec![base.clone()];
     for (d, dim) in FAMILY.iter().enumerate() {
-        if dim.choices[root.0[d]].fitted {
-            root.0[d] = 0;
+        if dim.choices[base.0[d]].fitted {
+            let argued: Vec<usize> = (0..dim.choices.len())
+                .filter(|&c| !dim.choices[c].fitted)
+                .collect();
+            roots = roots
+                .iter()
+                .flat_map(|r| {
+                    argued.iter().map(move |&c| {
+                        let mut next = r.clone();
+                        next.0[d] = c;
+                        next
+                    })
+                })
+                .collect();
         }
     }
     fn extend(r: &Reading, from: usize, left: usize, out: &mut Vec<Reading>) {
@@ -392,7 +405,7 @@ fn fitted_grid(base: &Reading, max_fitted: usize) -> Vec<Reading> {
         }
         for (d, dim) in FAMILY.iter().enumerate().skip(from) {
             for (c, choice) in dim.choices.iter().enumerate() {
-                if choice.fitted {
+                if choice.fitted && r.0[d] != c {
                     let mut next = r.clone();
                     next.0[d] = c;
                     extend(&next, d + 1, left - 1, out);
@@ -401,7 +414,11 @@ fn fitted_grid(base: &Reading, max_fitted: usize) -> Vec<Reading> {
         }
     }
     let mut out = Vec::new();
-    extend(&root, 0, max_fitted, &mut out);
+    for root in &roots {
+        extend(root, 0, max_fitted, &mut out);
+    }
+    out.sort();
+    out.dedup();
     out
 }
 

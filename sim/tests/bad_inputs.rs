@@ -420,7 +420,7 @@ fn every_bad_input_fails_cleanly_with_its_kind() {
             }
             Command::Paper(overrides) => {
                 let before = snapshot(root);
-                (before, commands::paper(&opts(overrides)))
+                (before, commands::paper(&opts(overrides), None))
             }
         };
         let e = match result {
