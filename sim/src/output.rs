@@ -167,6 +167,14 @@ pub enum Cell<T> {
 }
 
 impl<T: Copy> Cell<T> {
+    /// The value of a completed run; `None` for a missing or diverged one.
+    pub fn value(self) -> Option<T> {
+        match self {
+            Cell::Value(v) => Some(v),
+            _ => None,
+        }
+    }
+
     /// The value mapped, a divergence or a missing run kept.
     pub fn map<U>(self, f: impl FnOnce(T) -> U) -> Cell<U> {
         match self {

@@ -99,22 +99,16 @@ pub struct TableScore {
 impl TableScore {
     /// Scores our tables against the paper's.
     pub fn of(t: &PaperTables) -> Self {
+        let ise = t.ise.map(|row| row.map(Cell::value));
+        let isi = t.isi.map(|row| row.map(Cell::value));
         let mut ise_d = [[[f64::INFINITY; 2]; 4]; 2];
         let mut isi_relative = [[None; 2]; 2];
         for (r, row) in ise_d.iter_mut().enumerate() {
-            for (c, column) in t.ise[r].iter().enumerate() {
-                let ours = match column {
-                    Cell::Value(v) => Some(*v),
-                    _ => None,
-                };
+            for (c, ours) in ise[r].iter().enumerate() {
                 for (a, cell) in row.iter_mut().enumerate() {
                     cell[c] = ise_distance(ours.map(|v| v[a]), PAPER_ISE[r][a][c]);
                 }
-                let isi = match t.isi[r][c] {
-                    Cell::Value(v) => Some(v),
-                    _ => None,
-                };
-                isi_relative[r][c] = self::isi_relative(isi, PAPER_ISI[r][c]);
+                isi_relative[r][c] = self::isi_relative(isi[r][c], PAPER_ISI[r][c]);
             }
         }
         let column = |c: usize| {
@@ -137,17 +131,9 @@ impl TableScore {
                     .map(|r| r.map_or(f64::INFINITY, |r| r.abs() / ISI_GOAL_RELATIVE)),
             )
             .collect();
-        let value = |c: Cell<[f64; 4]>| match c {
-            Cell::Value(v) => Some(v),
-            _ => None,
-        };
-        let isi_value = |c: Cell<f64>| match c {
-            Cell::Value(v) => Some(v),
-            _ => None,
-        };
         TableScore {
-            ise: t.ise.map(|row| row.map(value)),
-            isi: t.isi.map(|row| row.map(isi_value)),
+            ise,
+            isi,
             ise_d: ise_d.map(|row| row.map(|a| a.map(finite_or_null))),
             isi_relative,
             nominal: column(0),
