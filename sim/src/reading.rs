@@ -587,9 +587,10 @@ pub const NAMED: &[NamedReading] = &[
             ("time_scale", "all_1.8_held"),
             ("model_error", "controller_plus_10"),
             ("moment_amplitude", "twenty_percent"),
+            ("isi_input", "applied"),
         ],
         summary:
-            "rank 1 of `quadsim reproduce --search --starts 12 --passes 4` (seed 1, at most two \
+            "rank 1 of `quadsim reproduce --search` (12 starts, seed 1, 4 passes, at most two \
                   fitted knobs)",
     },
 ];
