@@ -1135,6 +1135,38 @@ fn resolve_controller(
     Ok(config)
 }
 
+/// The controller configured by a `[controller]` table given as a value rather than a file (the
+/// Python package's `quadflat.Controller(config)`): the same schema, defaults, validation and
+/// error texts as a scenario file's `[controller]` table, with `nominal` as the controller's
+/// model and `actuators` (if any) parsed as the `[actuators]` table.
+///
+/// # Errors
+/// [`ScenarioError::Parse`] for an unknown key or a mistyped value (the message is serde's, as
+/// in a file, prefixed with the table's name), otherwise as for a file.
+pub fn controller_from_tables(
+    controller: toml::Table,
+    nominal: Params,
+    actuators: Option<toml::Table>,
+) -> Result<ControllerConfig, ScenarioError> {
+    let controller: ControllerSection = from_table("controller", controller)?;
+    let actuators: Option<ActuatorSection> = actuators
+        .map(|table| from_table("actuators", table))
+        .transpose()?;
+    let nominal = checked_params("nominal", nominal)?;
+    let allocation = actuators.map(resolve_actuators).transpose()?;
+    resolve_controller(controller, nominal, allocation)
+}
+
+/// One table of the schema deserialized from a value (unknown keys rejected as in a file).
+fn from_table<T: serde::de::DeserializeOwned>(
+    name: &str,
+    table: toml::Table,
+) -> Result<T, ScenarioError> {
+    toml::Value::Table(table)
+        .try_into()
+        .map_err(|e| ScenarioError::Parse(format!("[{name}]: {}", parse_error(e))))
+}
+
 fn resolve_name(name: Option<String>, default_name: &str) -> Result<ScenarioName, ScenarioError> {
     let (origin, text) = match name {
         Some(n) => ("`name`", n),

@@ -228,3 +228,76 @@ fn scenarios_change_only_into_valid_scenarios() {
     assert_eq!(sparse.output_rate(), 1.0);
     assert_eq!(s.output_rate(), 200.0);
 }
+
+/// A bare word is a string for the string-valued keys (each of them), and only there.
+#[test]
+fn bare_words_are_strings_only_for_string_keys() {
+    let text = scenario::PAPER_SCENARIOS[0].1;
+    let with = |o: &str| scenario::parse_with_overrides(text, "p", &[o.to_string()]);
+    let s = with("name=hover-2").unwrap();
+    assert_eq!(s.name().as_str(), "hover-2");
+    assert_eq!(with("description=plain").unwrap().description(), "plain");
+    let s = with("controller.linearization=feedforward").unwrap();
+    assert_eq!(
+        s.controller().linearization,
+        quad_controller::Linearization::Feedforward
+    );
+    let s = with("controller.position_law=quasi_continuous").unwrap();
+    assert_eq!(
+        s.controller().hosm.position_law,
+        quad_controller::PositionLaw::QuasiContinuous
+    );
+    assert!(with("controller.derivative_source=differentiator").is_ok());
+    assert!(with("initial_state.kind=on_reference").is_ok());
+    assert!(with("actuators.preset=ar_drone_2").unwrap().saturation());
+    // `reference.kind=hover` is a string; the hover then lacks its position (a schema error).
+    let e = with("reference.kind=hover").unwrap_err();
+    assert!(matches!(e, ScenarioError::Override { .. }), "{e}");
+    assert!(e.to_string().contains("position"), "{e}");
+    // Elsewhere a bare word is refused before anything is parsed.
+    let e = with("plant.mass_factor=big").unwrap_err();
+    assert!(matches!(e, ScenarioError::OverrideSyntax { .. }), "{e}");
+}
+
+/// `controller_from_tables` (the Python package's entry) resolves a `[controller]` and
+/// `[actuators]` table exactly as a file does, and rejects what a file rejects with the same text.
+#[test]
+fn controller_tables_resolve_and_fail_as_in_a_file() {
+    let controller = "linearization = \"feedforward\"\nsample_time = 1e-3\ngains = [50.0, 50.0, \
+                      50.0, 10.0]\nderivative_source = \"differentiator\"";
+    let actuators = "preset = \"ar_drone_2\"\nmax_rotor_thrust = 2.5";
+    let file = scenario::parse(
+        &format!("[controller]\n{controller}\n[actuators]\n{actuators}"),
+        "t",
+    )
+    .unwrap();
+    let table = |text: &str| -> toml::Table { toml::from_str(text).unwrap() };
+    let config = scenario::controller_from_tables(
+        table(controller),
+        file.controller().nominal,
+        Some(table(actuators)),
+    )
+    .unwrap();
+    assert_eq!(config, *file.controller());
+
+    let nominal = file.controller().nominal;
+    for bad in ["gains = [1.0, 2.0, 3.0, -4.0]", "sample_time = 0.0"] {
+        let from_file = parse_err(&format!("[controller]\n{bad}")).to_string();
+        let from_table = scenario::controller_from_tables(table(bad), nominal, None)
+            .unwrap_err()
+            .to_string();
+        assert_eq!(from_table, from_file);
+    }
+    let e = scenario::controller_from_tables(table("gainz = 1.0"), nominal, None)
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with("[controller]: unknown field `gainz`"), "{e}");
+    let e = scenario::controller_from_tables(
+        toml::Table::new(),
+        nominal,
+        Some(table("preset = \"custom\"")),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("actuators.arm_length"), "{e}");
+}
