@@ -12,6 +12,8 @@
 //! - [`output`], [`figures`]: `results.json`, CSV, Tables II–III, Figures 4–6;
 //! - [`output_dir`]: claimed output directories, atomic files, `results.json` last;
 //! - [`campaign`]: seeded parallel Monte Carlo campaigns;
+//! - [`reading`], [`reproduce`]: the readings of the paper's unstated choices, the distance to
+//!   Tables II–III and the search for the closest reading;
 //! - [`commands`]: the `quadsim` subcommands.
 
 pub mod bounds;
@@ -24,6 +26,8 @@ pub mod name;
 pub mod output;
 pub mod output_dir;
 pub mod plant;
+pub mod reading;
 pub mod reference;
+pub mod reproduce;
 pub mod run;
 pub mod scenario;

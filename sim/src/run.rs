@@ -180,9 +180,10 @@ pub fn simulate_observed(
     let ts = scenario.controller().sample_time;
     let plant = Plant {
         params: *scenario.plant(),
-        disturbance: scenario
-            .disturbance()
-            .map(|d| d.evaluator(ts / f64::from(scenario.substeps()))),
+        disturbance: scenario.disturbance().map(|d| {
+            d.evaluator(ts / f64::from(scenario.substeps()))
+                .with_reading(*scenario.disturbance_reading())
+        }),
     };
     let mut noise = scenario.noise().map(NoiseSource::new);
     let (steps, decimation) = (size.steps, size.decimation);
@@ -240,7 +241,20 @@ pub fn simulate_observed(
             });
         }
         until_recorded -= 1;
-        metrics.add_held_input(t, ts, input);
+        match (scenario.isi_of_applied_input(), &plant.disturbance) {
+            // The plant's input u + du, du sampled with the command (`metrics.isi_input`).
+            (true, Some(d)) => {
+                let (du1, du2) = d.evaluate(t, &chi);
+                let applied = [
+                    input[0] + du1,
+                    input[1] + du2[0],
+                    input[2] + du2[1],
+                    input[3] + du2[2],
+                ];
+                metrics.add_held_input(t, ts, applied);
+            }
+            _ => metrics.add_held_input(t, ts, input),
+        }
         plant.advance(
             t,
             &mut chi,
