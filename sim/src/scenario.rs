@@ -20,39 +20,8 @@ use std::fmt;
 use std::io::Read;
 use std::path::{Path, PathBuf};
 
-/// Largest scenario (or campaign) file [bytes].
+/// Largest scenario (or campaign) file, in bytes.
 pub const MAX_FILE_BYTES: u64 = 1 << 20;
-
-/// A fully resolved scenario, ready to simulate.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Scenario {
-    /// Short name (file stem by default): the stem of the output files.
-    pub name: ScenarioName,
-    /// Free text.
-    pub description: String,
-    /// End time of the run [s] (the paper does not state it; default 40).
-    pub end_time: f64,
-    /// RK4 sub-steps per controller sample (default 1).
-    pub substeps: u32,
-    /// Rate of the recorded time series [Hz] (CSV and figures; default 200).
-    pub output_rate: f64,
-    /// The controller, including its nominal model and the actuator limits.
-    pub controller: ControllerConfig,
-    /// The plant's parameters (the "real" vehicle).
-    pub plant: Params,
-    /// The reference trajectory.
-    pub reference: Reference,
-    /// The initial plant state.
-    pub initial_state: InitialState,
-    /// Additive input disturbance, if any.
-    pub disturbance: Option<SinusoidalDisturbance>,
-    /// Measurement noise, if any.
-    pub noise: Option<MeasurementNoise>,
-    /// Start of the metrics window [s] (paper: 10).
-    pub metrics_start: f64,
-    /// Divergence bounds.
-    pub divergence: DivergenceLimits,
-}
 
 /// The paper's N and P columns.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -74,7 +43,148 @@ impl Condition {
     }
 }
 
+/// A fully resolved scenario, ready to simulate. Its fields are read through accessors and
+/// changed only through the validating `with_*` methods, so a scenario that exists is valid
+/// (values in range, run bounds held, a valid name).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scenario {
+    /// Short name (file stem by default): the stem of the output files.
+    name: ScenarioName,
+    /// Free text.
+    description: String,
+    /// End time of the run [s] (the paper does not state it; default 40).
+    end_time: f64,
+    /// RK4 sub-steps per controller sample (default 1).
+    substeps: u32,
+    /// Rate of the recorded time series [Hz] (CSV and figures; default 200).
+    output_rate: f64,
+    /// The controller, including its nominal model and the actuator limits.
+    controller: ControllerConfig,
+    /// The plant's parameters (the "real" vehicle).
+    plant: Params,
+    /// The reference trajectory.
+    reference: Reference,
+    /// The initial plant state.
+    initial_state: InitialState,
+    /// Additive input disturbance, if any.
+    disturbance: Option<SinusoidalDisturbance>,
+    /// Measurement noise, if any.
+    noise: Option<MeasurementNoise>,
+    /// Start of the metrics window [s] (paper: 10).
+    metrics_start: f64,
+    /// Divergence bounds.
+    divergence: DivergenceLimits,
+}
+
 impl Scenario {
+    /// Short name (file stem by default): the stem of the output files.
+    pub fn name(&self) -> &ScenarioName {
+        &self.name
+    }
+
+    /// Free text.
+    pub fn description(&self) -> &str {
+        &self.description
+    }
+
+    /// End time of the run [s] (the paper does not state it; default 40).
+    pub fn end_time(&self) -> f64 {
+        self.end_time
+    }
+
+    /// RK4 sub-steps per controller sample (default 1).
+    pub fn substeps(&self) -> u32 {
+        self.substeps
+    }
+
+    /// Rate of the recorded time series [Hz] (CSV and figures; default 200).
+    pub fn output_rate(&self) -> f64 {
+        self.output_rate
+    }
+
+    /// The controller, including its nominal model and the actuator limits.
+    pub fn controller(&self) -> &ControllerConfig {
+        &self.controller
+    }
+
+    /// The plant's parameters (the "real" vehicle).
+    pub fn plant(&self) -> &Params {
+        &self.plant
+    }
+
+    /// The reference trajectory.
+    pub fn reference(&self) -> &Reference {
+        &self.reference
+    }
+
+    /// The initial plant state.
+    pub fn initial_state(&self) -> &InitialState {
+        &self.initial_state
+    }
+
+    /// Additive input disturbance, if any.
+    pub fn disturbance(&self) -> Option<&SinusoidalDisturbance> {
+        self.disturbance.as_ref()
+    }
+
+    /// Measurement noise, if any.
+    pub fn noise(&self) -> Option<&MeasurementNoise> {
+        self.noise.as_ref()
+    }
+
+    /// Start of the metrics window [s] (paper: 10).
+    pub fn metrics_start(&self) -> f64 {
+        self.metrics_start
+    }
+
+    /// Divergence bounds.
+    pub fn divergence(&self) -> &DivergenceLimits {
+        &self.divergence
+    }
+
+    /// The same scenario under another name.
+    pub fn with_name(mut self, name: ScenarioName) -> Scenario {
+        self.name = name;
+        self
+    }
+
+    /// The same scenario with another plant (positive, finite mass, gravity and inertias).
+    pub fn with_plant(mut self, plant: Params) -> Result<Scenario, ScenarioError> {
+        self.plant = checked_params("plant", plant)?;
+        Ok(self)
+    }
+
+    /// The same scenario with another disturbance (non-negative amplitudes and frequency,
+    /// finite phases).
+    pub fn with_disturbance(
+        mut self,
+        disturbance: Option<SinusoidalDisturbance>,
+    ) -> Result<Scenario, ScenarioError> {
+        self.disturbance = disturbance.map(checked_disturbance).transpose()?;
+        Ok(self)
+    }
+
+    /// The same scenario recorded at another rate (positive, at most the controller rate, within
+    /// the row bound).
+    pub fn with_output_rate(mut self, rate: f64) -> Result<Scenario, ScenarioError> {
+        self.output_rate = positive("simulation.output_rate", rate)?;
+        self.check_timing()?;
+        Ok(self)
+    }
+
+    /// The run bounds and the recorded rate against the controller rate.
+    fn check_timing(&self) -> Result<(), ScenarioError> {
+        self.timing().size()?;
+        if self.output_rate * self.controller.sample_time > 1.0 + 1e-12 {
+            return Err(invalid(
+                "simulation.output_rate",
+                number(self.output_rate),
+                "at most the controller rate 1/controller.sample_time",
+            ));
+        }
+        Ok(())
+    }
+
     /// [`Condition::Nominal`] when the plant equals the controller's model and there is no
     /// disturbance or noise, [`Condition::Perturbed`] otherwise.
     pub fn condition(&self) -> Condition {
@@ -163,7 +273,7 @@ pub enum ScenarioError {
     TooLarge {
         /// The file.
         path: PathBuf,
-        /// The limit [bytes].
+        /// The limit, in bytes.
         limit: u64,
     },
     /// A value outside its admissible range.
@@ -213,7 +323,7 @@ pub enum ScenarioError {
     DuplicateName(String),
 }
 
-/// Longest text of the input echoed in an error [characters].
+/// Longest text of the input echoed in an error, in characters.
 pub const ECHO_LEN: usize = 120;
 
 /// `text` cut at [`ECHO_LEN`] characters (with "…" when cut).
@@ -838,16 +948,23 @@ fn resolve_reference(section: Option<ReferenceSection>) -> Result<Reference, Sce
     })
 }
 
-fn resolve_params(key: &str, p: ParamsSection) -> Result<Params, ScenarioError> {
-    let inertia = p.inertia;
-    for (i, v) in inertia.iter().enumerate() {
+/// Model parameters with positive, finite values (`key`: "nominal" or "plant").
+fn checked_params(key: &str, p: Params) -> Result<Params, ScenarioError> {
+    for (i, v) in p.inertia.iter().enumerate() {
         positive(&format!("{key}.inertia[{i}]"), *v)?;
     }
-    Ok(Params {
-        mass: positive(&format!("{key}.mass"), p.mass)?,
-        gravity: positive(&format!("{key}.gravity"), p.gravity)?,
-        inertia,
-    })
+    positive(&format!("{key}.mass"), p.mass)?;
+    positive(&format!("{key}.gravity"), p.gravity)?;
+    Ok(p)
+}
+
+fn checked_disturbance(d: SinusoidalDisturbance) -> Result<SinusoidalDisturbance, ScenarioError> {
+    non_negative("disturbance.force_amplitude", d.force_amplitude)?;
+    non_negative("disturbance.moment_amplitude", d.moment_amplitude)?;
+    non_negative("disturbance.frequency_hz", d.frequency_hz)?;
+    finite("disturbance.force_phases", d.force_phases)?;
+    finite("disturbance.moment_phases", d.moment_phases)?;
+    Ok(d)
 }
 
 fn resolve_actuators(a: ActuatorSection) -> Result<AllocationConfig, ScenarioError> {
@@ -903,18 +1020,13 @@ fn resolve_actuators(a: ActuatorSection) -> Result<AllocationConfig, ScenarioErr
     Ok(alloc)
 }
 
-/// The controller of a scenario from its `[controller]`, `[nominal]` and `[actuators]` sections
-/// (the controller's model and limits are part of its configuration).
+/// The controller of a scenario from its `[controller]` section, the controller's model (the
+/// `[nominal]` section) and its actuator limits (the `[actuators]` section).
 fn resolve_controller(
     c: ControllerSection,
-    nominal: Option<ParamsSection>,
-    actuators: Option<ActuatorSection>,
+    nominal: Params,
+    allocation: Option<AllocationConfig>,
 ) -> Result<ControllerConfig, ScenarioError> {
-    let nominal = match nominal {
-        Some(p) => resolve_params("nominal", p)?,
-        None => Params::PAPER,
-    };
-    let allocation = actuators.map(resolve_actuators).transpose()?;
     let mut config = ControllerConfig::paper(c.linearization);
     config.sample_time = positive("controller.sample_time", c.sample_time)?;
     config.nominal = nominal;
@@ -973,13 +1085,10 @@ pub fn controller_from_tables(
     actuators: Option<toml::Table>,
 ) -> Result<ControllerConfig, ScenarioError> {
     let controller: ControllerSection = from_table("controller", controller)?;
-    let actuators: Option<ActuatorSection> = actuators
-        .map(|table| from_table("actuators", table))
+    let allocation = actuators
+        .map(|table| from_table("actuators", table).and_then(resolve_actuators))
         .transpose()?;
-    let mut config = resolve_controller(controller, None, actuators)?;
-    config.nominal = nominal;
-    config.validate()?;
-    Ok(config)
+    resolve_controller(controller, nominal, allocation)
 }
 
 /// One table of the schema deserialized from a value (unknown keys rejected as in a file).
@@ -1009,8 +1118,19 @@ fn resolve(file: ScenarioFile, default_name: &str) -> Result<Scenario, ScenarioE
     let sim = file.simulation;
     let end_time = positive("simulation.end_time", sim.end_time)?;
     let output_rate = positive("simulation.output_rate", sim.output_rate)?;
-    let controller = resolve_controller(file.controller, file.nominal, file.actuators)?;
-    let nominal = controller.nominal;
+    let nominal = match file.nominal {
+        Some(p) => checked_params(
+            "nominal",
+            Params {
+                mass: p.mass,
+                gravity: p.gravity,
+                inertia: p.inertia,
+            },
+        )?,
+        None => Params::PAPER,
+    };
+    let allocation = file.actuators.map(resolve_actuators).transpose()?;
+    let controller = resolve_controller(file.controller, nominal, allocation)?;
     let mass_factor = positive("plant.mass_factor", file.plant.mass_factor)?;
     let inertia_factor = positive("plant.inertia_factor", file.plant.inertia_factor)?;
     let plant = Params {
@@ -1027,13 +1147,13 @@ fn resolve(file: ScenarioFile, default_name: &str) -> Result<Scenario, ScenarioE
     };
     let disturbance = file
         .disturbance
-        .map(|d| -> Result<_, ScenarioError> {
-            Ok(SinusoidalDisturbance {
-                force_amplitude: non_negative("disturbance.force_amplitude", d.force_amplitude)?,
-                moment_amplitude: non_negative("disturbance.moment_amplitude", d.moment_amplitude)?,
-                frequency_hz: non_negative("disturbance.frequency_hz", d.frequency_hz)?,
-                force_phases: finite("disturbance.force_phases", d.force_phases)?,
-                moment_phases: finite("disturbance.moment_phases", d.moment_phases)?,
+        .map(|d| {
+            checked_disturbance(SinusoidalDisturbance {
+                force_amplitude: d.force_amplitude,
+                moment_amplitude: d.moment_amplitude,
+                frequency_hz: d.frequency_hz,
+                force_phases: d.force_phases,
+                moment_phases: d.moment_phases,
             })
         })
         .transpose()?;
@@ -1088,14 +1208,7 @@ fn resolve(file: ScenarioFile, default_name: &str) -> Result<Scenario, ScenarioE
             max_tilt: max_tilt_deg.to_radians(),
         },
     };
-    scenario.timing().size()?;
-    if output_rate * controller.sample_time > 1.0 + 1e-12 {
-        return Err(invalid(
-            "simulation.output_rate",
-            number(output_rate),
-            "at most the controller rate 1/controller.sample_time",
-        ));
-    }
+    scenario.check_timing()?;
     Ok(scenario)
 }
 

@@ -142,7 +142,7 @@ pub enum Progress {
     Hidden,
     /// A progress bar (stderr is a terminal).
     Bar,
-    /// A line every [`PROGRESS_INTERVAL`] (a log file, e.g. a Slurm task's).
+    /// A line every `PROGRESS_INTERVAL` (10 s; a log file, e.g. a Slurm task's).
     Lines,
 }
 
@@ -226,7 +226,9 @@ where
     let state = Mutex::new((sink, Reporter::new(progress, label, pending_count)));
     let outcome = pool.install(|| {
         pending.par_bridge().try_for_each(|index| {
-            let (scenario, draw) = campaign.run_scenario(index);
+            let (scenario, draw) = campaign
+                .run_scenario(index)
+                .map_err(|e| format!("run {index}: {e}"))?;
             let outcome = simulate(&scenario).map_err(|e| format!("run {index}: {e}"))?;
             let result = RunResult::new(index, draw, outcome);
             let mut guard = state.lock().map_err(|_| "a campaign worker panicked")?;
