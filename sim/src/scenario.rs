@@ -1149,11 +1149,10 @@ pub fn controller_from_tables(
     actuators: Option<toml::Table>,
 ) -> Result<ControllerConfig, ScenarioError> {
     let controller: ControllerSection = from_table("controller", controller)?;
-    let actuators: Option<ActuatorSection> = actuators
-        .map(|table| from_table("actuators", table))
+    let allocation = actuators
+        .map(|table| from_table("actuators", table).and_then(resolve_actuators))
         .transpose()?;
     let nominal = checked_params("nominal", nominal)?;
-    let allocation = actuators.map(resolve_actuators).transpose()?;
     resolve_controller(controller, nominal, allocation)
 }
 
