@@ -9,9 +9,11 @@
 //! 3. Emits the op-coverage fixture `tests/fixtures/every_op.ir.json` to
 //!    `$OUT_DIR/fixtures/every_op.rs` for the emitter's semantic test.
 //!
-//! `$OUT_DIR/generated` thus mirrors `generated/` exactly as compiled; the test
-//! `tests/generated_is_fresh.rs` (given the path as `QUADFLAT_OUT_DIR`) keeps the committed
-//! copies identical to it. Nothing is written outside `OUT_DIR`.
+//! `$OUT_DIR/generated` thus mirrors `generated/` exactly as compiled, and it is what every
+//! consumer reads: this package's tests and examples through `env!("QUADFLAT_OUT_DIR")`, the
+//! build scripts of dependents (the benchmarks' CasADi C) through `DEP_QUADFLAT_GENERATED`
+//! (`links = "quadflat"`). The committed `generated/` is a review copy, kept identical to it by
+//! `tests/generated_is_fresh.rs`. Nothing is written outside `OUT_DIR`.
 
 use std::env;
 use std::fs;
@@ -82,6 +84,7 @@ fn run() -> Result<(), String> {
     write(&fixtures.join("every_op.rs"), &fixture)?;
 
     println!("cargo:rustc-env=QUADFLAT_OUT_DIR={}", mirror.display());
+    println!("cargo:generated={}", mirror.display());
     Ok(())
 }
 

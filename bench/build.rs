@@ -1,5 +1,8 @@
-//! Compiles the two CasADi C baselines committed in `generated/casadi_c/` into one static library
-//! linked into this crate only.
+//! Compiles the two CasADi C baselines the root package's build generated (its
+//! `$OUT_DIR/generated/casadi_c/`, handed over as `DEP_QUADFLAT_GENERATED`; the committed
+//! `generated/casadi_c/` is a review copy of it) into one static library linked into this crate
+//! only, and passes the same directory on as `QUADFLAT_GENERATED` so that `src/points.rs` embeds
+//! the reference vectors of that build.
 //!
 //! Flags, chosen to match what cargo gives the Rust side of the comparison: `-O3` (cargo's bench
 //! profile is `opt-level = 3`), no `-march`/`-ffast-math` (the Rust code is compiled for the
@@ -9,23 +12,20 @@
 
 use std::path::PathBuf;
 
-/// The baselines, relative to the workspace root.
-const SOURCES: [&str; 2] = [
-    "generated/casadi_c/flat_maps_casadi.c",
-    "generated/casadi_c/paper_literal.c",
-];
+/// The baselines, relative to the generated directory.
+const SOURCES: [&str; 2] = ["casadi_c/flat_maps_casadi.c", "casadi_c/paper_literal.c"];
 
 fn main() {
-    let manifest_dir = PathBuf::from(
-        std::env::var_os("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"),
+    let generated = PathBuf::from(
+        std::env::var_os("DEP_QUADFLAT_GENERATED")
+            .expect("the quadflat build script exports its generated directory"),
     );
-    let root = manifest_dir
-        .parent()
-        .expect("bench/ lives inside the workspace root");
+    println!("cargo:rerun-if-env-changed=DEP_QUADFLAT_GENERATED");
+    println!("cargo:rustc-env=QUADFLAT_GENERATED={}", generated.display());
     let mut build = cc::Build::new();
     build.opt_level(3).warnings(false);
     for source in SOURCES {
-        let path = root.join(source);
+        let path = generated.join(source);
         println!("cargo:rerun-if-changed={}", path.display());
         build.file(path);
     }

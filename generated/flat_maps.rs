@@ -681,3 +681,685 @@ pub fn linearizing_law(
         u2: [t137, t181, t206],
     }
 }
+
+/// Named indices of the vector inputs and outputs of the maps, one module per port name
+/// (the same name has the same layout in every map): `LEN`, `NAMES` and one constant per
+/// component; for a layout of derivative chains also `CHAINS`, `CHAIN_START` and
+/// `CHAIN_LEN`. Emitted from the contract of `codegen/contract.py`.
+pub mod layout {
+    /// Layout of `jet`: Flat-output jet \[x..x^(4), y..y^(4), z..z^(4), psi, psi_dot, psi_ddot\] (m, m/s, ..., rad, rad/s, rad/s^2).
+    pub mod jet {
+        /// Number of components.
+        pub const LEN: usize = 18;
+        /// Component names, in order.
+        pub const NAMES: [&str; 18] = [
+            "x",
+            "x_d1",
+            "x_d2",
+            "x_d3",
+            "x_d4",
+            "y",
+            "y_d1",
+            "y_d2",
+            "y_d3",
+            "y_d4",
+            "z",
+            "z_d1",
+            "z_d2",
+            "z_d3",
+            "z_d4",
+            "psi",
+            "psi_d1",
+            "psi_d2",
+        ];
+        /// Index of `x`.
+        pub const X: usize = 0;
+        /// Index of `x_d1`.
+        pub const X_D1: usize = 1;
+        /// Index of `x_d2`.
+        pub const X_D2: usize = 2;
+        /// Index of `x_d3`.
+        pub const X_D3: usize = 3;
+        /// Index of `x_d4`.
+        pub const X_D4: usize = 4;
+        /// Index of `y`.
+        pub const Y: usize = 5;
+        /// Index of `y_d1`.
+        pub const Y_D1: usize = 6;
+        /// Index of `y_d2`.
+        pub const Y_D2: usize = 7;
+        /// Index of `y_d3`.
+        pub const Y_D3: usize = 8;
+        /// Index of `y_d4`.
+        pub const Y_D4: usize = 9;
+        /// Index of `z`.
+        pub const Z: usize = 10;
+        /// Index of `z_d1`.
+        pub const Z_D1: usize = 11;
+        /// Index of `z_d2`.
+        pub const Z_D2: usize = 12;
+        /// Index of `z_d3`.
+        pub const Z_D3: usize = 13;
+        /// Index of `z_d4`.
+        pub const Z_D4: usize = 14;
+        /// Index of `psi`.
+        pub const PSI: usize = 15;
+        /// Index of `psi_d1`.
+        pub const PSI_D1: usize = 16;
+        /// Index of `psi_d2`.
+        pub const PSI_D2: usize = 17;
+        /// The quantities whose derivative chains make up this layout, in order.
+        pub const CHAINS: [&str; 4] = ["x", "y", "z", "psi"];
+        /// Index of the first component (the quantity itself) of each chain.
+        pub const CHAIN_START: [usize; 4] = [0, 5, 10, 15];
+        /// Number of components of each chain (the quantity and its derivatives).
+        pub const CHAIN_LEN: [usize; 4] = [5, 5, 5, 3];
+    }
+    /// Layout of `params`: Vehicle parameters \[m g Ixx Iyy Izz\] (kg, m/s^2, kg m^2).
+    pub mod params {
+        /// Number of components.
+        pub const LEN: usize = 5;
+        /// Component names, in order.
+        pub const NAMES: [&str; 5] = ["m", "g", "ixx", "iyy", "izz"];
+        /// Index of `m`.
+        pub const M: usize = 0;
+        /// Index of `g`.
+        pub const G: usize = 1;
+        /// Index of `ixx`.
+        pub const IXX: usize = 2;
+        /// Index of `iyy`.
+        pub const IYY: usize = 3;
+        /// Index of `izz`.
+        pub const IZZ: usize = 4;
+    }
+    /// Layout of `chi`: Quadrotor state \[x y z phi theta psi x_dot y_dot z_dot p q r\]: position (m), ZXY Euler angles with R = Rz(psi) Rx(phi) Ry(theta) (rad), velocity (m/s), body rates (rad/s).
+    pub mod chi {
+        /// Number of components.
+        pub const LEN: usize = 12;
+        /// Component names, in order.
+        pub const NAMES: [&str; 12] = [
+            "x",
+            "y",
+            "z",
+            "phi",
+            "theta",
+            "psi",
+            "x_d1",
+            "y_d1",
+            "z_d1",
+            "p",
+            "q",
+            "r",
+        ];
+        /// Index of `x`.
+        pub const X: usize = 0;
+        /// Index of `y`.
+        pub const Y: usize = 1;
+        /// Index of `z`.
+        pub const Z: usize = 2;
+        /// Index of `phi`.
+        pub const PHI: usize = 3;
+        /// Index of `theta`.
+        pub const THETA: usize = 4;
+        /// Index of `psi`.
+        pub const PSI: usize = 5;
+        /// Index of `x_d1`.
+        pub const X_D1: usize = 6;
+        /// Index of `y_d1`.
+        pub const Y_D1: usize = 7;
+        /// Index of `z_d1`.
+        pub const Z_D1: usize = 8;
+        /// Index of `p`.
+        pub const P: usize = 9;
+        /// Index of `q`.
+        pub const Q: usize = 10;
+        /// Index of `r`.
+        pub const R: usize = 11;
+    }
+    /// Layout of `u2`: Body torques u2 = I omega_dot + omega x (I omega) (N m).
+    pub mod u2 {
+        /// Number of components.
+        pub const LEN: usize = 3;
+        /// Component names, in order.
+        pub const NAMES: [&str; 3] = ["u21", "u22", "u23"];
+        /// Index of `u21`.
+        pub const U21: usize = 0;
+        /// Index of `u22`.
+        pub const U22: usize = 1;
+        /// Index of `u23`.
+        pub const U23: usize = 2;
+    }
+    /// Layout of `z`: Brunovsky state \[x..x^(3), y..y^(3), z..z^(3), psi, psi_dot\].
+    pub mod z {
+        /// Number of components.
+        pub const LEN: usize = 14;
+        /// Component names, in order.
+        pub const NAMES: [&str; 14] = [
+            "x",
+            "x_d1",
+            "x_d2",
+            "x_d3",
+            "y",
+            "y_d1",
+            "y_d2",
+            "y_d3",
+            "z",
+            "z_d1",
+            "z_d2",
+            "z_d3",
+            "psi",
+            "psi_d1",
+        ];
+        /// Index of `x`.
+        pub const X: usize = 0;
+        /// Index of `x_d1`.
+        pub const X_D1: usize = 1;
+        /// Index of `x_d2`.
+        pub const X_D2: usize = 2;
+        /// Index of `x_d3`.
+        pub const X_D3: usize = 3;
+        /// Index of `y`.
+        pub const Y: usize = 4;
+        /// Index of `y_d1`.
+        pub const Y_D1: usize = 5;
+        /// Index of `y_d2`.
+        pub const Y_D2: usize = 6;
+        /// Index of `y_d3`.
+        pub const Y_D3: usize = 7;
+        /// Index of `z`.
+        pub const Z: usize = 8;
+        /// Index of `z_d1`.
+        pub const Z_D1: usize = 9;
+        /// Index of `z_d2`.
+        pub const Z_D2: usize = 10;
+        /// Index of `z_d3`.
+        pub const Z_D3: usize = 11;
+        /// Index of `psi`.
+        pub const PSI: usize = 12;
+        /// Index of `psi_d1`.
+        pub const PSI_D1: usize = 13;
+        /// The quantities whose derivative chains make up this layout, in order.
+        pub const CHAINS: [&str; 4] = ["x", "y", "z", "psi"];
+        /// Index of the first component (the quantity itself) of each chain.
+        pub const CHAIN_START: [usize; 4] = [0, 4, 8, 12];
+        /// Number of components of each chain (the quantity and its derivatives).
+        pub const CHAIN_LEN: [usize; 4] = [4, 4, 4, 2];
+    }
+    /// Layout of `v`: Virtual input \[x^(4) y^(4) z^(4) psi_ddot\].
+    pub mod v {
+        /// Number of components.
+        pub const LEN: usize = 4;
+        /// Component names, in order.
+        pub const NAMES: [&str; 4] = ["x_d4", "y_d4", "z_d4", "psi_d2"];
+        /// Index of `x_d4`.
+        pub const X_D4: usize = 0;
+        /// Index of `y_d4`.
+        pub const Y_D4: usize = 1;
+        /// Index of `z_d4`.
+        pub const Z_D4: usize = 2;
+        /// Index of `psi_d2`.
+        pub const PSI_D2: usize = 3;
+    }
+}
+
+/// One input or output of a map, as [`Map::inputs`] and [`Map::outputs`] list them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Port {
+    /// The argument or output-field name.
+    pub name: &'static str,
+    /// Number of components (1 for a scalar).
+    pub len: usize,
+    /// Component names, in order.
+    pub components: &'static [&'static str],
+}
+
+/// The maps by name, for code that chooses one at run time (cross-checks, bindings,
+/// benchmarks). [`Map::evaluate`] takes every input's components concatenated in the
+/// order of [`Map::inputs`] and writes the outputs likewise.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Map {
+    FlatToState,
+    FlatToInput,
+    StateToFlat,
+    LinearizingLaw,
+}
+
+/// Why [`Map::evaluate`] refused its slices: a length that is not the map's.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LengthError {
+    /// The inputs slice has `got` values, the map takes `expected`.
+    Inputs { expected: usize, got: usize },
+    /// The outputs slice has room for `got` values, the map writes `expected`.
+    Outputs { expected: usize, got: usize },
+}
+impl core::fmt::Display for LengthError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            LengthError::Inputs { expected, got } => {
+                write!(f, "{got} input values for a map that takes {expected}")
+            }
+            LengthError::Outputs { expected, got } => {
+                write!(
+                    f, "room for {got} output values for a map that writes {expected}"
+                )
+            }
+        }
+    }
+}
+impl Map {
+    /// Every map, in the order of the contract.
+    pub const ALL: [Map; 4] = [
+        Map::FlatToState,
+        Map::FlatToInput,
+        Map::StateToFlat,
+        Map::LinearizingLaw,
+    ];
+    /// The function name, e.g. `"flat_to_state"`.
+    #[must_use]
+    pub const fn name(self) -> &'static str {
+        match self {
+            Map::FlatToState => "flat_to_state",
+            Map::FlatToInput => "flat_to_input",
+            Map::StateToFlat => "state_to_flat",
+            Map::LinearizingLaw => "linearizing_law",
+        }
+    }
+    /// The map of function name `name`, if there is one.
+    #[must_use]
+    pub fn from_name(name: &str) -> Option<Map> {
+        match name {
+            "flat_to_state" => Some(Map::FlatToState),
+            "flat_to_input" => Some(Map::FlatToInput),
+            "state_to_flat" => Some(Map::StateToFlat),
+            "linearizing_law" => Some(Map::LinearizingLaw),
+            _ => None,
+        }
+    }
+    /// The inputs, in argument order.
+    #[must_use]
+    pub const fn inputs(self) -> &'static [Port] {
+        match self {
+            Map::FlatToState => {
+                &[
+                    Port {
+                        name: "jet",
+                        len: 18,
+                        components: &[
+                            "x",
+                            "x_d1",
+                            "x_d2",
+                            "x_d3",
+                            "x_d4",
+                            "y",
+                            "y_d1",
+                            "y_d2",
+                            "y_d3",
+                            "y_d4",
+                            "z",
+                            "z_d1",
+                            "z_d2",
+                            "z_d3",
+                            "z_d4",
+                            "psi",
+                            "psi_d1",
+                            "psi_d2",
+                        ],
+                    },
+                    Port {
+                        name: "params",
+                        len: 5,
+                        components: &["m", "g", "ixx", "iyy", "izz"],
+                    },
+                ]
+            }
+            Map::FlatToInput => {
+                &[
+                    Port {
+                        name: "jet",
+                        len: 18,
+                        components: &[
+                            "x",
+                            "x_d1",
+                            "x_d2",
+                            "x_d3",
+                            "x_d4",
+                            "y",
+                            "y_d1",
+                            "y_d2",
+                            "y_d3",
+                            "y_d4",
+                            "z",
+                            "z_d1",
+                            "z_d2",
+                            "z_d3",
+                            "z_d4",
+                            "psi",
+                            "psi_d1",
+                            "psi_d2",
+                        ],
+                    },
+                    Port {
+                        name: "params",
+                        len: 5,
+                        components: &["m", "g", "ixx", "iyy", "izz"],
+                    },
+                ]
+            }
+            Map::StateToFlat => {
+                &[
+                    Port {
+                        name: "chi",
+                        len: 12,
+                        components: &[
+                            "x",
+                            "y",
+                            "z",
+                            "phi",
+                            "theta",
+                            "psi",
+                            "x_d1",
+                            "y_d1",
+                            "z_d1",
+                            "p",
+                            "q",
+                            "r",
+                        ],
+                    },
+                    Port {
+                        name: "xi",
+                        len: 1,
+                        components: &["xi"],
+                    },
+                    Port {
+                        name: "xi_dot",
+                        len: 1,
+                        components: &["xi_dot"],
+                    },
+                    Port {
+                        name: "params",
+                        len: 5,
+                        components: &["m", "g", "ixx", "iyy", "izz"],
+                    },
+                ]
+            }
+            Map::LinearizingLaw => {
+                &[
+                    Port {
+                        name: "z",
+                        len: 14,
+                        components: &[
+                            "x",
+                            "x_d1",
+                            "x_d2",
+                            "x_d3",
+                            "y",
+                            "y_d1",
+                            "y_d2",
+                            "y_d3",
+                            "z",
+                            "z_d1",
+                            "z_d2",
+                            "z_d3",
+                            "psi",
+                            "psi_d1",
+                        ],
+                    },
+                    Port {
+                        name: "v",
+                        len: 4,
+                        components: &["x_d4", "y_d4", "z_d4", "psi_d2"],
+                    },
+                    Port {
+                        name: "params",
+                        len: 5,
+                        components: &["m", "g", "ixx", "iyy", "izz"],
+                    },
+                ]
+            }
+        }
+    }
+    /// The outputs, in the order of the output struct's fields.
+    #[must_use]
+    pub const fn outputs(self) -> &'static [Port] {
+        match self {
+            Map::FlatToState => {
+                &[
+                    Port {
+                        name: "chi",
+                        len: 12,
+                        components: &[
+                            "x",
+                            "y",
+                            "z",
+                            "phi",
+                            "theta",
+                            "psi",
+                            "x_d1",
+                            "y_d1",
+                            "z_d1",
+                            "p",
+                            "q",
+                            "r",
+                        ],
+                    },
+                    Port {
+                        name: "u1",
+                        len: 1,
+                        components: &["u1"],
+                    },
+                ]
+            }
+            Map::FlatToInput => {
+                &[
+                    Port {
+                        name: "u1",
+                        len: 1,
+                        components: &["u1"],
+                    },
+                    Port {
+                        name: "u1_dot",
+                        len: 1,
+                        components: &["u1_dot"],
+                    },
+                    Port {
+                        name: "u1_ddot",
+                        len: 1,
+                        components: &["u1_ddot"],
+                    },
+                    Port {
+                        name: "u2",
+                        len: 3,
+                        components: &["u21", "u22", "u23"],
+                    },
+                ]
+            }
+            Map::StateToFlat => {
+                &[
+                    Port {
+                        name: "z",
+                        len: 14,
+                        components: &[
+                            "x",
+                            "x_d1",
+                            "x_d2",
+                            "x_d3",
+                            "y",
+                            "y_d1",
+                            "y_d2",
+                            "y_d3",
+                            "z",
+                            "z_d1",
+                            "z_d2",
+                            "z_d3",
+                            "psi",
+                            "psi_d1",
+                        ],
+                    },
+                ]
+            }
+            Map::LinearizingLaw => {
+                &[
+                    Port {
+                        name: "xi_ddot",
+                        len: 1,
+                        components: &["xi_ddot"],
+                    },
+                    Port {
+                        name: "u2",
+                        len: 3,
+                        components: &["u21", "u22", "u23"],
+                    },
+                ]
+            }
+        }
+    }
+    /// Total number of input components.
+    #[must_use]
+    pub const fn input_len(self) -> usize {
+        match self {
+            Map::FlatToState => 23,
+            Map::FlatToInput => 23,
+            Map::StateToFlat => 19,
+            Map::LinearizingLaw => 23,
+        }
+    }
+    /// Total number of output components.
+    #[must_use]
+    pub const fn output_len(self) -> usize {
+        match self {
+            Map::FlatToState => 13,
+            Map::FlatToInput => 6,
+            Map::StateToFlat => 14,
+            Map::LinearizingLaw => 4,
+        }
+    }
+    /// Evaluates the map on `inputs` (every input's components, concatenated in the
+    /// order of [`Map::inputs`]) into `outputs` (likewise, [`Map::outputs`]); exactly
+    /// the map's function, with the same bits.
+    ///
+    /// # Errors
+    /// [`LengthError`] if `inputs` does not have [`Map::input_len`] values or `outputs`
+    /// not [`Map::output_len`]; then `outputs` is left unchanged.
+    pub fn evaluate(
+        self,
+        inputs: &[f64],
+        outputs: &mut [f64],
+    ) -> Result<(), LengthError> {
+        let (expected, got) = (self.input_len(), inputs.len());
+        let input_error = LengthError::Inputs {
+            expected,
+            got,
+        };
+        if got != expected {
+            return Err(input_error);
+        }
+        let (expected, got) = (self.output_len(), outputs.len());
+        let output_error = LengthError::Outputs {
+            expected,
+            got,
+        };
+        if got != expected {
+            return Err(output_error);
+        }
+        match self {
+            Map::FlatToState => {
+                let rest = inputs;
+                let Some((jet, rest)) = rest.split_first_chunk::<18>() else {
+                    return Err(input_error)
+                };
+                let Some((params, rest)) = rest.split_first_chunk::<5>() else {
+                    return Err(input_error)
+                };
+                let _ = rest;
+                let result = flat_to_state(jet, params);
+                let rest = outputs;
+                let Some((slot, rest)) = rest.split_first_chunk_mut::<12>() else {
+                    return Err(output_error)
+                };
+                *slot = result.chi;
+                let Some((slot, rest)) = rest.split_first_mut() else {
+                    return Err(output_error)
+                };
+                *slot = result.u1;
+                let _ = rest;
+            }
+            Map::FlatToInput => {
+                let rest = inputs;
+                let Some((jet, rest)) = rest.split_first_chunk::<18>() else {
+                    return Err(input_error)
+                };
+                let Some((params, rest)) = rest.split_first_chunk::<5>() else {
+                    return Err(input_error)
+                };
+                let _ = rest;
+                let result = flat_to_input(jet, params);
+                let rest = outputs;
+                let Some((slot, rest)) = rest.split_first_mut() else {
+                    return Err(output_error)
+                };
+                *slot = result.u1;
+                let Some((slot, rest)) = rest.split_first_mut() else {
+                    return Err(output_error)
+                };
+                *slot = result.u1_dot;
+                let Some((slot, rest)) = rest.split_first_mut() else {
+                    return Err(output_error)
+                };
+                *slot = result.u1_ddot;
+                let Some((slot, rest)) = rest.split_first_chunk_mut::<3>() else {
+                    return Err(output_error)
+                };
+                *slot = result.u2;
+                let _ = rest;
+            }
+            Map::StateToFlat => {
+                let rest = inputs;
+                let Some((chi, rest)) = rest.split_first_chunk::<12>() else {
+                    return Err(input_error)
+                };
+                let Some((&xi, rest)) = rest.split_first() else {
+                    return Err(input_error)
+                };
+                let Some((&xi_dot, rest)) = rest.split_first() else {
+                    return Err(input_error)
+                };
+                let Some((params, rest)) = rest.split_first_chunk::<5>() else {
+                    return Err(input_error)
+                };
+                let _ = rest;
+                let result = state_to_flat(chi, xi, xi_dot, params);
+                let rest = outputs;
+                let Some((slot, rest)) = rest.split_first_chunk_mut::<14>() else {
+                    return Err(output_error)
+                };
+                *slot = result.z;
+                let _ = rest;
+            }
+            Map::LinearizingLaw => {
+                let rest = inputs;
+                let Some((z, rest)) = rest.split_first_chunk::<14>() else {
+                    return Err(input_error)
+                };
+                let Some((v, rest)) = rest.split_first_chunk::<4>() else {
+                    return Err(input_error)
+                };
+                let Some((params, rest)) = rest.split_first_chunk::<5>() else {
+                    return Err(input_error)
+                };
+                let _ = rest;
+                let result = linearizing_law(z, v, params);
+                let rest = outputs;
+                let Some((slot, rest)) = rest.split_first_mut() else {
+                    return Err(output_error)
+                };
+                *slot = result.xi_ddot;
+                let Some((slot, rest)) = rest.split_first_chunk_mut::<3>() else {
+                    return Err(output_error)
+                };
+                *slot = result.u2;
+                let _ = rest;
+            }
+        }
+        Ok(())
+    }
+}

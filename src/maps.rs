@@ -13,7 +13,35 @@
 //!
 //! Layouts: `jet` = [x ẋ ẍ x⃛ x⁗, y …, z …, ψ ψ̇ ψ̈] (18), `params` = [m g Ixx Iyy Izz],
 //! `chi` = [x y z φ θ ψ ẋ ẏ ż p q r] (ZXY Euler angles, R = Rz(ψ) Rx(φ) Ry(θ), body rates),
-//! `z` = [x ẋ ẍ x⃛, y ẏ ÿ y⃛, z ż z̈ z⃛, ψ ψ̇] (14), `v` = [x⁗ y⁗ z⁗ ψ̈].
+//! `z` = [x ẋ ẍ x⃛, y ẏ ÿ y⃛, z ż z̈ z⃛, ψ ψ̇] (14), `v` = [x⁗ y⁗ z⁗ ψ̈]. Each is named once, in
+//! [`layout`]: e.g. `jet[layout::jet::Z_D2]`, `chi[layout::chi::PHI]`, `layout::z::LEN`, and for
+//! the chained layouts `jet` and `z` the start and length of each flat output's chain
+//! (`layout::jet::CHAIN_START[c] + k` is the k-th derivative of flat output c = x, y, z, ψ).
+//!
+//! By name: [`Map`] lists the maps with their [`Port`]s and evaluates one on flat slices
+//! ([`Map::evaluate`]), for cross-checks, bindings and benchmarks.
+//!
+//! ```
+//! use quadflat::maps::{layout, Map};
+//!
+//! // Hover at (1, 2, 3) with yaw 0.25: every derivative zero.
+//! let mut jet = [0.0; layout::jet::LEN];
+//! jet[layout::jet::X] = 1.0;
+//! jet[layout::jet::Y] = 2.0;
+//! jet[layout::jet::Z] = 3.0;
+//! jet[layout::jet::PSI] = 0.25;
+//! let params = [0.5, 9.81, 1.5e-3, 1.5e-3, 2.8e-3];
+//! let out = quadflat::maps::flat_to_state(&jet, &params);
+//! assert_eq!(out.chi[layout::chi::PSI], 0.25);
+//! assert!((out.u1 - params[layout::params::M] * params[layout::params::G]).abs() < 1e-14);
+//!
+//! // The same call by name, on flat slices: inputs jet ++ params, outputs chi ++ u1.
+//! let map = Map::from_name("flat_to_state").unwrap();
+//! let mut outputs = vec![0.0; map.output_len()];
+//! map.evaluate(&[&jet[..], &params[..]].concat(), &mut outputs).unwrap();
+//! assert_eq!(outputs[..layout::chi::LEN], out.chi);
+//! assert_eq!(outputs[layout::chi::LEN], out.u1);
+//! ```
 //!
 //! # Domain
 //! The maps are valid for positive thrust (u1 > 0, i.e. α = [ẍ, ÿ, z̈ + g] ≠ 0) and

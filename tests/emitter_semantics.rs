@@ -6,11 +6,13 @@
 //! transcendental functions may differ from `std` (glibc) by the last bit or two of `libm`
 //! (musl's algorithms, < 1 ulp each), so those get 4 ulp-sized relative slack (4 · 2⁻⁵² ≈ 1e-15).
 
+// The fixture's layout constants are emitted for every port; the tests below use a few.
+#[allow(dead_code)]
 mod every_op {
     include!(concat!(env!("OUT_DIR"), "/fixtures/every_op.rs"));
 }
 
-use every_op::every_op;
+use every_op::{every_op, layout, LengthError, Map};
 
 const TRANSCENDENTAL_SLACK: f64 = 4.0 * f64::EPSILON;
 
@@ -98,4 +100,67 @@ fn constants_assign_specialised_powers_and_scalar_input() {
     // CONSTPOW by 2, 0.5 and -1 is emitted as b*b, sqrt(b), 1/b: exact equals of the pow.
     assert_eq!(out.misc, [-0.1, -0.1 * 1e-300, b * b, b.sqrt(), 1.0 / b]);
     assert_eq!(out.passthrough, 7.25);
+}
+
+/// The emitted layout constants name the components in port order, and the by-name dispatch
+/// evaluates the same function on concatenated slices (bit-identical), refusing wrong lengths.
+#[test]
+fn layout_constants_and_dispatch() {
+    assert_eq!(layout::x::LEN, 2);
+    assert_eq!((layout::x::A, layout::x::B), (0, 1));
+    assert_eq!(layout::unary::NAMES[layout::unary::SIGN], "sign");
+    assert_eq!(layout::binary::IF_ELSE_ZERO, layout::binary::LEN - 1);
+
+    let map = Map::from_name("every_op").unwrap();
+    assert_eq!(
+        (map, map.name(), Map::ALL),
+        (Map::EveryOp, "every_op", [Map::EveryOp])
+    );
+    assert_eq!(Map::from_name("every_ops"), None);
+    let names: Vec<(&str, usize)> = map.inputs().iter().map(|p| (p.name, p.len)).collect();
+    assert_eq!(names, [("x", 2), ("s", 1)]);
+    assert_eq!((map.input_len(), map.output_len()), (3, 15 + 16 + 5 + 1));
+
+    let (x, s) = ([0.3, 0.7], 1.5);
+    let direct = every_op(&x, s);
+    let mut outputs = vec![f64::NAN; map.output_len()];
+    map.evaluate(&[x[0], x[1], s], &mut outputs).unwrap();
+    let expected: Vec<f64> = [
+        &direct.unary[..],
+        &direct.binary,
+        &direct.misc,
+        &[direct.passthrough],
+    ]
+    .concat();
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&outputs), bits(&expected));
+
+    let before = outputs.clone();
+    assert_eq!(
+        map.evaluate(&[1.0, 2.0], &mut outputs),
+        Err(LengthError::Inputs {
+            expected: 3,
+            got: 2
+        })
+    );
+    assert_eq!(
+        map.evaluate(&[1.0, 2.0, 3.0], &mut outputs[1..]),
+        Err(LengthError::Outputs {
+            expected: 37,
+            got: 36
+        })
+    );
+    assert_eq!(
+        bits(&outputs),
+        bits(&before),
+        "a refused call writes nothing"
+    );
+    assert_eq!(
+        LengthError::Inputs {
+            expected: 3,
+            got: 2
+        }
+        .to_string(),
+        "2 input values for a map that takes 3"
+    );
 }

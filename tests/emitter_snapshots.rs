@@ -19,41 +19,28 @@ fn every_op_fixture() {
     insta::assert_snapshot!(source);
 }
 
-/// The source of one real map, as emitted from the committed IR.
+/// Emitting the IR this build derived twice gives the same text, the one that was compiled.
+/// (The real maps need no snapshot of their own: their review copy `generated/flat_maps.rs` is
+/// one, kept equal to what was compiled by `tests/generated_is_fresh.rs`.)
 #[test]
-fn linearizing_law_of_the_committed_ir() {
-    let source = quadflat_codegen::emit(
-        &read("generated/flat_maps.ir.json"),
-        "generated/flat_maps.ir.json",
-    )
-    .unwrap();
-    let start = source
-        .find("/// Outputs of [`linearizing_law`]")
-        .expect("linearizing_law is emitted");
-    let body = start
-        + source[start..]
-            .find("pub fn linearizing_law(")
-            .expect("the function follows its struct");
-    let end = body + source[body..].find("\n}\n").expect("the function ends") + 3;
-    insta::assert_snapshot!(&source[start..end]);
-}
-
-#[test]
-fn emitting_is_deterministic_and_matches_the_review_copy() {
-    let ir = read("generated/flat_maps.ir.json");
+fn emitting_is_deterministic_and_gives_the_compiled_source() {
+    let built = Path::new(env!("QUADFLAT_OUT_DIR"));
+    let read_built =
+        |name: &str| fs::read_to_string(built.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let ir = read_built("flat_maps.ir.json");
     let first = quadflat_codegen::emit(&ir, "generated/flat_maps.ir.json").unwrap();
     let second = quadflat_codegen::emit(&ir, "generated/flat_maps.ir.json").unwrap();
     assert!(first == second, "two emissions of the same IR differ");
     assert!(
-        first == read("generated/flat_maps.rs"),
-        "generated/flat_maps.rs is not the emission of generated/flat_maps.ir.json \
-         (run `cargo test -p quadflat --test generated_is_fresh` to regenerate)"
+        first == read_built("flat_maps.rs"),
+        "the compiled flat_maps.rs is not the emission of the IR beside it"
     );
 }
 
 #[test]
 fn generated_header() {
-    let source = read("generated/flat_maps.rs");
+    let source =
+        fs::read_to_string(Path::new(env!("QUADFLAT_OUT_DIR")).join("flat_maps.rs")).unwrap();
     let first = source.lines().next().unwrap();
     assert!(first.starts_with("// @generated"), "{first}");
     assert!(first.to_lowercase().contains("do not edit"), "{first}");

@@ -1,6 +1,7 @@
 //! Cross-language check: every generated map against CasADi's own numeric evaluation of the same
-//! derivation, stored in `generated/reference_vectors.json` (written by `codegen/derive.py`; kept
-//! equal to the build's copy by `tests/generated_is_fresh.rs`).
+//! derivation, as this build's derivation wrote them (`$QUADFLAT_OUT_DIR/reference_vectors.json`,
+//! from `codegen/derive.py` or, without CasADi, the committed copy; the review copy
+//! `generated/reference_vectors.json` is kept equal to it by `tests/generated_is_fresh.rs`).
 //!
 //! Tolerance 1e-12, normwise relative (see `support::max_relative_error`, floor 1e-6 so that
 //! exact zeros compare absolutely). The Rust follows CasADi's instruction tape operation by
@@ -10,109 +11,71 @@
 
 mod support;
 
-use quadflat::maps::{flat_to_input, flat_to_state, linearizing_law, state_to_flat};
+use quadflat::maps::Map;
 use serde_json::Value;
 use support::max_relative_error;
 
 const TOL: f64 = 1e-12;
 
-fn array<const N: usize>(v: &Value, what: &str) -> [f64; N] {
-    let items = v
-        .as_array()
-        .unwrap_or_else(|| panic!("{what}: not an array"));
-    assert_eq!(items.len(), N, "{what}: wrong length");
-    core::array::from_fn(|i| {
-        items[i]
-            .as_f64()
-            .unwrap_or_else(|| panic!("{what}: not a number"))
-    })
-}
-
-fn scalar(v: &Value, what: &str) -> f64 {
-    v.as_f64().unwrap_or_else(|| panic!("{what}: not a number"))
-}
-
-/// Evaluates the named map on the case's inputs, returning its outputs by name, flattened.
-fn evaluate(function: &str, inputs: &Value) -> Vec<(&'static str, Vec<f64>)> {
-    match function {
-        "flat_to_state" => {
-            let out = flat_to_state(
-                &array(&inputs["jet"], "jet"),
-                &array(&inputs["params"], "params"),
-            );
-            vec![("chi", out.chi.to_vec()), ("u1", vec![out.u1])]
+/// The values of the named ports of `ports` in `values`, concatenated in port order (a scalar is
+/// a JSON number, a vector an array of the port's length).
+fn concatenated(ports: &[quadflat::maps::Port], values: &Value, what: &str) -> Vec<f64> {
+    let mut flat = Vec::new();
+    for port in ports {
+        let value = &values[port.name];
+        match value.as_array() {
+            Some(items) => {
+                assert_eq!(
+                    items.len(),
+                    port.len,
+                    "{what} `{}`: wrong length",
+                    port.name
+                );
+                flat.extend(items.iter().map(|x| x.as_f64().expect("number")));
+            }
+            None => {
+                assert_eq!(port.len, 1, "{what} `{}`: not an array", port.name);
+                flat.push(value.as_f64().expect("number"));
+            }
         }
-        "flat_to_input" => {
-            let out = flat_to_input(
-                &array(&inputs["jet"], "jet"),
-                &array(&inputs["params"], "params"),
-            );
-            vec![
-                ("u1", vec![out.u1]),
-                ("u1_dot", vec![out.u1_dot]),
-                ("u1_ddot", vec![out.u1_ddot]),
-                ("u2", out.u2.to_vec()),
-            ]
-        }
-        "state_to_flat" => {
-            let out = state_to_flat(
-                &array(&inputs["chi"], "chi"),
-                scalar(&inputs["xi"], "xi"),
-                scalar(&inputs["xi_dot"], "xi_dot"),
-                &array(&inputs["params"], "params"),
-            );
-            vec![("z", out.z.to_vec())]
-        }
-        "linearizing_law" => {
-            let out = linearizing_law(
-                &array(&inputs["z"], "z"),
-                &array(&inputs["v"], "v"),
-                &array(&inputs["params"], "params"),
-            );
-            vec![("xi_ddot", vec![out.xi_ddot]), ("u2", out.u2.to_vec())]
-        }
-        other => panic!("reference vectors name an unknown function {other}"),
     }
+    flat
 }
 
 #[test]
 fn generated_maps_match_casadi_reference_vectors() {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/generated/reference_vectors.json"
-    );
-    let text = std::fs::read_to_string(path).expect("read generated/reference_vectors.json");
-    let doc: Value = serde_json::from_str(&text).expect("reference vectors are JSON");
+    let text = include_str!(concat!(env!("QUADFLAT_OUT_DIR"), "/reference_vectors.json"));
+    let doc: Value = serde_json::from_str(text).expect("reference vectors are JSON");
     assert_eq!(doc["format"], "quadflat-reference-vectors");
     let functions = doc["functions"].as_object().expect("functions object");
-    let mut names: Vec<&String> = functions.keys().collect();
-    names.sort();
-    assert_eq!(
-        names,
-        [
-            "flat_to_input",
-            "flat_to_state",
-            "linearizing_law",
-            "state_to_flat"
-        ]
-    );
+    let mut names: Vec<&str> = functions.keys().map(String::as_str).collect();
+    let mut expected: Vec<&str> = Map::ALL.iter().map(|map| map.name()).collect();
+    names.sort_unstable();
+    expected.sort_unstable();
+    assert_eq!(names, expected, "one set of reference vectors per map");
 
     let mut report = Vec::new();
     for (function, cases) in functions {
         let cases = cases.as_array().expect("cases array");
         assert!(cases.len() >= 50, "{function}: only {} cases", cases.len());
+        let map = Map::from_name(function).expect("a map of this name");
         let mut worst = 0.0f64;
         for (k, case) in cases.iter().enumerate() {
-            for (output, got) in evaluate(function, &case["inputs"]) {
-                let expected = &case["outputs"][output];
-                let expected: Vec<f64> = match expected.as_array() {
-                    Some(items) => items.iter().map(|x| x.as_f64().expect("number")).collect(),
-                    None => vec![scalar(expected, output)],
-                };
-                let (err, at) = max_relative_error(&got, &expected, 1e-6);
+            let inputs = concatenated(map.inputs(), &case["inputs"], "input");
+            let expected_all = concatenated(map.outputs(), &case["outputs"], "output");
+            let mut got_all = vec![0.0; map.output_len()];
+            map.evaluate(&inputs, &mut got_all)
+                .expect("lengths of the map");
+            let mut offset = 0;
+            for port in map.outputs() {
+                let range = offset..offset + port.len;
+                offset += port.len;
+                let (got, expected) = (&got_all[range.clone()], &expected_all[range]);
+                let (err, at) = max_relative_error(got, expected, 1e-6);
                 assert!(
                     err <= TOL,
-                    "{function} case {k} output {output}[{at}]: rust {} casadi {} (error {err:e})",
+                    "{function} case {k} output {}[{at}]: rust {} casadi {} (error {err:e})",
+                    port.name,
                     got[at],
                     expected[at]
                 );

@@ -1,6 +1,6 @@
 //! Support for the benchmarks in `benches/`: safe wrappers around the two CasADi C baselines
-//! (compiled by `build.rs`), the benchmark input points (taken from the committed reference
-//! vectors, so the timings cover the maps' real domain), and the check that the three
+//! (compiled by `build.rs` from the C the root package's build derived), the benchmark input
+//! points (taken from that build's reference vectors, so the timings cover the maps' real domain), and the check that the three
 //! implementations of each map agree on those points (so that the benchmarks compare equal work).
 //!
 //! - [`casadi_c`]: CasADi's C code generator on the same derivation as `quadflat::maps`.

@@ -1,5 +1,6 @@
-//! Benchmark input points: the inputs of the committed reference vectors
-//! (`generated/reference_vectors.json`), drawn by the derivation inside the maps' domain (positive
+//! Benchmark input points: the inputs of the reference vectors this build's derivation wrote
+//! (`$QUADFLAT_GENERATED/reference_vectors.json`, set by `build.rs`; reviewed as
+//! `generated/reference_vectors.json`), drawn by the derivation inside the maps' domain (positive
 //! thrust, tilt below 90°), so the timings reflect the real domain rather than one lucky point.
 
 use serde::Deserialize;
@@ -9,7 +10,10 @@ use serde::Deserialize;
 pub const COUNT: usize = 64;
 
 /// The reference vectors, embedded so the benchmarks need no path at run time.
-const REFERENCE_VECTORS: &str = include_str!("../../generated/reference_vectors.json");
+const REFERENCE_VECTORS: &str = include_str!(concat!(
+    env!("QUADFLAT_GENERATED"),
+    "/reference_vectors.json"
+));
 
 /// Input of `flat_to_state` and `flat_to_input`.
 #[derive(Clone, Copy, Debug, Deserialize)]
@@ -87,7 +91,7 @@ impl Points {
     /// A message if the file does not parse or holds fewer than [`COUNT`] cases for some map.
     pub fn load() -> Result<Self, String> {
         let file: ReferenceVectors = serde_json::from_str(REFERENCE_VECTORS)
-            .map_err(|e| format!("generated/reference_vectors.json: {e}"))?;
+            .map_err(|e| format!("reference_vectors.json: {e}"))?;
         let f = file.functions;
         Ok(Self {
             flat_to_state: first_inputs("flat_to_state", f.flat_to_state)?,
@@ -101,7 +105,7 @@ impl Points {
 fn first_inputs<I>(map: &str, cases: Vec<Case<I>>) -> Result<Vec<I>, String> {
     if cases.len() < COUNT {
         return Err(format!(
-            "generated/reference_vectors.json: {map} has {} cases, the benchmarks need {COUNT}",
+            "reference_vectors.json: {map} has {} cases, the benchmarks need {COUNT}",
             cases.len()
         ));
     }

@@ -2,6 +2,7 @@
 //!
 //! Each function becomes a plain `pub fn` of straight-line `let` bindings `t<position>`, one per
 //! live instruction, and an output struct. Math goes through `libm` so the result is `no_std`.
+//! After the functions come the layout constants and the by-name dispatch ([`interface`]).
 
 use std::collections::BTreeMap;
 
@@ -9,6 +10,7 @@ use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
 use crate::error::EmitError;
+use crate::interface;
 use crate::ir::Port;
 use crate::ops::{BinaryOp, CostClass, UnaryOp};
 use crate::validate::{upper_camel_case, Expr, Function, Module, ValueId};
@@ -19,7 +21,9 @@ use crate::validate::{upper_camel_case, Expr, Function, Module, ValueId};
 /// # Errors
 /// [`EmitError::Internal`] if the emitted tokens do not parse as a Rust file (an emitter bug).
 pub fn emit_module(module: &Module, source_path: &str) -> Result<String, EmitError> {
-    let items: TokenStream = module.functions.iter().map(emit_function).collect();
+    let mut items: TokenStream = module.functions.iter().map(emit_function).collect();
+    items.extend(interface::emit_layouts(&module.layouts));
+    items.extend(interface::emit_dispatch(&module.functions));
     let file: syn::File =
         syn::parse2(items).map_err(|error| EmitError::Internal(error.to_string()))?;
     Ok(format!(
@@ -368,7 +372,7 @@ fn components(port: &Port) -> String {
 }
 
 /// IR prose as doc text, with a final full stop.
-fn sentence(text: &str) -> String {
+pub(crate) fn sentence(text: &str) -> String {
     let text = markdown_text(text.trim());
     if text.ends_with('.') {
         text

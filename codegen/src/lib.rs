@@ -4,10 +4,12 @@
 //! [`emit()`] is the whole pipeline: [`ir::parse`] (JSON shape, format, version),
 //! [`validate::validate`] (slots, ports, outputs, constants, op names; conversion to single
 //! assignment) and [`emit::emit_module`] (tokens with `quote`, checked by `syn`, formatted by
-//! `prettyplease`). Identical IR text gives byte-identical Rust.
+//! `prettyplease`; the layout constants and the by-name dispatch come from [`interface`]).
+//! Identical IR text gives byte-identical Rust.
 
 pub mod emit;
 pub mod error;
+pub mod interface;
 pub mod ir;
 pub mod ops;
 pub mod validate;

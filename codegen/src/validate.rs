@@ -43,7 +43,48 @@ pub struct Module {
     pub casadi_version: String,
     pub source_sha256: String,
     pub functions: Vec<Function>,
+    /// The layout of every vector port name, in order of first appearance.
+    pub layouts: Vec<Layout>,
 }
+
+/// The layout of a vector port: the same name has the same components in every function, so it
+/// is emitted once as named index constants (`codegen/IR.md`, "Layouts").
+#[derive(Clone, Debug, PartialEq)]
+pub struct Layout {
+    pub name: String,
+    /// The doc of the first port with this name.
+    pub doc: String,
+    pub components: Vec<String>,
+    /// The derivative chains, if the components are a sequence of them (see [`chains`]).
+    pub chains: Option<Vec<Chain>>,
+}
+
+/// A run `a, a_d1, …, a_d(len−1)` of consecutive components: a quantity and its derivatives.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Chain {
+    pub name: String,
+    pub start: usize,
+    pub len: usize,
+}
+
+/// Names the emitted layout modules define besides the component constants.
+pub const LAYOUT_ITEMS: [&str; 5] = ["len", "names", "chains", "chain_start", "chain_len"];
+
+/// Local variables of the emitted `Map::evaluate`, which no input may be named.
+const DISPATCH_LOCALS: [&str; 9] = [
+    "rest",
+    "result",
+    "slot",
+    "inputs",
+    "outputs",
+    "input_error",
+    "output_error",
+    "expected",
+    "got",
+];
+
+/// Names of the emitted dispatch items, which no function's output struct may take.
+pub const DISPATCH_ITEMS: [&str; 3] = ["Map", "Port", "LengthError"];
 
 /// Checks every function of `file` (see `codegen/IR.md` for the rules).
 ///
@@ -63,13 +104,94 @@ pub fn validate(file: IrFile) -> Result<Module, EmitError> {
                 message: format!("name clashes with function `{}`", other.name),
             });
         }
+        if DISPATCH_ITEMS.contains(&struct_name.as_str()) {
+            return Err(EmitError::Signature {
+                function: function.name,
+                message: format!("output struct `{struct_name}` clashes with the dispatch API"),
+            });
+        }
         functions.push(function);
     }
+    let layouts = layouts(&functions)?;
     Ok(Module {
         casadi_version: file.casadi_version,
         source_sha256: file.source_sha256,
         functions,
+        layouts,
     })
+}
+
+/// One [`Layout`] per vector port name; an error if two ports of one name differ in components.
+fn layouts(functions: &[Function]) -> Result<Vec<Layout>, EmitError> {
+    let mut layouts: Vec<Layout> = Vec::new();
+    for function in functions {
+        for port in function.inputs.iter().chain(&function.outputs) {
+            if port.size == 1 {
+                continue;
+            }
+            let error = |message: String| EmitError::Signature {
+                function: function.name.clone(),
+                message: format!("port `{}`: {message}", port.name),
+            };
+            if let Some(known) = layouts.iter().find(|layout| layout.name == port.name) {
+                if known.components != port.components {
+                    return Err(error(
+                        "components differ from another port of this name".into(),
+                    ));
+                }
+                continue;
+            }
+            for (index, component) in port.components.iter().enumerate() {
+                check_identifier(component).map_err(|m| error(format!("component {m}")))?;
+                if LAYOUT_ITEMS.contains(&component.as_str()) {
+                    return Err(error(format!(
+                        "component `{component}` clashes with the layout constant `{}`",
+                        component.to_ascii_uppercase()
+                    )));
+                }
+                if port.components[..index].contains(component) {
+                    return Err(error(format!("duplicate component `{component}`")));
+                }
+            }
+            layouts.push(Layout {
+                name: port.name.clone(),
+                doc: port.doc.clone(),
+                components: port.components.clone(),
+                chains: chains(&port.components),
+            });
+        }
+    }
+    Ok(layouts)
+}
+
+/// The derivative chains of `components`, if it is a sequence of runs `a, a_d1, …, a_dn` of
+/// distinct quantities `a`, at least one of them with a derivative; `None` otherwise.
+#[must_use]
+pub fn chains(components: &[String]) -> Option<Vec<Chain>> {
+    let mut chains: Vec<Chain> = Vec::new();
+    for (index, component) in components.iter().enumerate() {
+        let (base, order) = match component.rsplit_once("_d") {
+            Some((base, digits))
+                if !digits.is_empty() && digits.chars().all(|c| c.is_ascii_digit()) =>
+            {
+                (base, digits.parse::<usize>().ok()?)
+            }
+            _ => (component.as_str(), 0),
+        };
+        let extends = |chain: &Chain| order > 0 && chain.name == base && chain.len == order;
+        if let Some(chain) = chains.last_mut().filter(|chain| extends(chain)) {
+            chain.len += 1;
+        } else if order == 0 && !chains.iter().any(|chain| chain.name == base) {
+            chains.push(Chain {
+                name: base.to_string(),
+                start: index,
+                len: 1,
+            });
+        } else {
+            return None;
+        }
+    }
+    chains.iter().any(|chain| chain.len > 1).then_some(chains)
 }
 
 /// `flat_to_state` → `FlatToState`.
@@ -349,6 +471,9 @@ fn check_port(port: &Port, is_input: bool) -> Result<(), String> {
     if is_input && is_temporary_name(&port.name) {
         return Err("clashes with the temporaries `t0`, `t1`, ...".into());
     }
+    if is_input && DISPATCH_LOCALS.contains(&port.name.as_str()) {
+        return Err("clashes with a local variable of `Map::evaluate`".into());
+    }
     if port.size == 0 {
         return Err("size 0".into());
     }
@@ -401,5 +526,32 @@ mod tests {
         assert!(is_temporary_name("t12"));
         assert!(!is_temporary_name("t"));
         assert!(!is_temporary_name("theta"));
+    }
+
+    fn names(text: &str) -> Vec<String> {
+        text.split_whitespace().map(String::from).collect()
+    }
+
+    #[test]
+    fn chains_of_the_contract_layouts() {
+        let jet = chains(&names("x x_d1 x_d2 y y_d1 y_d2 psi psi_d1")).unwrap();
+        let summary: Vec<(&str, usize, usize)> = jet
+            .iter()
+            .map(|c| (c.name.as_str(), c.start, c.len))
+            .collect();
+        assert_eq!(summary, [("x", 0, 3), ("y", 3, 3), ("psi", 6, 2)]);
+        // A chain needs order 0 first and consecutive orders, one run per quantity, and one
+        // derivative somewhere.
+        for not_chained in [
+            "x y z phi x_d1 y_d1",
+            "x_d4 y_d4",
+            "x x_d2",
+            "x x_d1 y x_d2",
+            "x x_d1 x",
+            "m g ixx",
+            "q_d0",
+        ] {
+            assert_eq!(chains(&names(not_chained)), None, "{not_chained}");
+        }
     }
 }

@@ -2,6 +2,7 @@
 //! law (Eq. 7) on the feedback (Fig. 2) or feedforward (Fig. 3) state, dynamic extension,
 //! optional allocation.
 use quadflat::maps;
+use quadflat::maps::layout::{chi, jet, z};
 
 use crate::allocation::allocate;
 use crate::config::{ControllerConfig, DerivativeSource, Linearization, PositionLaw};
@@ -49,18 +50,8 @@ struct Estimators {
 
 impl Estimators {
     /// Sliding vectors, Eq. (9), from the current estimates and the reference.
-    fn sliding(&self, jet: &[f64; 18]) -> [[f64; 4]; 4] {
-        let mut s = [[0.0; 4]; 4];
-        for c in 0..3 {
-            let e = self.channels[c].estimates();
-            for k in 0..4 {
-                s[c][k] = e[k] - jet[5 * c + k];
-            }
-        }
-        let e = self.channels[3].estimates();
-        s[3][0] = wrap_angle(e[0] - jet[15]);
-        s[3][1] = e[1] - jet[16];
-        s
+    fn sliding(&self, reference: &[f64; 18]) -> [[f64; 4]; 4] {
+        sliding(reference, |c, k| self.channels[c].estimates()[k])
     }
 }
 
@@ -97,29 +88,41 @@ fn wrap_angle(a: f64) -> f64 {
     }
 }
 
-/// z* from the reference jet: the flat-output derivatives below the highest (Eq. 8 layout).
-fn reference_z(jet: &[f64; 18]) -> [f64; 14] {
-    let mut z = [0.0; 14];
-    for c in 0..3 {
-        z[4 * c..4 * c + 4].copy_from_slice(&jet[5 * c..5 * c + 4]);
+/// Sliding vectors, Eq. (9): `estimate(c, k)` (derivative k of flat output c = x, y, z, ψ, for
+/// k below the order of the chain's z) minus the reference; the yaw error wrapped.
+fn sliding(reference: &[f64; 18], estimate: impl Fn(usize, usize) -> f64) -> [[f64; 4]; 4] {
+    let mut s = [[0.0; 4]; 4];
+    for c in 0..4 {
+        for k in 0..z::CHAIN_LEN[c] {
+            s[c][k] = estimate(c, k) - reference[jet::CHAIN_START[c] + k];
+        }
     }
-    z[12] = jet[15];
-    z[13] = jet[16];
-    z
+    s[3][0] = wrap_angle(s[3][0]);
+    s
+}
+
+/// z* from the reference jet: the flat-output derivatives below the highest (Eq. 8 layout).
+fn reference_z(reference: &[f64; 18]) -> [f64; 14] {
+    let mut out = [0.0; z::LEN];
+    for c in 0..4 {
+        let (from, to, len) = (jet::CHAIN_START[c], z::CHAIN_START[c], z::CHAIN_LEN[c]);
+        out[to..to + len].copy_from_slice(&reference[from..from + len]);
+    }
+    out
 }
 
 /// Sliding vectors, Eq. (9), from a flat-state estimate z (layout of Eq. 8) and the reference.
-fn sliding_from_z(z: &[f64; 14], jet: &[f64; 18]) -> [[f64; 4]; 4] {
-    let mut s = [[0.0; 4]; 4];
-    for c in 0..3 {
-        for k in 0..4 {
-            s[c][k] = z[4 * c + k] - jet[5 * c + k];
-        }
-    }
-    s[3][0] = wrap_angle(z[12] - jet[15]);
-    s[3][1] = z[13] - jet[16];
-    s
+fn sliding_from_z(flat: &[f64; 14], reference: &[f64; 18]) -> [[f64; 4]; 4] {
+    sliding(reference, |c, k| flat[z::CHAIN_START[c] + k])
 }
+
+/// v* = [x⁗* y⁗* z⁗* ψ̈*]: the highest derivative of each chain of the reference jet.
+fn highest_derivatives(reference: &[f64; 18]) -> [f64; 4] {
+    core::array::from_fn(|c| reference[jet::CHAIN_START[c] + jet::CHAIN_LEN[c] - 1])
+}
+
+/// Measured position x, y, z in χ, by channel.
+const POSITION: [usize; 3] = [chi::X, chi::Y, chi::Z];
 
 impl Controller {
     /// Validate the configuration and build the laws; call [`Controller::reset`] before stepping.
@@ -179,26 +182,28 @@ impl Controller {
         let estimators = match &self.config.derivative_source {
             DerivativeSource::Model => None,
             DerivativeSource::Differentiator(d) => {
-                let z = maps::state_to_flat(chi, extension.xi, extension.xi_dot, &self.params).z;
-                finite("initial estimate", &z)?;
+                let flat = maps::state_to_flat(chi, extension.xi, extension.xi_dot, &self.params).z;
+                finite("initial estimate", &flat)?;
                 let ts = self.config.sample_time;
-                let mut channels = [Differentiator::new(d.position_order, d.lipschitz[0], ts); 4];
-                for c in 0..3 {
-                    channels[c] = Differentiator::new(d.position_order, d.lipschitz[c], ts);
+                let v_star = highest_derivatives(reference);
+                let channels = core::array::from_fn(|c| {
+                    let order = if c < 3 { d.position_order } else { d.yaw_order };
+                    let mut channel = Differentiator::new(order, d.lipschitz[c], ts);
+                    // z's derivatives of the chain, then the reference's highest one, then 0.
+                    let (start, len) = (z::CHAIN_START[c], z::CHAIN_LEN[c]);
                     let mut init = [0.0; MAX_ORDER + 1];
-                    init[..4].copy_from_slice(&z[4 * c..4 * c + 4]);
-                    init[4] = reference[5 * c + 4];
-                    channels[c].set(&init);
-                }
-                channels[3] = Differentiator::new(d.yaw_order, d.lipschitz[3], ts);
-                let mut init = [0.0; MAX_ORDER + 1];
-                init[0] = chi[5];
-                init[1] = z[13];
-                init[2] = reference[17];
-                channels[3].set(&init);
+                    init[..len].copy_from_slice(&flat[start..start + len]);
+                    init[len] = v_star[c];
+                    if c == 3 {
+                        // The measured yaw itself (z's ψ is the same value).
+                        init[0] = chi[chi::PSI];
+                    }
+                    channel.set(&init);
+                    channel
+                });
                 Some(Estimators {
                     channels,
-                    yaw_unwrapped: chi[5],
+                    yaw_unwrapped: chi[chi::PSI],
                 })
             }
         };
@@ -248,7 +253,7 @@ impl Controller {
         if !feedback {
             d.z = reference_z(reference);
         }
-        let v_star = [reference[4], reference[9], reference[14], reference[17]];
+        let v_star = highest_derivatives(reference);
         for i in 0..4 {
             d.v[i] = v_star[i] + self.laws[i].control(&d.sliding[i]);
         }
@@ -274,10 +279,10 @@ impl Controller {
         if let Some(memory) = &mut self.memory {
             memory.extension = ext.advanced(law.xi_ddot, ts);
             if let Some(est) = &mut memory.estimators {
-                for c in 0..3 {
-                    est.channels[c].update(chi[c]);
+                for (channel, index) in est.channels.iter_mut().zip(POSITION) {
+                    channel.update(chi[index]);
                 }
-                est.yaw_unwrapped += wrap_angle(chi[5] - est.yaw_unwrapped);
+                est.yaw_unwrapped += wrap_angle(chi[chi::PSI] - est.yaw_unwrapped);
                 est.channels[3].update(est.yaw_unwrapped);
             }
         }

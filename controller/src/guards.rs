@@ -4,6 +4,7 @@
 use core::fmt;
 
 use crate::config::{GuardConfig, Params};
+use quadflat::maps::layout::{chi, jet};
 
 /// What a domain error is about.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -132,9 +133,9 @@ impl Guards {
         }
     }
 
-    /// The measured attitude (χ[3] = φ, χ[4] = θ) and the extension's thrust ξ.
+    /// The measured attitude (roll φ, pitch θ of χ) and the extension's thrust ξ.
     pub fn state(&self, chi: &[f64; 12], xi: f64) -> Result<(), ControlError> {
-        for (tilt, angle) in [(Tilt::Roll, chi[3]), (Tilt::Pitch, chi[4])] {
+        for (tilt, angle) in [(Tilt::Roll, chi[chi::PHI]), (Tilt::Pitch, chi[chi::THETA])] {
             if libm::fabs(angle) >= self.limits.max_tilt {
                 return Err(self.tilt_error(Subject::State, tilt, angle));
             }
@@ -152,7 +153,11 @@ impl Guards {
     /// both conditions (`|h2| < tan(φmax) α3 ≤ tan(φmax) √(α3² + h1²)`): this cone test accepts
     /// without ψ's sine and cosine; only a reference tilted beyond φmax in total needs the split.
     pub fn reference(&self, jet: &[f64; 18]) -> Result<(), ControlError> {
-        let alpha = [jet[2], jet[7], jet[12] + self.gravity];
+        let alpha = [
+            jet[jet::X_D2],
+            jet[jet::Y_D2],
+            jet[jet::Z_D2] + self.gravity,
+        ];
         let horizontal = alpha[0] * alpha[0] + alpha[1] * alpha[1];
         let vertical_squared = alpha[2] * alpha[2];
         let norm = libm::sqrt(horizontal + vertical_squared);
@@ -160,7 +165,7 @@ impl Guards {
         if alpha[2] > 0.0 && horizontal < self.tan_max_tilt_squared * vertical_squared {
             return Ok(());
         }
-        let (s, c) = libm::sincos(jet[15]);
+        let (s, c) = libm::sincos(jet[jet::PSI]);
         let h1 = s * alpha[0] - c * alpha[1];
         let h2 = c * alpha[0] + s * alpha[1];
         if !(alpha[2] > 0.0 && libm::fabs(h1) < self.tan_max_tilt * alpha[2]) {
@@ -208,27 +213,26 @@ mod tests {
                         a * tilt.sin() * delta.sin(),
                         a * tilt.cos(),
                     ];
-                    let mut jet = [0.0; 18];
-                    jet[2] = alpha[0];
-                    jet[7] = alpha[1];
-                    jet[12] = alpha[2] - g;
-                    jet[15] = psi;
+                    let mut jet = [0.0; jet::LEN];
+                    jet[jet::X_D2] = alpha[0];
+                    jet[jet::Y_D2] = alpha[1];
+                    jet[jet::Z_D2] = alpha[2] - g;
+                    jet[jet::PSI] = psi;
                     let chi = flat_to_state(&jet, &params).chi;
-                    let margin = [chi[3], chi[4]]
+                    let (phi, theta) = (chi[chi::PHI], chi[chi::THETA]);
+                    let margin = [phi, theta]
                         .map(|angle| (angle.abs() - config.max_tilt).abs())
                         .into_iter()
                         .fold(f64::INFINITY, f64::min);
                     if margin < 1e-9 {
                         continue;
                     }
-                    let inside = chi[3].abs() < config.max_tilt && chi[4].abs() < config.max_tilt;
+                    let inside = phi.abs() < config.max_tilt && theta.abs() < config.max_tilt;
                     let verdict = guards.reference(&jet);
                     assert_eq!(
                         verdict.is_ok(),
                         inside,
-                        "ψ {psi}, δ {delta}, tilt {tilt_deg}°: φ {}, θ {}, {verdict:?}",
-                        chi[3],
-                        chi[4]
+                        "ψ {psi}, δ {delta}, tilt {tilt_deg}°: φ {phi}, θ {theta}, {verdict:?}"
                     );
                     checked[usize::from(inside)] += 1;
                 }
