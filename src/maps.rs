@@ -57,3 +57,47 @@ mod generated {
 }
 
 pub use generated::*;
+
+/// The Brunovsky state z and the virtual input v that a flat-output jet determines (Eq. 7–8):
+/// per flat output x, y, z, ψ, the derivatives below the highest (z) and the highest (v).
+#[must_use]
+pub fn split_jet(jet: &[f64; layout::jet::LEN]) -> ([f64; layout::z::LEN], [f64; layout::v::LEN]) {
+    let mut z = [0.0; layout::z::LEN];
+    let mut v = [0.0; layout::v::LEN];
+    for c in 0..layout::z::CHAINS.len() {
+        let (from, to, len) = (
+            layout::jet::CHAIN_START[c],
+            layout::z::CHAIN_START[c],
+            layout::z::CHAIN_LEN[c],
+        );
+        z[to..to + len].copy_from_slice(&jet[from..from + len]);
+        v[c] = jet[from + len];
+    }
+    (z, v)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::layout::{jet, v, z};
+
+    /// z and v take every jet component once, by name: z the chains without their last entry,
+    /// v the last entries (what the layouts' names say, checked here against `split_jet`).
+    #[test]
+    fn split_jet_moves_each_component_by_name() {
+        let input: [f64; jet::LEN] = core::array::from_fn(|i| i as f64);
+        let (flat, virtual_input) = super::split_jet(&input);
+        for (k, name) in z::NAMES.iter().enumerate() {
+            let at = jet::NAMES.iter().position(|n| n == name).unwrap();
+            assert_eq!(flat[k], input[at], "{name}");
+        }
+        for (k, name) in v::NAMES.iter().enumerate() {
+            let at = jet::NAMES.iter().position(|n| n == name).unwrap();
+            assert_eq!(virtual_input[k], input[at], "{name}");
+        }
+        assert_eq!(z::LEN + v::LEN, jet::LEN);
+        assert_eq!(
+            (z::CHAINS, jet::CHAINS),
+            (jet::CHAINS, ["x", "y", "z", "psi"])
+        );
+    }
+}

@@ -17,7 +17,12 @@ use every_op::{every_op, layout, LengthError, Map};
 const TRANSCENDENTAL_SLACK: f64 = 4.0 * f64::EPSILON;
 
 fn close(actual: f64, expected: f64) -> bool {
-    actual == expected || (actual - expected).abs() <= TRANSCENDENTAL_SLACK * expected.abs()
+    approx::relative_eq!(
+        actual,
+        expected,
+        epsilon = 0.0,
+        max_relative = TRANSCENDENTAL_SLACK
+    )
 }
 
 #[test]

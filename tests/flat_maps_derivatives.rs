@@ -10,7 +10,8 @@
 
 mod support;
 
-use quadflat::maps::{flat_to_input, flat_to_state, linearizing_law, state_to_flat};
+use quadflat::maps::layout::{chi, jet, params as p};
+use quadflat::maps::{flat_to_input, flat_to_state, linearizing_law, split_jet, state_to_flat};
 use quadflat::model::{state_derivative, Params};
 use support::{central_difference, max_relative_error, sample_times, trajectories, PARAMS};
 
@@ -45,9 +46,9 @@ fn report(test: &str, worst: f64) {
 
 fn params() -> Params {
     Params {
-        mass: PARAMS[0],
-        gravity: PARAMS[1],
-        inertia: [PARAMS[2], PARAMS[3], PARAMS[4]],
+        mass: PARAMS[p::M],
+        gravity: PARAMS[p::G],
+        inertia: [PARAMS[p::IXX], PARAMS[p::IYY], PARAMS[p::IZZ]],
     }
 }
 
@@ -90,13 +91,13 @@ fn thrust_rate_and_acceleration_match_differences_of_thrust() {
 #[test]
 fn body_acceleration_implied_by_u2_matches_differences_of_rates() {
     let mut worst = 0.0f64;
-    let [_, _, ixx, iyy, izz] = PARAMS;
+    let [ixx, iyy, izz] = params().inertia;
     for traj in trajectories() {
         for t in sample_times() {
             let jet = traj.jet(t);
             let chi = flat_to_state(&jet, &PARAMS).chi;
             let u2 = flat_to_input(&jet, &PARAMS).u2;
-            let [p, q, r] = [chi[9], chi[10], chi[11]];
+            let [p, q, r] = [chi[chi::P], chi[chi::Q], chi[chi::R]];
             let implied = [
                 (u2[0] - (izz - iyy) * q * r) / ixx,
                 (u2[1] - (ixx - izz) * r * p) / iyy,
@@ -105,7 +106,7 @@ fn body_acceleration_implied_by_u2_matches_differences_of_rates() {
             let differenced = central_difference(
                 |s| {
                     let chi = flat_to_state(&traj.jet(s), &PARAMS).chi;
-                    [chi[9], chi[10], chi[11]]
+                    [chi[chi::P], chi[chi::Q], chi[chi::R]]
                 },
                 t,
                 H,
@@ -172,10 +173,7 @@ fn state_to_flat_inverts_flat_to_state() {
             let chi = flat_to_state(&jet, &PARAMS).chi;
             let input = flat_to_input(&jet, &PARAMS);
             let z = state_to_flat(&chi, input.u1, input.u1_dot, &PARAMS).z;
-            let expected: Vec<f64> = (0..3)
-                .flat_map(|axis| jet[5 * axis..5 * axis + 4].to_vec())
-                .chain([jet[15], jet[16]])
-                .collect();
+            let (expected, _) = split_jet(&jet);
             worst = worst.max(assert_close(
                 "z",
                 &traj.name(),
@@ -198,13 +196,7 @@ fn linearizing_law_equals_input_map_on_matching_jets() {
     for traj in trajectories() {
         for t in sample_times() {
             let jet = traj.jet(t);
-            let mut z = [0.0; 14];
-            for axis in 0..3 {
-                z[4 * axis..4 * axis + 4].copy_from_slice(&jet[5 * axis..5 * axis + 4]);
-            }
-            z[12] = jet[15];
-            z[13] = jet[16];
-            let v = [jet[4], jet[9], jet[14], jet[17]];
+            let (z, v) = split_jet(&jet);
             let law = linearizing_law(&z, &v, &PARAMS);
             let input = flat_to_input(&jet, &PARAMS);
             worst = worst.max(assert_close(
@@ -235,13 +227,13 @@ fn linearizing_law_equals_input_map_on_matching_jets() {
 #[test]
 fn thrust_acceleration_equals_papers_closed_form() {
     let mut worst = 0.0f64;
-    let [m, g, ..] = PARAMS;
+    let (m, g) = (PARAMS[p::M], PARAMS[p::G]);
     for traj in trajectories() {
         for t in sample_times() {
             let jet = traj.jet(t);
-            let alpha = [jet[2], jet[7], jet[12] + g];
-            let beta = [jet[3], jet[8], jet[13]];
-            let gamma = [jet[4], jet[9], jet[14]];
+            let alpha = [jet[jet::X_D2], jet[jet::Y_D2], jet[jet::Z_D2] + g];
+            let beta = [jet[jet::X_D3], jet[jet::Y_D3], jet[jet::Z_D3]];
+            let gamma = [jet[jet::X_D4], jet[jet::Y_D4], jet[jet::Z_D4]];
             let dot = |a: &[f64; 3], b: &[f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
             let aa = dot(&alpha, &alpha);
             let ab = dot(&alpha, &beta);
@@ -271,11 +263,15 @@ fn trajectories_exercise_every_term() {
         let chi = flat_to_state(&jet, &PARAMS).chi;
         assert!(input.u1_dot.abs() > 1e-3, "{}: u1_dot ≈ 0", traj.name());
         assert!(input.u1_ddot.abs() > 1e-3, "{}: u1_ddot ≈ 0", traj.name());
-        let rate = chi[9..12].iter().map(|w| w * w).sum::<f64>().sqrt();
+        let rate = chi[chi::P..=chi::R]
+            .iter()
+            .map(|w| w * w)
+            .sum::<f64>()
+            .sqrt();
         assert!(rate > 1e-2, "{}: body rates ≈ 0", traj.name());
         let torque = input.u2.iter().map(|u| u * u).sum::<f64>().sqrt();
         assert!(torque > 1e-5, "{}: torques ≈ 0", traj.name());
-        let tilt = chi[3].abs().max(chi[4].abs());
+        let tilt = chi[chi::PHI].abs().max(chi[chi::THETA].abs());
         assert!(
             tilt < 80f64.to_radians(),
             "{}: tilt {tilt} outside the domain",

@@ -94,7 +94,7 @@ mod tests {
 
     fn close(a: f64, b: f64) -> bool {
         // Rounding of a handful of operations on O(1) N values.
-        (a - b).abs() < 1e-12
+        approx::abs_diff_eq!(a, b, epsilon = 1e-12)
     }
 
     #[test]

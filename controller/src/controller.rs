@@ -101,24 +101,9 @@ fn sliding(reference: &[f64; 18], estimate: impl Fn(usize, usize) -> f64) -> [[f
     s
 }
 
-/// z* from the reference jet: the flat-output derivatives below the highest (Eq. 8 layout).
-fn reference_z(reference: &[f64; 18]) -> [f64; 14] {
-    let mut out = [0.0; z::LEN];
-    for c in 0..4 {
-        let (from, to, len) = (jet::CHAIN_START[c], z::CHAIN_START[c], z::CHAIN_LEN[c]);
-        out[to..to + len].copy_from_slice(&reference[from..from + len]);
-    }
-    out
-}
-
 /// Sliding vectors, Eq. (9), from a flat-state estimate z (layout of Eq. 8) and the reference.
 fn sliding_from_z(flat: &[f64; 14], reference: &[f64; 18]) -> [[f64; 4]; 4] {
     sliding(reference, |c, k| flat[z::CHAIN_START[c] + k])
-}
-
-/// v* = [x⁗* y⁗* z⁗* ψ̈*]: the highest derivative of each chain of the reference jet.
-fn highest_derivatives(reference: &[f64; 18]) -> [f64; 4] {
-    core::array::from_fn(|c| reference[jet::CHAIN_START[c] + jet::CHAIN_LEN[c] - 1])
 }
 
 /// Measured position x, y, z in χ, by channel.
@@ -185,7 +170,7 @@ impl Controller {
                 let flat = maps::state_to_flat(chi, extension.xi, extension.xi_dot, &self.params).z;
                 finite("initial estimate", &flat)?;
                 let ts = self.config.sample_time;
-                let v_star = highest_derivatives(reference);
+                let (_, v_star) = maps::split_jet(reference);
                 let channels = core::array::from_fn(|c| {
                     let order = if c < 3 { d.position_order } else { d.yaw_order };
                     let mut channel = Differentiator::new(order, d.lipschitz[c], ts);
@@ -250,17 +235,21 @@ impl Controller {
             Some(est) => est.sliding(reference),
             None => sliding_from_z(&d.z, reference),
         };
+        // Finite inputs far apart (|χ − jet*| beyond 1e308) overflow here.
+        finite("sliding variable", d.sliding.as_flattened())?;
+        // z* and v* = [x⁗* y⁗* z⁗* ψ̈*] of the reference jet.
+        let (z_star, v_star) = maps::split_jet(reference);
         if !feedback {
-            d.z = reference_z(reference);
+            d.z = z_star;
         }
-        let v_star = highest_derivatives(reference);
         for i in 0..4 {
             d.v[i] = v_star[i] + self.laws[i].control(&d.sliding[i]);
         }
         let law = maps::linearizing_law(&d.z, &d.v, &self.params);
         d.xi_ddot = law.xi_ddot;
         let (u1, u2) = (ext.xi, law.u2);
-        finite("command", &[law.xi_ddot, u2[0], u2[1], u2[2]])?;
+        // ξ too: advanced by a huge but finite ξ̈, it may have overflowed.
+        finite("command", &[u1, law.xi_ddot, u2[0], u2[1], u2[2]])?;
         let (u1, u2, rotor_thrusts, saturated) = match &self.config.allocation {
             None => (u1, u2, None, false),
             Some(a) => {

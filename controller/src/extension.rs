@@ -35,7 +35,7 @@ mod tests {
         for _ in 0..7 {
             e = e.advanced(-4.0, 0.1);
         }
-        assert!((e.xi - 3.12).abs() < 1e-14, "{e:?}");
-        assert!((e.xi_dot - 0.2).abs() < 1e-14, "{e:?}");
+        approx::assert_abs_diff_eq!(e.xi, 3.12, epsilon = 1e-14);
+        approx::assert_abs_diff_eq!(e.xi_dot, 0.2, epsilon = 1e-14);
     }
 }

@@ -30,7 +30,7 @@ pub enum ControlError {
     /// [`crate::Controller::step`] before a successful [`crate::Controller::reset`].
     NotReset,
     /// A non-finite input (`"t"`, `"state"`, `"reference"`) or result (`"command"`,
-    /// `"initial estimate"`).
+    /// `"initial estimate"`, `"flat state"`, `"sliding variable"`).
     NonFinite { what: &'static str },
     /// Thrust at or below `guards.min_thrust` [N].
     ThrustNotPositive {

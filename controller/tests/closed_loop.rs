@@ -8,57 +8,18 @@ use quad_controller::{
     Controller, ControllerConfig, DerivativeSource, DifferentiatorConfig, Linearization,
     PositionLaw,
 };
-use quadflat::{maps, model};
+use quadflat::maps::{self, layout::chi, layout::jet};
+use quadflat::testing::rk4_model;
+use quadflat::trajectory::Helix;
 
-const RADIUS: f64 = 5.0;
-const OMEGA: f64 = 0.4 * core::f64::consts::PI;
-const CLIMB: f64 = 0.2;
-
-/// Helix x = R cos ωt, y = R sin ωt, z = 1 + 0.2 t, ψ = ωt, as the 18-entry jet.
-fn helix(t: f64) -> [f64; 18] {
-    let (s, c) = (OMEGA * t).sin_cos();
-    let (r, w) = (RADIUS, OMEGA);
-    [
-        r * c,
-        -r * w * s,
-        -r * w * w * c,
-        r * w * w * w * s,
-        r * w * w * w * w * c,
-        r * s,
-        r * w * c,
-        -r * w * w * s,
-        -r * w * w * w * c,
-        r * w * w * w * w * s,
-        1.0 + CLIMB * t,
-        CLIMB,
-        0.0,
-        0.0,
-        0.0,
-        w * t,
-        w,
-        0.0,
-    ]
-}
-
-fn rk4(chi: &[f64; 12], u1: f64, u2: &[f64; 3], h: f64, p: &model::Params) -> [f64; 12] {
-    let f = |x: &[f64; 12]| model::state_derivative(x, u1, u2, p);
-    let add = |x: &[f64; 12], k: &[f64; 12], a: f64| {
-        let mut y = *x;
-        for i in 0..12 {
-            y[i] += a * k[i];
-        }
-        y
-    };
-    let k1 = f(chi);
-    let k2 = f(&add(chi, &k1, 0.5 * h));
-    let k3 = f(&add(chi, &k2, 0.5 * h));
-    let k4 = f(&add(chi, &k3, h));
-    let mut out = *chi;
-    for i in 0..12 {
-        out[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-    }
-    out
-}
+/// Helix x = R cos ωt, y = R sin ωt, z = 1 + 0.2 t, ψ = ωt (R = 5 m, ω = 0.4π rad/s), from
+/// t = 0.
+const HELIX: Helix = Helix {
+    start_time: 0.0,
+    altitude: 1.0,
+    yaw: 0.0,
+    ..Helix::PAPER
+};
 
 struct Outcome {
     /// sup over the run of the position error norm [m].
@@ -73,12 +34,12 @@ struct Outcome {
 fn simulate(config: ControllerConfig, offset: [f64; 3], duration: f64) -> Outcome {
     let p = config.nominal;
     let ts = config.sample_time;
-    let mut chi = maps::flat_to_state(&helix(0.0), &p.to_array()).chi;
-    for i in 0..3 {
-        chi[i] += offset[i];
+    let mut state = maps::flat_to_state(&HELIX.jet(0.0), &p.to_array()).chi;
+    for (index, offset) in [chi::X, chi::Y, chi::Z].into_iter().zip(offset) {
+        state[index] += offset;
     }
     let mut ctl = Controller::new(config).expect("valid configuration");
-    ctl.reset(0.0, &chi, &helix(0.0))
+    ctl.reset(0.0, &state, &HELIX.jet(0.0))
         .expect("reset on the reference");
     let steps = (duration / ts).round() as usize;
     let mut out = Outcome {
@@ -88,21 +49,24 @@ fn simulate(config: ControllerConfig, offset: [f64; 3], duration: f64) -> Outcom
     };
     for n in 0..steps {
         let t = n as f64 * ts;
-        let r = helix(t);
-        let e =
-            ((chi[0] - r[0]).powi(2) + (chi[1] - r[5]).powi(2) + (chi[2] - r[10]).powi(2)).sqrt();
+        let r = HELIX.jet(t);
+        let e = [(chi::X, jet::X), (chi::Y, jet::Y), (chi::Z, jet::Z)]
+            .map(|(measured, wanted)| (state[measured] - r[wanted]).powi(2))
+            .iter()
+            .sum::<f64>()
+            .sqrt();
         out.sup_error = out.sup_error.max(e);
         if t >= duration - 1.0 {
             out.final_error = out.final_error.max(e);
         }
-        let cmd = match ctl.step(t, &chi, &r) {
+        let cmd = match ctl.step(t, &state, &r) {
             Ok(cmd) => cmd,
             Err(err) => {
                 out.failure = Some(format!("t = {t}: {err}"));
                 return out;
             }
         };
-        chi = rk4(&chi, cmd.u1, &cmd.u2, ts, &p);
+        state = rk4_model(&state, cmd.u1, &cmd.u2, ts, &p);
     }
     out
 }

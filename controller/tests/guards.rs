@@ -4,14 +4,15 @@ use quad_controller::{
     ControlError, Controller, ControllerConfig, DerivativeSource, DifferentiatorConfig,
     Linearization, Subject, Tilt,
 };
-use quadflat::{maps, model::Params};
+use quadflat::maps::{self, layout::chi, layout::jet};
+use quadflat::model::Params;
 
 /// Hover at (0, 0, 1), ψ = 0.3: a reference jet well inside the domain.
 fn hover() -> [f64; 18] {
-    let mut jet = [0.0; 18];
-    jet[10] = 1.0;
-    jet[15] = 0.3;
-    jet
+    let mut reference = [0.0; jet::LEN];
+    reference[jet::Z] = 1.0;
+    reference[jet::PSI] = 0.3;
+    reference
 }
 
 fn controllers() -> Vec<Controller> {
@@ -51,7 +52,7 @@ fn hover_gives_the_hover_command() {
     // Independent expectation: on a hover reference at the hover state, u1 = m g and u2 = 0.
     for mut ctl in controllers() {
         let cmd = ctl.step(0.0, &hover_state(), &hover()).expect("in domain");
-        assert!((cmd.u1 - 0.5 * 9.81).abs() < 1e-12, "{cmd:?}");
+        approx::assert_abs_diff_eq!(cmd.u1, 0.5 * 9.81, epsilon = 1e-12);
         assert!(cmd.u2.iter().all(|u| u.abs() < 1e-9), "{cmd:?}");
     }
 }
@@ -60,7 +61,7 @@ fn hover_gives_the_hover_command() {
 fn free_fall_reference_is_rejected() {
     // ẍ = ÿ = 0, z̈ = −g: zero thrust, outside the maps' domain (φ, θ undefined).
     let mut jet = hover();
-    jet[12] = -9.81;
+    jet[jet::Z_D2] = -9.81;
     for mut ctl in controllers() {
         let before = ctl.clone();
         let err = ctl.step(0.0, &hover_state(), &jet).unwrap_err();
@@ -86,10 +87,10 @@ fn free_fall_reference_is_rejected() {
 fn tilted_reference_is_rejected() {
     // Horizontal acceleration 20 g along the heading's y axis with z̈ = 0: roll ≈ 87° > 85°.
     let mut jet = hover();
-    let (s, c) = jet[15].sin_cos();
+    let (s, c) = jet[jet::PSI].sin_cos();
     let a = 20.0 * 9.81;
-    jet[2] = -s * a; // h1 = sψ ẍ − cψ ÿ = −a ⇒ φ = atan2(−a, g) ≈ −87.1°
-    jet[7] = c * a;
+    jet[jet::X_D2] = -s * a; // h1 = sψ ẍ − cψ ÿ = −a ⇒ φ = atan2(−a, g) ≈ −87.1°
+    jet[jet::Y_D2] = c * a;
     for mut ctl in controllers() {
         let err = ctl.step(0.0, &hover_state(), &jet).unwrap_err();
         match err {
@@ -99,15 +100,15 @@ fn tilted_reference_is_rejected() {
                 angle,
                 ..
             } => {
-                assert!((angle.to_degrees() + 87.137).abs() < 1e-2, "{err}")
+                approx::assert_abs_diff_eq!(angle.to_degrees(), -87.137, epsilon = 1e-2)
             }
             _ => panic!("{err}"),
         }
     }
     // Same magnitude along the heading's x axis: pitch ≈ 87°.
     let mut jet = hover();
-    jet[2] = c * a;
-    jet[7] = s * a;
+    jet[jet::X_D2] = c * a;
+    jet[jet::Y_D2] = s * a;
     for mut ctl in controllers() {
         let err = ctl.step(0.0, &hover_state(), &jet).unwrap_err();
         assert!(
@@ -126,7 +127,7 @@ fn tilted_reference_is_rejected() {
 
 #[test]
 fn tilted_state_is_rejected() {
-    for (index, tilt) in [(3, Tilt::Roll), (4, Tilt::Pitch)] {
+    for (index, tilt) in [(chi::PHI, Tilt::Roll), (chi::THETA, Tilt::Pitch)] {
         let mut chi = hover_state();
         chi[index] = 89f64.to_radians();
         for mut ctl in controllers() {
@@ -147,13 +148,13 @@ fn tilted_state_is_rejected() {
 fn non_finite_inputs_are_rejected() {
     for mut ctl in controllers() {
         let mut chi = hover_state();
-        chi[7] = f64::NAN;
+        chi[chi::Y_D1] = f64::NAN;
         assert_eq!(
             ctl.step(0.0, &chi, &hover()),
             Err(ControlError::NonFinite { what: "state" })
         );
         let mut jet = hover();
-        jet[17] = f64::INFINITY;
+        jet[jet::PSI_D2] = f64::INFINITY;
         assert_eq!(
             ctl.step(0.0, &hover_state(), &jet),
             Err(ControlError::NonFinite { what: "reference" })

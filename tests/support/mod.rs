@@ -2,6 +2,10 @@
 //! analytic derivatives, and finite-difference stencils.
 #![allow(dead_code)] // each test binary uses its own subset
 
+use quadflat::maps::layout::jet;
+use quadflat::testing::XorShift;
+use quadflat::trajectory::Helix;
+
 /// A smooth flat-output trajectory σ(t) = (x, y, z, ψ) with analytic derivatives.
 pub trait Trajectory {
     /// The 18-component jet [x ẋ ẍ x⃛ x⁗, y …, z …, ψ ψ̇ ψ̈] at time t.
@@ -9,50 +13,10 @@ pub trait Trajectory {
     fn name(&self) -> String;
 }
 
-/// The paper's helix (Section V) with gyration: x = R cos ωt, y = R sin ωt, z = z0 + νz t,
-/// ψ = ψ0 + ωt.
-pub struct Helix {
-    pub radius: f64,
-    pub omega: f64,
-    pub climb_rate: f64,
-    pub z0: f64,
-    pub psi0: f64,
-}
-
-impl Helix {
-    pub const PAPER: Helix = Helix {
-        radius: 5.0,
-        omega: 0.4 * core::f64::consts::PI,
-        climb_rate: 0.2,
-        z0: 4.0,
-        psi0: core::f64::consts::FRAC_PI_2,
-    };
-}
-
+/// The paper's helix (Section V), from its start.
 impl Trajectory for Helix {
     fn jet(&self, t: f64) -> [f64; 18] {
-        let (w, r) = (self.omega, self.radius);
-        let (s, c) = (w * t).sin_cos();
-        [
-            r * c,
-            -r * w * s,
-            -r * w * w * c,
-            r * w * w * w * s,
-            r * w * w * w * w * c,
-            r * s,
-            r * w * c,
-            -r * w * w * s,
-            -r * w * w * w * c,
-            r * w * w * w * w * s,
-            self.z0 + self.climb_rate * t,
-            self.climb_rate,
-            0.0,
-            0.0,
-            0.0,
-            self.psi0 + w * t,
-            w,
-            0.0,
-        ]
+        Helix::jet(self, t)
     }
 
     fn name(&self) -> String {
@@ -65,23 +29,6 @@ impl Trajectory for Helix {
 pub struct RandomPolynomial {
     pub seed: u64,
     coefficients: [[f64; 8]; 4],
-}
-
-/// xorshift64*: a tiny deterministic generator, so the tests need no `rand` dependency.
-pub struct XorShift(u64);
-
-impl XorShift {
-    pub fn new(seed: u64) -> Self {
-        XorShift(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)
-    }
-    /// Uniform in [-1, 1).
-    pub fn symmetric(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        let bits = self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11;
-        (bits as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-    }
 }
 
 impl RandomPolynomial {
@@ -116,16 +63,13 @@ impl RandomPolynomial {
 
 impl Trajectory for RandomPolynomial {
     fn jet(&self, t: f64) -> [f64; 18] {
-        let mut jet = [0.0; 18];
-        for axis in 0..3 {
-            for order in 0..5 {
-                jet[5 * axis + order] = Self::derivative(&self.coefficients[axis], order, t);
+        let mut out = [0.0; jet::LEN];
+        for (axis, coefficients) in self.coefficients.iter().enumerate() {
+            for order in 0..jet::CHAIN_LEN[axis] {
+                out[jet::CHAIN_START[axis] + order] = Self::derivative(coefficients, order, t);
             }
         }
-        for order in 0..3 {
-            jet[15 + order] = Self::derivative(&self.coefficients[3], order, t);
-        }
-        jet
+        out
     }
 
     fn name(&self) -> String {
@@ -163,7 +107,11 @@ pub fn max_relative_error(a: &[f64], b: &[f64], floor: f64) -> (f64, usize) {
 
 /// All the trajectories the derivative-consistency tests walk along.
 pub fn trajectories() -> Vec<Box<dyn Trajectory>> {
-    let mut all: Vec<Box<dyn Trajectory>> = vec![Box::new(Helix::PAPER)];
+    let from_start = Helix {
+        start_time: 0.0,
+        ..Helix::PAPER
+    };
+    let mut all: Vec<Box<dyn Trajectory>> = vec![Box::new(from_start)];
     for seed in 1..=6 {
         all.push(Box::new(RandomPolynomial::new(seed)));
     }

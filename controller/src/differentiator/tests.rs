@@ -6,7 +6,7 @@ fn non_recursive_coefficients_match_the_published_order_3_set() {
     // Published (Levant's non-recursive form, n = 3): 1.1, 3.06, 4.16, 3 (two decimals).
     let c = coefficients(3);
     for (got, want) in c.iter().zip([1.1, 3.06, 4.16, 3.0]) {
-        assert!((got - want).abs() < 5e-3, "{c:?}");
+        approx::assert_abs_diff_eq!(*got, want, epsilon = 5e-3);
     }
     // n = 1 is the super-twisting differentiator: 1.1 and 1.5.
     assert_eq!(&coefficients(1)[..2], &[1.1, 1.5]);
