@@ -64,14 +64,14 @@ pub use generated::*;
 pub fn split_jet(jet: &[f64; layout::jet::LEN]) -> ([f64; layout::z::LEN], [f64; layout::v::LEN]) {
     let mut z = [0.0; layout::z::LEN];
     let mut v = [0.0; layout::v::LEN];
-    for c in 0..layout::z::CHAINS.len() {
+    for (c, highest) in v.iter_mut().enumerate() {
         let (from, to, len) = (
             layout::jet::CHAIN_START[c],
             layout::z::CHAIN_START[c],
             layout::z::CHAIN_LEN[c],
         );
         z[to..to + len].copy_from_slice(&jet[from..from + len]);
-        v[c] = jet[from + len];
+        *highest = jet[from + len];
     }
     (z, v)
 }
