@@ -1,7 +1,7 @@
 //! The quadrotor model, Eq. (1) of the paper, written by hand.
 //!
 //! This module deliberately does not use the generated maps: it is the independent oracle they are
-//! tested against (`tests/flat_maps_invert_model.rs`) and the plant the simulator integrates.
+//! tested against (`tests/flat_maps_derivatives.rs`: d/dt of the flat state against this model) and the plant the simulator integrates.
 //!
 //! ```text
 //! m q̈ = −m g e3 + R u1 e3            R = Rz(ψ) Rx(φ) Ry(θ)   (ZXY Euler angles)
@@ -258,40 +258,19 @@ mod tests {
     use approx::assert_relative_eq;
     use libm::{cos, sin};
 
-    fn matmul(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
-        let mut c = [[0.0; 3]; 3];
-        for (i, row) in c.iter_mut().enumerate() {
-            for (j, cij) in row.iter_mut().enumerate() {
-                *cij = (0..3).map(|k| a[i][k] * b[k][j]).sum();
-            }
-        }
-        c
-    }
-
-    /// R must equal the product of the three elementary rotations, in the order Z, X, Y.
+    /// R must equal the product of the three elementary rotations, in the order Z, X, Y; the
+    /// oracle is nalgebra's axis-angle rotations, independent of the sines and cosines here.
     #[test]
     fn rotation_is_rz_rx_ry() {
+        use nalgebra::{Rotation3, Vector3};
         let (phi, theta, psi) = (0.3, -0.7, 2.1);
-        let rz = [
-            [cos(psi), -sin(psi), 0.0],
-            [sin(psi), cos(psi), 0.0],
-            [0.0, 0.0, 1.0],
-        ];
-        let rx = [
-            [1.0, 0.0, 0.0],
-            [0.0, cos(phi), -sin(phi)],
-            [0.0, sin(phi), cos(phi)],
-        ];
-        let ry = [
-            [cos(theta), 0.0, sin(theta)],
-            [0.0, 1.0, 0.0],
-            [-sin(theta), 0.0, cos(theta)],
-        ];
-        let expected = matmul(&matmul(&rz, &rx), &ry);
+        let expected = Rotation3::from_axis_angle(&Vector3::z_axis(), psi)
+            * Rotation3::from_axis_angle(&Vector3::x_axis(), phi)
+            * Rotation3::from_axis_angle(&Vector3::y_axis(), theta);
         let got = rotation(phi, theta, psi);
         for i in 0..3 {
             for j in 0..3 {
-                assert_relative_eq!(got[i][j], expected[i][j], epsilon = 1e-15);
+                assert_relative_eq!(got[i][j], expected[(i, j)], epsilon = 1e-15);
             }
         }
     }

@@ -17,6 +17,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use quad_controller::{
     Controller, ControllerConfig, DerivativeSource, DifferentiatorConfig, Linearization,
 };
+use quadflat::maps::layout;
 use quadsim::plant::Plant;
 use quadsim::reference::paper_helix;
 
@@ -49,7 +50,12 @@ fn record(config: ControllerConfig) -> Recording {
     let ts = config.sample_time;
     let jet0 = helix.jet(START_TIME);
     let mut chi = quadflat::maps::flat_to_state(&jet0, &config.nominal.to_array()).chi;
-    for (i, offset) in [(0, 0.01), (1, -0.01), (2, 0.01), (5, 0.01)] {
+    for (i, offset) in [
+        (layout::chi::X, 0.01),
+        (layout::chi::Y, -0.01),
+        (layout::chi::Z, 0.01),
+        (layout::chi::PSI, 0.01),
+    ] {
         chi[i] += offset;
     }
     let mut controller = Controller::new(config).expect("the paper's configuration is valid");
@@ -72,8 +78,8 @@ fn record(config: ControllerConfig) -> Recording {
         }
         plant.advance(t, &mut chi, command.u1, &command.u2, ts, 1);
     }
-    let error =
-        (chi[0] - helix.jet(START_TIME + (SETTLE_STEPS + RECORDED_STEPS) as f64 * ts)[0]).abs();
+    let end = helix.jet(START_TIME + (SETTLE_STEPS + RECORDED_STEPS) as f64 * ts);
+    let error = (chi[layout::chi::X] - end[layout::jet::X]).abs();
     assert!(
         error < 0.05,
         "the recorded loop tracks the helix (x error {error} m)"

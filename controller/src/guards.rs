@@ -165,6 +165,14 @@ impl Guards {
         if alpha[2] > 0.0 && horizontal < self.tan_max_tilt_squared * vertical_squared {
             return Ok(());
         }
+        // Beyond |α| ≈ 1e154 the squares overflow (and the cone test above fails); the angles do
+        // not depend on |α|, so decide them on α scaled to at most 1 in magnitude.
+        let alpha = if norm.is_finite() {
+            alpha
+        } else {
+            let largest = alpha.iter().fold(0.0, |m: f64, a| m.max(libm::fabs(*a)));
+            alpha.map(|a| a / largest)
+        };
         let (s, c) = libm::sincos(jet[jet::PSI]);
         let h1 = s * alpha[0] - c * alpha[1];
         let h2 = c * alpha[0] + s * alpha[1];
@@ -239,5 +247,34 @@ mod tests {
             }
         }
         assert!(checked[0] > 100 && checked[1] > 100, "{checked:?}");
+    }
+
+    /// A finite but huge reference acceleration (its squares overflow) gets the verdict and the
+    /// angle of its direction: 88° of pitch is rejected as 88°, 10° accepted, at |α| = 1e200 as
+    /// at |α| = 20 (found by the property test: the unscaled test compared ∞ with ∞).
+    #[test]
+    fn huge_reference_accelerations_are_judged_by_their_direction() {
+        let guards = Guards::new(GuardConfig::DEFAULT, &Params::PAPER);
+        let g = Params::PAPER.gravity;
+        for size in [20.0, 1e200, f64::MAX] {
+            for (degrees, inside) in [(10.0_f64, true), (88.0, false)] {
+                let tilt = degrees.to_radians();
+                let mut jet = [0.0; jet::LEN];
+                jet[jet::X_D2] = size * tilt.sin();
+                jet[jet::Z_D2] = size * tilt.cos() - g;
+                match guards.reference(&jet) {
+                    Ok(()) => assert!(inside, "{size:e}: {degrees}° accepted"),
+                    Err(ControlError::TiltOutOfDomain {
+                        tilt: Tilt::Pitch,
+                        angle,
+                        ..
+                    }) => {
+                        assert!(!inside, "{size:e}: {degrees}° rejected");
+                        approx::assert_abs_diff_eq!(angle.to_degrees(), degrees, epsilon = 1e-9);
+                    }
+                    Err(other) => panic!("{size:e}, {degrees}°: {other}"),
+                }
+            }
+        }
     }
 }

@@ -252,8 +252,9 @@ fn check_error(seed: u64, call: &str, error: &ControlError) {
             );
         }
         ControlError::TiltOutOfDomain { angle, limit, .. } => {
+            // The verdict compares tangents, the report is an arctangent: a rounding apart.
             assert!(
-                angle.is_finite() && angle.abs() >= limit,
+                angle.is_finite() && angle.abs() >= limit * (1.0 - 1e-12),
                 "seed {seed}: {call}: {error:?}"
             );
         }
