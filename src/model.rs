@@ -15,6 +15,8 @@
 //! Domain: the Euler-rate relation is singular at cos φ = 0 (roll ±90°); there `state_derivative`
 //! returns non-finite angle rates. Callers (the simulator's divergence detection) guard.
 
+use crate::maps::layout::chi;
+
 /// Physical parameters of the vehicle: the inputs `params = [m, g, Ixx, Iyy, Izz]` of every
 /// generated map.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -69,22 +71,6 @@ pub struct Attitude {
     cp: f64,
 }
 
-/// Largest angle increment [rad] for which [`Attitude::displaced`] uses the short Taylor
-/// polynomials of [`small_sincos`] instead of `libm::sincos` (see there for the error bound).
-/// RK4 stage increments are (h/2 or h)·Φ̇: 1e-4 s · 39 rad/s is still inside.
-const SMALL_INCREMENT: f64 = 1.0 / 256.0;
-
-/// (sin d, cos d) for |d| ≤ [`SMALL_INCREMENT`] = 2⁻⁸ by Taylor polynomials of degree 5 and 4.
-/// The first omitted terms, |d|⁷/7! ≤ 2.8e-21 (a relative 7e-19 of sin d, less for smaller d)
-/// and d⁶/6! ≤ 4.9e-18, are far below the rounding of the results (2⁻⁵³ ≈ 1.1e-16 relative).
-#[inline(always)]
-fn small_sincos(d: f64) -> (f64, f64) {
-    let d2 = d * d;
-    let sin = d + d * d2 * (-1.0 / 6.0 + d2 * (1.0 / 120.0));
-    let cos = 1.0 + d2 * (-0.5 + d2 * (1.0 / 24.0));
-    (sin, cos)
-}
-
 impl Attitude {
     /// The attitude with Euler angles φ (roll), θ (pitch), ψ (yaw) [rad].
     #[inline]
@@ -105,30 +91,39 @@ impl Attitude {
         }
     }
 
-    /// The attitude at the angles `self + delta` (each sum rounded as `angle + delta` is), for the
-    /// small increments of an integrator stage: when every increment is at most 2⁻⁸ rad, the
-    /// sines and cosines come from this attitude's by angle addition with (sin δ, cos δ) from a
-    /// short polynomial (a few roundings of ~2⁻⁵³, as accurate as `libm::sincos` to within
-    /// 2 ulp); otherwise from `libm::sincos` of the new angles.
+    /// The attitude (φ, θ, ψ) of the state `chi` (layout `quadflat::maps::layout::chi`).
+    #[inline]
+    pub fn of_state(chi: &[f64; chi::LEN]) -> Self {
+        Attitude::new(chi[chi::PHI], chi[chi::THETA], chi[chi::PSI])
+    }
+
+    /// The attitude at `angles` = [φ, θ, ψ] with their (sine, cosine) pairs `sin_cos` computed
+    /// by the caller, which must make them those of `angles` to rounding (an integrator that
+    /// updates them incrementally: `quadsim::attitude`).
     #[inline(always)]
-    pub fn displaced(&self, delta: [f64; 3]) -> Self {
-        let [phi, theta, psi] = self.angles;
-        let angles = [phi + delta[0], theta + delta[1], psi + delta[2]];
-        let small = delta.iter().all(|d| d.abs() <= SMALL_INCREMENT);
-        if !small {
-            return Attitude::new(angles[0], angles[1], angles[2]);
-        }
-        // One branch for the three angles, so the polynomials vectorise.
-        let [(sdf, cdf), (sdt, cdt), (sdp, cdp)] = delta.map(small_sincos);
+    pub fn from_sin_cos(angles: [f64; 3], sin_cos: [(f64, f64); 3]) -> Self {
+        let [(sf, cf), (st, ct), (sp, cp)] = sin_cos;
         Attitude {
             angles,
-            sf: self.sf * cdf + self.cf * sdf,
-            cf: self.cf * cdf - self.sf * sdf,
-            st: self.st * cdt + self.ct * sdt,
-            ct: self.ct * cdt - self.st * sdt,
-            sp: self.sp * cdp + self.cp * sdp,
-            cp: self.cp * cdp - self.sp * sdp,
+            sf,
+            cf,
+            st,
+            ct,
+            sp,
+            cp,
         }
+    }
+
+    /// The Euler angles [φ, θ, ψ].
+    #[inline(always)]
+    pub fn angles(&self) -> [f64; 3] {
+        self.angles
+    }
+
+    /// The (sine, cosine) of φ, θ and ψ.
+    #[inline(always)]
+    pub fn sin_cos(&self) -> [(f64, f64); 3] {
+        [(self.sf, self.cf), (self.st, self.ct), (self.sp, self.cp)]
     }
 
     /// ᵂR_B = Rz(ψ) Rx(φ) Ry(θ), as printed in Section II-A, as `R[row][column]`.
@@ -167,25 +162,6 @@ impl Attitude {
         [cp * st + ct * sf * sp, sp * st - cp * ct * sf, cf * ct]
     }
 
-    /// Rᵀ w: a world-frame vector `w` in body coordinates, as the three elementary rotations
-    /// Ry(θ)ᵀ Rx(φ)ᵀ Rz(ψ)ᵀ w (12 products instead of the 9 of R plus the 9 of Rᵀ w).
-    #[inline]
-    pub fn to_body(&self, w: &[f64; 3]) -> [f64; 3] {
-        let Attitude {
-            sf,
-            cf,
-            st,
-            ct,
-            sp,
-            cp,
-            ..
-        } = *self;
-        // Rz(ψ)ᵀ, then Rx(φ)ᵀ, then Ry(θ)ᵀ.
-        let (a, b) = (cp * w[0] + sp * w[1], cp * w[1] - sp * w[0]);
-        let (b, c) = (cf * b + sf * w[2], cf * w[2] - sf * b);
-        [ct * a - st * c, b, st * a + ct * c]
-    }
-
     /// Φ̇ = M(φ, θ)⁻¹ ω. Rows 1 and 3 of ω = M Φ̇ give p = cθ φ̇ − cφ sθ ψ̇ and
     /// r = sθ φ̇ + cφ cθ ψ̇, hence cθ p + sθ r = φ̇ and cθ r − sθ p = cφ ψ̇; row 2 gives
     /// q = θ̇ + sφ ψ̇. Singular at cos φ = 0. (ψ does not enter.)
@@ -215,13 +191,12 @@ pub fn euler_rates(phi: f64, theta: f64, omega: &[f64; 3]) -> [f64; 3] {
 /// thrust `u1` (N) and body torques `u2` (N m) (disturbances already added).
 #[inline]
 pub fn state_derivative(chi: &[f64; 12], u1: f64, u2: &[f64; 3], params: &Params) -> [f64; 12] {
-    let attitude = Attitude::new(chi[3], chi[4], chi[5]);
-    state_derivative_at(chi, &attitude, u1, u2, params)
+    state_derivative_at(chi, &Attitude::of_state(chi), u1, u2, params)
 }
 
 /// [`state_derivative`] with the attitude's trigonometry supplied by the caller: `attitude` must
-/// be that of `chi`'s angles (e.g. [`Attitude::new`]`(chi[3], chi[4], chi[5])`, or an integrator
-/// stage's [`Attitude::displaced`]); the angles in `chi` are not read.
+/// be that of `chi`'s angles (e.g. [`Attitude::of_state`]`(chi)`, or an integrator stage's
+/// incremental update); the angles in `chi` are not read.
 #[inline]
 pub fn state_derivative_at(
     chi: &[f64; 12],
@@ -230,7 +205,7 @@ pub fn state_derivative_at(
     u2: &[f64; 3],
     params: &Params,
 ) -> [f64; 12] {
-    let [_, _, _, _, _, _, vx, vy, vz, p, q, r] = *chi;
+    let [p, q, r] = [chi[chi::P], chi[chi::Q], chi[chi::R]];
     let axis = attitude.thrust_axis();
     // Products with the reciprocals of m and I rather than divisions: the reciprocals depend on
     // the parameters only, so a caller that inlines several evaluations (the simulator's RK4
@@ -247,9 +222,14 @@ pub fn state_derivative_at(
     let p_dot = (u2[0] - (izz - iyy) * q * r) * (1.0 / ixx);
     let q_dot = (u2[1] - (ixx - izz) * r * p) * (1.0 / iyy);
     let r_dot = (u2[2] - (iyy - ixx) * p * q) * (1.0 / izz);
-    [
-        vx, vy, vz, phi_dot, theta_dot, psi_dot, ax, ay, az, p_dot, q_dot, r_dot,
-    ]
+    let mut rate = [0.0; chi::LEN];
+    rate[chi::X] = chi[chi::X_D1];
+    rate[chi::Y] = chi[chi::Y_D1];
+    rate[chi::Z] = chi[chi::Z_D1];
+    [rate[chi::PHI], rate[chi::THETA], rate[chi::PSI]] = [phi_dot, theta_dot, psi_dot];
+    [rate[chi::X_D1], rate[chi::Y_D1], rate[chi::Z_D1]] = [ax, ay, az];
+    [rate[chi::P], rate[chi::Q], rate[chi::R]] = [p_dot, q_dot, r_dot];
+    rate
 }
 
 #[cfg(test)]
@@ -296,7 +276,8 @@ mod tests {
     #[test]
     fn hover_is_an_equilibrium() {
         let params = Params::PAPER;
-        let chi = [1.0, 2.0, 3.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let mut chi = [0.0; chi::LEN];
+        [chi[chi::X], chi[chi::Y], chi[chi::Z], chi[chi::PSI]] = [1.0, 2.0, 3.0, 0.5];
         let d = state_derivative(&chi, params.mass * params.gravity, &[0.0; 3], &params);
         for v in d {
             assert_relative_eq!(v, 0.0, epsilon = 1e-15);
@@ -314,23 +295,26 @@ mod tests {
             inertia: [1.0, 2.0, 4.0],
         };
         let phi: f64 = 0.2;
-        let chi = [0.0, 0.0, 0.0, phi, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let mut chi = [0.0; chi::LEN];
+        chi[chi::PHI] = phi;
         let d = state_derivative(&chi, 20.0, &[3.0, -4.0, 8.0], &params);
-        assert_relative_eq!(d[6], 0.0, epsilon = 1e-15);
-        assert_relative_eq!(d[7], -10.0 * sin(phi), epsilon = 1e-14);
-        assert_relative_eq!(d[8], 10.0 * cos(phi) - 10.0, epsilon = 1e-14);
-        assert_relative_eq!(d[9], 3.0, epsilon = 1e-15);
-        assert_relative_eq!(d[10], -2.0, epsilon = 1e-15);
-        assert_relative_eq!(d[11], 2.0, epsilon = 1e-15);
+        // d = χ̇: d[X_D1] is ẍ, d[P] is ṗ.
+        assert_relative_eq!(d[chi::X_D1], 0.0, epsilon = 1e-15);
+        assert_relative_eq!(d[chi::Y_D1], -10.0 * sin(phi), epsilon = 1e-14);
+        assert_relative_eq!(d[chi::Z_D1], 10.0 * cos(phi) - 10.0, epsilon = 1e-14);
+        assert_relative_eq!(d[chi::P], 3.0, epsilon = 1e-15);
+        assert_relative_eq!(d[chi::Q], -2.0, epsilon = 1e-15);
+        assert_relative_eq!(d[chi::R], 2.0, epsilon = 1e-15);
 
         // I = diag(1, 2, 4), ω = (1.5, 2, 0.5), no torque, by hand:
         // ṗ = −(Izz − Iyy) q r / Ixx = −2, q̇ = −(Ixx − Izz) r p / Iyy = 1.125,
         // ṙ = −(Iyy − Ixx) p q / Izz = −0.75.
-        let spinning = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.5, 2.0, 0.5];
+        let mut spinning = [0.0; chi::LEN];
+        [spinning[chi::P], spinning[chi::Q], spinning[chi::R]] = [1.5, 2.0, 0.5];
         let d = state_derivative(&spinning, 20.0, &[0.0; 3], &params);
-        assert_relative_eq!(d[9], -2.0, epsilon = 1e-15);
-        assert_relative_eq!(d[10], 1.125, epsilon = 1e-15);
-        assert_relative_eq!(d[11], -0.75, epsilon = 1e-15);
+        assert_relative_eq!(d[chi::P], -2.0, epsilon = 1e-15);
+        assert_relative_eq!(d[chi::Q], 1.125, epsilon = 1e-15);
+        assert_relative_eq!(d[chi::R], -0.75, epsilon = 1e-15);
     }
 
     #[test]
@@ -343,76 +327,5 @@ mod tests {
             Params::PAPER.to_array(),
             [0.5, 9.81, 1.5e-3, 1.5e-3, 2.8e-3]
         );
-    }
-
-    /// `displaced` against a fresh `Attitude::new` at the rounded sums. Both sides round: the
-    /// angle addition takes a few roundings of 2⁻⁵³ on values ≤ 1 (≤ 4.4e-16 together with
-    /// libm's own < 1 ulp), and `new` sees fl(angle + δ), which differs from the exact sum that
-    /// `displaced` represents by up to 2⁻⁵³ |angle|. Tolerance 1e-15 + 2⁻⁵² |angle|; a wrong sign
-    /// or a missing Taylor term is off by orders of magnitude more (δ⁵/120 = 8e-15 at 2⁻⁸).
-    #[test]
-    fn displaced_matches_fresh_trigonometry() {
-        let bases = [
-            [0.0, 0.0, 0.0],
-            [0.31, -0.72, 2.1],
-            [-1.2, 1.3, -3.0],
-            [1e-9, -4e-7, 51.7],
-        ];
-        let deltas = [
-            [0.0, 0.0, 0.0],
-            [1e-4, -3e-5, 2e-6],
-            [1.0 / 256.0, -1.0 / 256.0, 0.002],
-            [-1e-12, 7e-4, -0.003],
-            // One increment past 2⁻⁸: the fallback to libm::sincos, exactly `new` at the
-            // rounded sums.
-            [1e-4, 0.005, 0.0],
-            [0.05, -0.4, 1.7],
-        ];
-        for base in bases {
-            let from = Attitude::new(base[0], base[1], base[2]);
-            for delta in deltas {
-                let sums: [f64; 3] = core::array::from_fn(|i| base[i] + delta[i]);
-                let got = from.displaced(delta);
-                let want = Attitude::new(sums[0], sums[1], sums[2]);
-                assert_eq!(got.angles, sums);
-                let pairs = |a: &Attitude| [a.sf, a.cf, a.st, a.ct, a.sp, a.cp];
-                for (k, (g, w)) in pairs(&got).iter().zip(pairs(&want)).enumerate() {
-                    let tol = 1e-15 + sums[k / 2].abs() * f64::EPSILON;
-                    assert!(
-                        (g - w).abs() <= tol,
-                        "base {base:?} delta {delta:?} entry {k}: {g} vs {w}"
-                    );
-                    if delta.iter().any(|d| d.abs() > SMALL_INCREMENT) {
-                        assert_eq!(*g, w);
-                    }
-                }
-            }
-        }
-    }
-
-    /// The Taylor polynomials against libm at the edge of their range, where the truncation is
-    /// largest (a relative 7e-19 for sin): equal to within 2 ulp of the values.
-    #[test]
-    fn small_sincos_is_accurate_up_to_its_bound() {
-        for d in [SMALL_INCREMENT, -SMALL_INCREMENT, 0.00123, -1e-4, 1e-8, 0.0] {
-            let (s, c) = small_sincos(d);
-            let (ls, lc) = libm::sincos(d);
-            assert!((s - ls).abs() <= 2.0 * f64::EPSILON * ls.abs(), "sin {d}");
-            assert!((c - lc).abs() <= 2.0 * f64::EPSILON, "cos {d}");
-        }
-    }
-
-    /// Rᵀ w by elementary rotations against the transposed matrix product, at a generic attitude
-    /// (values ≤ 3, a handful of roundings each: tolerance 1e-15).
-    #[test]
-    fn to_body_is_r_transposed() {
-        let a = Attitude::new(-0.35, 1.1, 4.2);
-        let r = a.rotation();
-        let w = [1.3, -2.2, 0.7];
-        let got = a.to_body(&w);
-        for j in 0..3 {
-            let want: f64 = (0..3).map(|i| r[i][j] * w[i]).sum();
-            assert_relative_eq!(got[j], want, epsilon = 1e-15);
-        }
     }
 }

@@ -9,6 +9,7 @@
 //! ```
 //! with Ω = 20π rad/s (10 Hz).
 
+use crate::attitude::StageAttitude;
 use quadflat::model::Attitude;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -117,7 +118,7 @@ impl DisturbanceEvaluator {
 
     /// (du1, du2) at time `t` for the attitude (φ, θ, ψ) of the state `chi`.
     pub fn evaluate(&self, t: f64, chi: &[f64; 12]) -> (f64, [f64; 3]) {
-        self.world(t).inputs(&Attitude::new(chi[3], chi[4], chi[5]))
+        self.world(t).inputs(&Attitude::of_state(chi))
     }
 
     /// (sin Ωt, cos Ωt) from the fraction of a period f t − ⌊f t⌋ ∈ [0, 1): the nearest quarter
@@ -281,7 +282,7 @@ mod tests {
         let d = SinusoidalDisturbance::PAPER.evaluator(1e-4);
         let t = 0.031;
         let mut chi = [0.0; 12];
-        chi[5] = core::f64::consts::FRAC_PI_2;
+        chi[quadflat::maps::layout::chi::PSI] = core::f64::consts::FRAC_PI_2;
         let (_, du2) = d.evaluate(t, &chi);
         let w = 20.0 * core::f64::consts::PI * t;
         assert_relative_eq!(du2[0], 1.41 * (w - 0.25).sin(), epsilon = 1e-12);

@@ -20,6 +20,7 @@ use crate::run::Sample;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::{register_font, FontStyle};
+use quadflat::maps::layout;
 use std::ops::Range;
 use std::path::Path;
 use std::sync::Once;
@@ -216,9 +217,11 @@ fn draw_trajectory<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     samples: &[Sample],
 ) -> DrawResult {
-    let xs = padded_range(samples.iter().flat_map(|s| [s.chi[0], s.reference[0]]));
-    let ys = padded_range(samples.iter().flat_map(|s| [s.chi[1], s.reference[1]]));
-    let zs = padded_range(samples.iter().flat_map(|s| [s.chi[2], s.reference[2]]));
+    let (x, y, z) = (layout::chi::X, layout::chi::Y, layout::chi::Z);
+    // `reference` is σ = [x y z ψ].
+    let xs = padded_range(samples.iter().flat_map(|s| [s.chi[x], s.reference[0]]));
+    let ys = padded_range(samples.iter().flat_map(|s| [s.chi[y], s.reference[1]]));
+    let zs = padded_range(samples.iter().flat_map(|s| [s.chi[z], s.reference[2]]));
     let mut chart = ChartBuilder::on(area)
         .caption("(a) trajectory", (FONT, 22))
         .margin(10)
@@ -241,7 +244,7 @@ fn draw_trajectory<DB: DrawingBackend>(
     // where tracking is good, and visible only where the vehicle is away from it).
     chart
         .draw_series(LineSeries::new(
-            samples.iter().map(|s| (s.chi[0], s.chi[2], s.chi[1])),
+            samples.iter().map(|s| (s.chi[x], s.chi[z], s.chi[y])),
             ShapeStyle::from(&BLACK).stroke_width(1),
         ))
         .map_err(err)?

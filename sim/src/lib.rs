@@ -4,6 +4,7 @@
 //!
 //! - [`reference`]: step + helix, hover, smooth blend, with analytic derivatives (the 18-jet);
 //! - [`plant`]: model (1) with its own parameters, additive disturbances, RK4;
+//! - [`attitude`]: the integrator's shortcuts for an RK4 stage's attitude trigonometry;
 //! - [`disturbance`]: the paper's sinusoidal input disturbances, measurement noise;
 //! - [`scenario`]: TOML scenario files (schema in `scenarios/README.md`);
 //! - [`run`]: the sampled-data loop and divergence detection;
@@ -12,6 +13,7 @@
 //! - [`campaign`]: seeded parallel Monte Carlo campaigns;
 //! - [`commands`]: the `quadsim` subcommands.
 
+pub mod attitude;
 pub mod campaign;
 pub mod commands;
 pub mod disturbance;

@@ -1,7 +1,9 @@
 //! The simulated quadrotor: model (1) with its own (possibly mismatched) parameters, the additive
 //! input disturbances du1, du2, and a fixed-step classical Runge–Kutta (RK4) integrator.
 
+use crate::attitude::StageAttitude;
 use crate::disturbance::{DisturbanceEvaluator, WorldDisturbance};
+use quadflat::maps::layout::chi;
 use quadflat::model::{state_derivative_at, Attitude, Params};
 
 /// Model (1) as the "real" vehicle.
@@ -63,14 +65,15 @@ impl Plant {
     /// disturbance is evaluated once per step for its three stage times (t, t + h/2, t + h).
     /// The attitude's sines and cosines are computed once, at the step's start; each later
     /// stage, whose angles differ from the start's by h/2·k or h·k (small), takes them by
-    /// [`Attitude::displaced`].
+    /// [`StageAttitude::displaced`].
     #[inline]
     fn rk4_step(&self, t: f64, chi: &mut [f64; 12], u1: f64, u2: &[f64; 3], h: f64) {
-        let attitude = Attitude::new(chi[3], chi[4], chi[5]);
+        let attitude = Attitude::of_state(chi);
         // A stage state and its attitude; the angle increments `a k` are the ones `axpy` adds.
         let stage = |k: &[f64; 12], a: f64| {
             let x = axpy(chi, a, k);
-            (x, attitude.displaced([a * k[3], a * k[4], a * k[5]]))
+            let [phi, theta, psi] = [chi::PHI, chi::THETA, chi::PSI].map(|i| a * k[i]);
+            (x, attitude.displaced([phi, theta, psi]))
         };
         let [w0, w_half, w1] = match &self.disturbance {
             Some(d) => d.rk4_stages(t, h).map(Some),
@@ -104,20 +107,14 @@ mod tests {
         let a = u1 / params.mass;
         let (s, c) = (p * t).sin_cos();
         let g = params.gravity;
-        [
-            0.0,
-            a / (p * p) * s - a / p * t,
-            a / (p * p) * (1.0 - c) - 0.5 * g * t * t,
-            p * t,
-            0.0,
-            0.0,
-            0.0,
-            a / p * (c - 1.0),
-            a / p * s - g * t,
-            p,
-            0.0,
-            0.0,
-        ]
+        let mut exact = [0.0; chi::LEN];
+        exact[chi::Y] = a / (p * p) * s - a / p * t;
+        exact[chi::Z] = a / (p * p) * (1.0 - c) - 0.5 * g * t * t;
+        exact[chi::PHI] = p * t;
+        exact[chi::Y_D1] = a / p * (c - 1.0);
+        exact[chi::Z_D1] = a / p * s - g * t;
+        exact[chi::P] = p;
+        exact
     }
 
     fn rolling_error(substeps: u32) -> f64 {
@@ -127,11 +124,11 @@ mod tests {
             disturbance: None,
         };
         let (p, u1, horizon) = (3.0, 6.0, 2.0);
-        let mut chi = rolling_exact(0.0, p, u1, &params);
-        chi[9] = p;
-        plant.advance(0.0, &mut chi, u1, &[0.0; 3], horizon, substeps);
+        let mut state = rolling_exact(0.0, p, u1, &params);
+        plant.advance(0.0, &mut state, u1, &[0.0; 3], horizon, substeps);
         let exact = rolling_exact(horizon, p, u1, &params);
-        chi.iter()
+        state
+            .iter()
             .zip(&exact)
             .map(|(a, b)| (a - b).abs())
             .fold(0.0, f64::max)
@@ -159,18 +156,18 @@ mod tests {
             params,
             disturbance: None,
         };
-        let mut chi = [0.0; 12];
-        chi[2] = 1.0;
+        let mut state = [0.0; chi::LEN];
+        state[chi::Z] = 1.0;
         plant.advance(
             0.0,
-            &mut chi,
+            &mut state,
             params.mass * params.gravity,
             &[0.0; 3],
             1.0,
             100,
         );
-        assert_relative_eq!(chi[2], 1.0, epsilon = 1e-12);
-        assert_relative_eq!(chi[8], 0.0, epsilon = 1e-12);
+        assert_relative_eq!(state[chi::Z], 1.0, epsilon = 1e-12);
+        assert_relative_eq!(state[chi::Z_D1], 0.0, epsilon = 1e-12);
     }
 
     /// One plant step against the textbook RK4 on `state_derivative` (fresh trigonometry at every
@@ -201,13 +198,7 @@ mod tests {
             let u2 = [u2[0] + du2[0], u2[1] + du2[1], u2[2] + du2[2]];
             state_derivative(x, u1 + du1, &u2, &params)
         };
-        let k1 = f(t, &chi0);
-        let k2 = f(t + 0.5 * h, &axpy(&chi0, 0.5 * h, &k1));
-        let k3 = f(t + 0.5 * h, &axpy(&chi0, 0.5 * h, &k2));
-        let k4 = f(t + h, &axpy(&chi0, h, &k3));
-        let expected: [f64; 12] = core::array::from_fn(|i| {
-            chi0[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-        });
+        let expected = quadflat::testing::rk4(f, t, &chi0, h);
         let mut chi = chi0;
         plant.advance(t, &mut chi, u1, &u2, h, 1);
         for i in 0..12 {

@@ -11,11 +11,11 @@
 //! - [`SmoothHelix`]: the same helix reached from rest through a C⁴ degree-9 polynomial blend, so
 //!   the effect of the paper's discontinuities can be separated from the controller's.
 
-/// Number of entries of a reference jet.
-pub const JET_LEN: usize = 18;
+/// Number of entries of a reference jet (`quadflat::maps::layout::jet`).
+pub use quadflat::maps::layout::jet::LEN as JET_LEN;
 
 /// Offsets of the x, y, z chains (5 entries each: value … snap) and of ψ (3 entries) in a jet.
-pub const CHAIN_OFFSETS: [usize; 4] = [0, 5, 10, 15];
+pub use quadflat::maps::layout::jet::CHAIN_START as CHAIN_OFFSETS;
 
 /// The helix of Section V: x* = cx + R cos(ω τ), y* = cy + R sin(ω τ), z* = z0 + νz τ,
 /// ψ* = ψ0 + ψ̇ τ, with τ = t − start_time.
@@ -163,7 +163,7 @@ impl SmoothHelix {
         for (channel, blend) in self.blends.iter().enumerate() {
             let d = blend.derivatives(t - self.blend_start);
             let offset = CHAIN_OFFSETS[channel];
-            let len = if channel == 3 { 3 } else { 5 };
+            let len = quadflat::maps::layout::jet::CHAIN_LEN[channel];
             jet[offset..offset + len].copy_from_slice(&d[..len]);
         }
         jet

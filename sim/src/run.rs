@@ -9,6 +9,7 @@ use crate::metrics::{Metrics, MetricsAccumulator};
 use crate::plant::Plant;
 use crate::scenario::{DivergenceLimits, InitialState, Scenario};
 use quad_controller::Controller;
+use quadflat::maps::layout;
 use std::fmt;
 
 /// One recorded (decimated) instant.
@@ -108,13 +109,20 @@ impl fmt::Display for SetupError {
 
 impl std::error::Error for SetupError {}
 
+/// The flat output σ = [x y z ψ] of a reference jet.
+fn flat_output(jet: &[f64; 18]) -> [f64; 4] {
+    layout::jet::CHAIN_START.map(|i| jet[i])
+}
+
 fn tracking_error(chi: &[f64; 12], jet: &[f64; 18]) -> [f64; 4] {
-    [
-        chi[0] - jet[0],
-        chi[1] - jet[5],
-        chi[2] - jet[10],
-        chi[5] - jet[15],
-    ]
+    let measured = [
+        layout::chi::X,
+        layout::chi::Y,
+        layout::chi::Z,
+        layout::chi::PSI,
+    ];
+    let wanted = flat_output(jet);
+    core::array::from_fn(|k| chi[measured[k]] - wanted[k])
 }
 
 /// The plant state at `t` for the scenario's initial-state choice.
@@ -132,7 +140,7 @@ fn check_state(chi: &[f64; 12], scenario: &Scenario) -> Option<DivergenceCause> 
     if chi.iter().any(|v| !v.is_finite()) {
         return Some(DivergenceCause::NonFiniteState);
     }
-    let (phi, theta) = (chi[3], chi[4]);
+    let (phi, theta) = (chi[layout::chi::PHI], chi[layout::chi::THETA]);
     let bound = scenario.divergence.max_tilt;
     if phi.abs() >= bound || theta.abs() >= bound {
         return Some(DivergenceCause::TiltOutOfDomain { phi, theta });
@@ -218,7 +226,7 @@ pub fn simulate(scenario: &Scenario) -> Result<RunOutcome, SetupError> {
             samples.push(Sample {
                 t,
                 chi,
-                reference: [jet[0], jet[5], jet[10], jet[15]],
+                reference: flat_output(&jet),
                 error,
                 input,
                 rotor_thrusts: command.rotor_thrusts,
