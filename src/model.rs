@@ -72,7 +72,7 @@ pub struct Attitude {
 }
 
 impl Attitude {
-    /// The attitude with Euler angles φ (roll), θ (pitch), ψ (yaw) [rad].
+    /// The attitude with Euler angles φ (roll), θ (pitch), ψ (yaw) \[rad\].
     #[inline]
     pub fn new(phi: f64, theta: f64, psi: f64) -> Self {
         // One argument reduction per angle (BENCHMARKS.md: `libm::sincos` 5.7 ns against 9.2 ns

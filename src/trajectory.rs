@@ -6,19 +6,19 @@ use crate::maps::layout::jet;
 /// ψ* = ψ0 + ψ̇ τ, with τ = t − start_time.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Helix {
-    /// Start time of the helix [s] (paper: 5).
+    /// Start time of the helix \[s\] (paper: 5).
     pub start_time: f64,
-    /// Centre of the gyration circle in the horizontal plane [m] (paper: the origin).
+    /// Centre of the gyration circle in the horizontal plane \[m\] (paper: the origin).
     pub center: [f64; 2],
-    /// Radius R [m] (paper: 5).
+    /// Radius R \[m\] (paper: 5).
     pub radius: f64,
     /// Angular velocity ω [rad/s] (paper: 0.4π).
     pub angular_rate: f64,
     /// Ascensional velocity νz [m/s] (paper: 0.2).
     pub climb_rate: f64,
-    /// Altitude at the helix start [m] (paper: z̄ = 4).
+    /// Altitude at the helix start \[m\] (paper: z̄ = 4).
     pub altitude: f64,
-    /// Yaw at the helix start [rad] (paper: ψ̄ = π/2).
+    /// Yaw at the helix start \[rad\] (paper: ψ̄ = π/2).
     pub yaw: f64,
     /// Yaw rate [rad/s] (paper: ω, "so that the quadrotor faces the helix rotation axis").
     pub yaw_rate: f64,

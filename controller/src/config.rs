@@ -87,11 +87,11 @@ impl HosmConfig {
 /// `u2 = [L(F2 − F4), L(F3 − F1), k(F1 + F3 − F2 − F4)]` (Mi = k Fi).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AllocationConfig {
-    /// L [m] (paper, Table I: 8.84e-2).
+    /// L \[m\] (paper, Table I: 8.84e-2).
     pub arm_length: f64,
-    /// k [m]: rotor reaction moment per unit thrust (not given in the paper).
+    /// k \[m\]: rotor reaction moment per unit thrust (not given in the paper).
     pub yaw_moment_coefficient: f64,
-    /// Per-rotor thrust limits [N], `0 ≤ min < max`.
+    /// Per-rotor thrust limits \[N\], `0 ≤ min < max`.
     pub min_rotor_thrust: f64,
     pub max_rotor_thrust: f64,
 }
@@ -99,9 +99,9 @@ pub struct AllocationConfig {
 /// Domain guards of the flat maps (see [`crate::guards`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GuardConfig {
-    /// Smallest admissible thrust [N], for the reference's `m|α*|` and for ξ.
+    /// Smallest admissible thrust \[N\], for the reference's `m|α*|` and for ξ.
     pub min_thrust: f64,
-    /// Largest admissible |φ|, |θ| [rad], of the measured state and of the reference.
+    /// Largest admissible |φ|, |θ| \[rad\], of the measured state and of the reference.
     pub max_tilt: f64,
 }
 
@@ -117,7 +117,7 @@ impl GuardConfig {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ControllerConfig {
     pub linearization: Linearization,
-    /// Ts [s]: the controller is called every Ts; the differentiators and the extension use it.
+    /// Ts \[s\]: the controller is called every Ts; the differentiators and the extension use it.
     pub sample_time: f64,
     /// The controller's model (may differ from the plant's).
     pub nominal: Params,

@@ -14,11 +14,11 @@ use crate::hosm::SlidingLaw;
 /// What to apply during the next Ts, and how it was obtained.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Command {
-    /// Total thrust [N]: ξ at the start of the sample (after allocation clipping if allocation is on).
+    /// Total thrust \[N\]: ξ at the start of the sample (after allocation clipping if allocation is on).
     pub u1: f64,
     /// Body torques [N m] from Eq. (7) (after allocation clipping if allocation is on).
     pub u2: [f64; 3],
-    /// F1..F4 [N] if allocation is on.
+    /// F1..F4 \[N\] if allocation is on.
     pub rotor_thrusts: Option<[f64; 4]>,
     /// Whether the allocation clipped the request.
     pub saturated: bool,

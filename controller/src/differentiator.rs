@@ -33,7 +33,7 @@ pub const MAX_ORDER: usize = 5;
 const RECURSIVE: [f64; MAX_ORDER + 1] = [1.1, 1.5, 2.0, 3.0, 5.0, 7.0];
 
 /// Non-recursive coefficients `[λ̃_0, …, λ̃_n]` for order n (1..=MAX_ORDER), computed from
-/// [`RECURSIVE`] by the conversion in the module doc (at construction: it calls `pow`).
+/// Levant's recursive-form parameters λ0..λ5 (1.1, 1.5, 2, 3, 5, 7) by the conversion in the module doc (at construction: it calls `pow`).
 pub fn coefficients(order: usize) -> [f64; MAX_ORDER + 1] {
     let mut c = [0.0; MAX_ORDER + 1];
     c[order] = RECURSIVE[order];

@@ -32,13 +32,13 @@ pub enum ControlError {
     /// A non-finite input (`"t"`, `"state"`, `"reference"`) or result (`"command"`,
     /// `"initial estimate"`, `"flat state"`, `"sliding variable"`).
     NonFinite { what: &'static str },
-    /// Thrust at or below `guards.min_thrust` [N].
+    /// Thrust at or below `guards.min_thrust` \[N\].
     ThrustNotPositive {
         subject: Subject,
         thrust: f64,
         min: f64,
     },
-    /// |φ| or |θ| at or beyond `guards.max_tilt` [rad].
+    /// |φ| or |θ| at or beyond `guards.max_tilt` \[rad\].
     TiltOutOfDomain {
         subject: Subject,
         tilt: Tilt,

@@ -18,6 +18,41 @@
 //! time scale λ), [`differentiator`] (discrete Levant differentiator), [`extension`] (ξ),
 //! [`allocation`] (u ↔ F1..F4 with clipping), [`guards`] (domain checks and [`ControlError`]),
 //! [`controller`] (the step).
+//!
+//! # Example: new → reset → step
+//!
+//! ```
+//! use quad_controller::{ControlError, Controller, ControllerConfig, Linearization};
+//! use quadflat::maps::{self, layout::jet};
+//! use quadflat::trajectory::Helix;
+//!
+//! let config = ControllerConfig::paper(Linearization::Feedback);
+//! let params = config.nominal.to_array();
+//! let ts = config.sample_time;
+//! let mut controller = Controller::new(config)?;
+//!
+//! // Start on the paper's helix, at the state the flat map gives for its reference.
+//! let t0 = 6.0;
+//! let reference = Helix::PAPER.jet(t0);
+//! let state = maps::flat_to_state(&reference, &params).chi;
+//! controller.reset(t0, &state, &reference)?;
+//!
+//! // One sample. The thrust is ξ, which reset set to the reference's thrust (Eq. 5); the
+//! // torques come from Eq. (7) with the sliding-mode input, which switches already on the
+//! // rounding-level errors of a state on the reference.
+//! let command = controller.step(t0, &state, &reference)?;
+//! let feedforward = maps::flat_to_input(&reference, &params);
+//! assert_eq!(command.u1, feedforward.u1);
+//! assert!(command.u2.iter().all(|u| u.is_finite()));
+//!
+//! // Outside the maps' domain (a free-fall reference: zero thrust) the step is a typed error,
+//! // never a NaN command, and the controller is left as it was.
+//! let mut falling = Helix::PAPER.jet(t0 + ts);
+//! [falling[jet::X_D2], falling[jet::Y_D2], falling[jet::Z_D2]] = [0.0, 0.0, -9.81];
+//! let error = controller.step(t0 + ts, &state, &falling).unwrap_err();
+//! assert!(matches!(error, ControlError::ThrustNotPositive { .. }));
+//! # Ok::<(), Box<dyn core::error::Error>>(())
+//! ```
 #![no_std]
 // Index loops mirror the equations' subscripts (channel c, derivative k).
 #![allow(clippy::needless_range_loop)]

@@ -26,7 +26,7 @@ pub struct Draws {
     pub mass_factor: Option<[f64; 2]>,
     /// Plant inertia / nominal inertia (one factor for the three axes).
     pub inertia_factor: Option<[f64; 2]>,
-    /// Du1 [N].
+    /// Du1 \[N\].
     pub force_amplitude: Option<[f64; 2]>,
     /// Du2 [N m].
     pub moment_amplitude: Option<[f64; 2]>,
@@ -239,11 +239,11 @@ pub struct RunDraw {
     pub mass_factor: f64,
     /// Plant inertia / nominal.
     pub inertia_factor: f64,
-    /// Du1 [N].
+    /// Du1 \[N\].
     pub force_amplitude: f64,
     /// Du2 [N m].
     pub moment_amplitude: f64,
-    /// Force phases then moment phases [rad].
+    /// Force phases then moment phases \[rad\].
     pub phases: [f64; 6],
 }
 

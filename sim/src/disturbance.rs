@@ -18,15 +18,15 @@ use rand_distr::{Distribution, StandardNormal};
 /// The paper's sinusoidal input disturbance (amplitudes, frequency and phases configurable).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SinusoidalDisturbance {
-    /// Du1 [N].
+    /// Du1 \[N\].
     pub force_amplitude: f64,
     /// Du2 [N m].
     pub moment_amplitude: f64,
-    /// Common frequency [Hz] (paper: 10, i.e. 20π rad/s).
+    /// Common frequency \[Hz\] (paper: 10, i.e. 20π rad/s).
     pub frequency_hz: f64,
-    /// Phases of the three world-frame force components [rad] (paper: 0, 3, −1).
+    /// Phases of the three world-frame force components \[rad\] (paper: 0, 3, −1).
     pub force_phases: [f64; 3],
-    /// Phases of the three world-frame moment components [rad] (paper: 0.2, −0.25, 0).
+    /// Phases of the three world-frame moment components \[rad\] (paper: 0.2, −0.25, 0).
     pub moment_phases: [f64; 3],
 }
 
@@ -41,7 +41,7 @@ impl SinusoidalDisturbance {
     };
 
     /// Precomputes the phase rotations for fast evaluation, and the rotations by the half and
-    /// the full RK4 step `rk4_step` [s] for [`DisturbanceEvaluator::rk4_stages`].
+    /// the full RK4 step `rk4_step` \[s\] for [`DisturbanceEvaluator::rk4_stages`].
     pub fn evaluator(&self, rk4_step: f64) -> DisturbanceEvaluator {
         let phase = |p: [f64; 3], amplitude: f64| {
             p.map(|a| {
@@ -85,7 +85,7 @@ pub struct DisturbanceEvaluator {
 /// instant, before the rotation into the body frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WorldDisturbance {
-    /// Force components [N].
+    /// Force components \[N\].
     pub force: [f64; 3],
     /// Moment components [N m].
     pub moment: [f64; 3],

@@ -72,7 +72,7 @@ fn padded_range(values: impl Iterator<Item = f64>) -> Range<f64> {
 /// The recorded values of one time bucket (a pixel column) of a series.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Bucket {
-    /// Midpoint of the first and last time in the bucket [s].
+    /// Midpoint of the first and last time in the bucket \[s\].
     pub t: f64,
     /// Smallest value in the bucket.
     pub min: f64,
@@ -343,7 +343,7 @@ fn draw_run<DB: DrawingBackend>(
 pub struct Trace<'a> {
     /// Recorded samples (up to the divergence, if any).
     pub samples: &'a [Sample],
-    /// Divergence time [s], if the run diverged.
+    /// Divergence time \[s\], if the run diverged.
     pub diverged_at: Option<f64>,
 }
 

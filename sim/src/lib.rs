@@ -2,7 +2,7 @@
 //! Mode Controllers for Quadrotor Vehicles via Flatness-based Feedback and Feedforward
 //! Linearization Strategies", ECC 2021, Section V.
 //!
-//! - [`reference`]: step + helix, hover, smooth blend, with analytic derivatives (the 18-jet);
+//! - [`reference`](mod@reference): step + helix, hover, smooth blend, with analytic derivatives (the 18-jet);
 //! - [`plant`]: model (1) with its own parameters, additive disturbances, RK4;
 //! - [`attitude`]: the integrator's shortcuts for an RK4 stage's attitude trigonometry;
 //! - [`disturbance`]: the paper's sinusoidal input disturbances, measurement noise;

@@ -39,9 +39,9 @@ impl Axes {
 /// The indexes of one run.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Metrics {
-    /// Start of the window [s].
+    /// Start of the window \[s\].
     pub window_start: f64,
-    /// End of the window [s] (the end of the run, or the divergence time).
+    /// End of the window \[s\] (the end of the run, or the divergence time).
     pub window_end: f64,
     /// ISE per axis [m² s] (ψ: [rad² s]).
     pub ise: Axes,

@@ -30,24 +30,24 @@ pub struct ResultEntry {
     pub rms: Option<Axes>,
     /// Max |error| per axis over the window; `null` when the run diverged.
     pub max_abs_error: Option<Axes>,
-    /// [start, end] of the metrics window [s]: the scenario's metrics start and end time.
+    /// [start, end] of the metrics window \[s\]: the scenario's metrics start and end time.
     pub window: [f64; 2],
     /// Divergence time and cause, if any.
     pub divergence: Option<DivergenceEntry>,
     /// Fraction of samples with a clipped command.
     pub saturated_fraction: f64,
-    /// Controller sample time [s].
+    /// Controller sample time \[s\].
     pub sample_time: f64,
     /// RK4 sub-steps per sample.
     pub substeps: u32,
-    /// Scheduled end time [s].
+    /// Scheduled end time \[s\].
     pub end_time: f64,
 }
 
 /// Divergence in `results.json`.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct DivergenceEntry {
-    /// Time of detection [s].
+    /// Time of detection \[s\].
     pub time: f64,
     /// Human-readable cause.
     pub cause: String,
@@ -151,7 +151,7 @@ pub enum Cell<T> {
     Missing,
     /// The run completed: its index(es).
     Value(T),
-    /// The run diverged at this time [s]: it has no index.
+    /// The run diverged at this time \[s\]: it has no index.
     Diverged(f64),
 }
 

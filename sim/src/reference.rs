@@ -21,19 +21,19 @@ pub use quadflat::maps::layout::jet::CHAIN_START as CHAIN_OFFSETS;
 /// ψ* = ψ0 + ψ̇ τ, with τ = t − start_time.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Helix {
-    /// Start time of the helix [s] (paper: 5).
+    /// Start time of the helix \[s\] (paper: 5).
     pub start_time: f64,
-    /// Centre of the gyration circle in the horizontal plane [m] (paper: the origin).
+    /// Centre of the gyration circle in the horizontal plane \[m\] (paper: the origin).
     pub center: [f64; 2],
-    /// Radius R [m] (paper: 5).
+    /// Radius R \[m\] (paper: 5).
     pub radius: f64,
     /// Angular velocity ω [rad/s] (paper: 0.4π).
     pub angular_rate: f64,
     /// Ascensional velocity νz [m/s] (paper: 0.2).
     pub climb_rate: f64,
-    /// Altitude at the helix start [m] (paper: z̄ = 4).
+    /// Altitude at the helix start \[m\] (paper: z̄ = 4).
     pub altitude: f64,
-    /// Yaw at the helix start [rad] (paper: ψ̄ = π/2).
+    /// Yaw at the helix start \[rad\] (paper: ψ̄ = π/2).
     pub yaw: f64,
     /// Yaw rate [rad/s] (paper: ω, "so that the quadrotor faces the helix rotation axis").
     pub yaw_rate: f64,
@@ -74,13 +74,13 @@ impl Helix {
 /// helix start, the helix afterwards. Position and yaw derivatives are zero on the step segments.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepHelix {
-    /// Position before the step [m] (paper: the origin; y* = ȳ = 0 throughout).
+    /// Position before the step \[m\] (paper: the origin; y* = ȳ = 0 throughout).
     pub start: [f64; 3],
-    /// Time of the take-off step [s] (paper: 0.2).
+    /// Time of the take-off step \[s\] (paper: 0.2).
     pub step_time: f64,
-    /// Step target (x̄, ȳ, z̄) [m] (paper: 2.5, 0, 4).
+    /// Step target (x̄, ȳ, z̄) \[m\] (paper: 2.5, 0, 4).
     pub target: [f64; 3],
-    /// Yaw held during the step phase, ψ̄ [rad] (paper: π/2).
+    /// Yaw held during the step phase, ψ̄ \[rad\] (paper: π/2).
     pub yaw: f64,
     /// The helix that follows.
     pub helix: Helix,
@@ -102,9 +102,9 @@ impl StepHelix {
 /// A constant pose.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Hover {
-    /// Position [m].
+    /// Position \[m\].
     pub position: [f64; 3],
-    /// Yaw [rad].
+    /// Yaw \[rad\].
     pub yaw: f64,
 }
 
@@ -113,11 +113,11 @@ pub struct Hover {
 /// is C⁴ — the controller's virtual input, the snap, is continuous), then the helix.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SmoothHelix {
-    /// Rest position [m] before the blend.
+    /// Rest position \[m\] before the blend.
     pub start: [f64; 3],
-    /// Rest yaw [rad] before the blend.
+    /// Rest yaw \[rad\] before the blend.
     pub yaw: f64,
-    /// Start of the blend [s]; must be before `helix.start_time`.
+    /// Start of the blend \[s\]; must be before `helix.start_time`.
     pub blend_start: f64,
     /// The helix reached at `helix.start_time`.
     pub helix: Helix,

@@ -15,7 +15,7 @@ use std::fmt;
 /// One recorded (decimated) instant.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sample {
-    /// Time [s].
+    /// Time \[s\].
     pub t: f64,
     /// Plant state χ = [x y z φ θ ψ ẋ ẏ ż p q r].
     pub chi: [f64; 12],
@@ -38,9 +38,9 @@ pub enum DivergenceCause {
     NonFiniteState,
     /// |φ| or |θ| reached the bound (the flat maps' domain is |φ|, |θ| < π/2).
     TiltOutOfDomain {
-        /// Roll [rad].
+        /// Roll \[rad\].
         phi: f64,
-        /// Pitch [rad].
+        /// Pitch \[rad\].
         theta: f64,
     },
     /// A tracking error exceeded its bound.
@@ -75,7 +75,7 @@ impl fmt::Display for DivergenceCause {
 /// When and why a run diverged.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Divergence {
-    /// Time of detection [s].
+    /// Time of detection \[s\].
     pub time: f64,
     /// Cause.
     pub cause: DivergenceCause,

@@ -20,11 +20,11 @@ pub struct Scenario {
     pub name: String,
     /// Free text.
     pub description: String,
-    /// End time of the run [s] (the paper does not state it; default 40).
+    /// End time of the run \[s\] (the paper does not state it; default 40).
     pub end_time: f64,
     /// RK4 sub-steps per controller sample (default 1).
     pub substeps: u32,
-    /// Rate of the recorded time series [Hz] (CSV and figures; default 200).
+    /// Rate of the recorded time series \[Hz\] (CSV and figures; default 200).
     pub output_rate: f64,
     /// The controller, including its nominal model and the actuator limits.
     pub controller: ControllerConfig,
@@ -38,7 +38,7 @@ pub struct Scenario {
     pub disturbance: Option<SinusoidalDisturbance>,
     /// Measurement noise, if any.
     pub noise: Option<MeasurementNoise>,
-    /// Start of the metrics window [s] (paper: 10).
+    /// Start of the metrics window \[s\] (paper: 10).
     pub metrics_start: f64,
     /// Divergence bounds.
     pub divergence: DivergenceLimits,
@@ -76,18 +76,18 @@ pub enum InitialState {
 /// Bounds past which a run is declared diverged.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DivergenceLimits {
-    /// Maximum |position error| on any axis [m].
+    /// Maximum |position error| on any axis \[m\].
     pub max_position_error: f64,
-    /// Maximum |yaw error| [rad].
+    /// Maximum |yaw error| \[rad\].
     pub max_yaw_error: f64,
-    /// Maximum |φ| and |θ| [rad]; the flat maps' domain is |φ|, |θ| < π/2.
+    /// Maximum |φ| and |θ| \[rad\]; the flat maps' domain is |φ|, |θ| < π/2.
     pub max_tilt: f64,
 }
 
 /// Parrot AR.Drone 2.0 actuator preset.
 ///
-/// No identified rotor-thrust figure for the AR.Drone 2.0 could be found in a paper or thesis with
-/// the search tool; the public source used is the Paparazzi UAV project's JSBSim model of the
+/// The paper gives no rotor limits, and no identified rotor-thrust figure of the AR.Drone 2.0 in
+/// a paper or thesis is known to us; the source is the Paparazzi UAV project's JSBSim model of the
 /// vehicle, `conf/simulator/jsbsim/aircraft/simple_ardrone2.xml` (F. Ruess, 2013): each motor gives
 /// at most 0.35 lbf = 1.557 N, the vehicle weighs 0.4 kg, and each rotor's reaction moment is
 /// modelled as "ten times weaker than the force" in SI units, i.e. M = 0.1 m × F.
