@@ -19,7 +19,7 @@ use quad_controller::{
 };
 use quadflat::maps::layout;
 use quadsim::plant::Plant;
-use quadsim::reference::paper_helix;
+use quadsim::reference::Helix;
 
 /// Samples before recording: 0.5 s at 10 kHz, past the initial transient of the 1 cm offset.
 const SETTLE_STEPS: usize = 5_000;
@@ -42,7 +42,7 @@ struct Recording {
 }
 
 fn record(config: ControllerConfig) -> Recording {
-    let helix = paper_helix();
+    let helix = Helix::PAPER;
     let plant = Plant {
         params: config.nominal,
         disturbance: None,
@@ -114,7 +114,7 @@ fn controller_step(c: &mut Criterion) {
         ("model", DerivativeSource::Model),
         (
             "differentiator",
-            DerivativeSource::Differentiator(DifferentiatorConfig::PAPER_GAINS),
+            DerivativeSource::Differentiator(DifferentiatorConfig::PAPER),
         ),
     ];
     for (linearization_name, linearization) in [

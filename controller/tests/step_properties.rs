@@ -115,7 +115,7 @@ impl Draw {
         let mut config = ControllerConfig::paper(linearization[self.below(2) as usize]);
         if self.below(2) == 0 {
             config.derivative_source =
-                DerivativeSource::Differentiator(DifferentiatorConfig::PAPER_GAINS);
+                DerivativeSource::Differentiator(DifferentiatorConfig::PAPER);
         }
         if self.below(2) == 0 {
             config.hosm.position_law = PositionLaw::QuasiContinuous;
