@@ -77,18 +77,8 @@ impl Attitude {
     pub fn new(phi: f64, theta: f64, psi: f64) -> Self {
         // One argument reduction per angle (BENCHMARKS.md: `libm::sincos` 5.7 ns against 9.2 ns
         // for `libm::sin` + `libm::cos`, with the same bits).
-        let (sf, cf) = libm::sincos(phi);
-        let (st, ct) = libm::sincos(theta);
-        let (sp, cp) = libm::sincos(psi);
-        Attitude {
-            angles: [phi, theta, psi],
-            sf,
-            cf,
-            st,
-            ct,
-            sp,
-            cp,
-        }
+        let sin_cos = [phi, theta, psi].map(libm::sincos);
+        Attitude::from_sin_cos([phi, theta, psi], sin_cos)
     }
 
     /// The attitude (φ, θ, ψ) of the state `chi` (layout `quadflat::maps::layout::chi`).
@@ -129,15 +119,7 @@ impl Attitude {
     /// ᵂR_B = Rz(ψ) Rx(φ) Ry(θ), as printed in Section II-A, as `R[row][column]`.
     #[inline]
     pub fn rotation(&self) -> [[f64; 3]; 3] {
-        let Attitude {
-            sf,
-            cf,
-            st,
-            ct,
-            sp,
-            cp,
-            ..
-        } = *self;
+        let [(sf, cf), (st, ct), (sp, cp)] = self.sin_cos();
         let [r13, r23, r33] = self.thrust_axis();
         [
             [cp * ct - sf * sp * st, -cf * sp, r13],
@@ -150,15 +132,7 @@ impl Attitude {
     /// that the translational part of model (1) needs.
     #[inline]
     pub fn thrust_axis(&self) -> [f64; 3] {
-        let Attitude {
-            sf,
-            cf,
-            st,
-            ct,
-            sp,
-            cp,
-            ..
-        } = *self;
+        let [(sf, cf), (st, ct), (sp, cp)] = self.sin_cos();
         [cp * st + ct * sf * sp, sp * st - cp * ct * sf, cf * ct]
     }
 
@@ -168,7 +142,7 @@ impl Attitude {
     #[inline]
     pub fn euler_rates(&self, omega: &[f64; 3]) -> [f64; 3] {
         let [p, q, r] = *omega;
-        let Attitude { sf, cf, st, ct, .. } = *self;
+        let [(sf, cf), (st, ct), _] = self.sin_cos();
         let phi_dot = ct * p + st * r;
         let psi_dot = (ct * r - st * p) / cf;
         let theta_dot = q - sf * psi_dot;

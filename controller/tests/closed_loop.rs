@@ -92,6 +92,33 @@ const LAWS: [PositionLaw; 2] = [PositionLaw::Nested, PositionLaw::QuasiContinuou
 const DIFFERENTIATOR: DerivativeSource =
     DerivativeSource::Differentiator(DifferentiatorConfig::PAPER);
 
+/// Which error of an [`Outcome`] a test bounds.
+fn sup(o: &Outcome) -> f64 {
+    o.sup_error
+}
+
+fn last_second(o: &Outcome) -> f64 {
+    o.final_error
+}
+
+/// Runs `config` from the reference displaced by `offset` for `duration` seconds and asserts
+/// that it finished with `error(outcome) < bound`.
+fn assert_tracks(
+    label: &str,
+    config: ControllerConfig,
+    (offset, duration): ([f64; 3], f64),
+    error: fn(&Outcome) -> f64,
+    bound: f64,
+) {
+    let o = simulate(config, offset, duration);
+    assert!(
+        o.failure.is_none() && error(&o) < bound,
+        "{label}: {:e} {:?}",
+        error(&o),
+        o.failure
+    );
+}
+
 #[test]
 fn on_the_reference_the_error_stays_below_a_micrometre() {
     // Model-based derivatives (the paper's reading), Ts = 1e-4, 3 s of helix. The residual is
@@ -100,16 +127,12 @@ fn on_the_reference_the_error_stays_below_a_micrometre() {
     // any wrong sign, index or missing term (those give errors of millimetres or divergence).
     for lin in SCHEMES {
         for law in LAWS {
-            let o = simulate(
+            assert_tracks(
+                &format!("{lin:?} {law:?}"),
                 with_source(config(lin, 1e-4), DerivativeSource::Model, law),
-                [0.0; 3],
-                3.0,
-            );
-            assert!(
-                o.failure.is_none() && o.sup_error < 1e-6,
-                "{lin:?} {law:?}: {:e} {:?}",
-                o.sup_error,
-                o.failure
+                ([0.0; 3], 3.0),
+                sup,
+                1e-6,
             );
         }
     }
@@ -121,16 +144,12 @@ fn with_differentiated_measurements_the_error_stays_within_ten_micrometres() {
     // jerk estimate is only O(L Ts) ≈ 0.1 m/s³ accurate, which leaves ≈ 2e-6 m (measured) of
     // position error for both schemes at Ts = 1e-4.
     for lin in SCHEMES {
-        let o = simulate(
+        assert_tracks(
+            &format!("{lin:?}"),
             with_source(config(lin, 1e-4), DIFFERENTIATOR, PositionLaw::Nested),
-            [0.0; 3],
-            3.0,
-        );
-        assert!(
-            o.failure.is_none() && o.sup_error < 1e-5,
-            "{lin:?}: {:e} {:?}",
-            o.sup_error,
-            o.failure
+            ([0.0; 3], 3.0),
+            sup,
+            1e-5,
         );
     }
 }
@@ -143,35 +162,27 @@ fn an_initial_offset_is_removed() {
     // chain — and ≈ 3e-12 for the QC law; 2e-5 m means the 0.17 m offset is gone.
     for lin in SCHEMES {
         for law in LAWS {
-            let o = simulate(
+            assert_tracks(
+                &format!("{lin:?} {law:?}"),
                 with_source(config(lin, 1e-4), DerivativeSource::Model, law),
-                [0.1, -0.1, 0.1],
-                5.0,
-            );
-            assert!(
-                o.failure.is_none() && o.final_error < 2e-5,
-                "{lin:?} {law:?}: {:e} {:?}",
-                o.final_error,
-                o.failure
+                ([0.1, -0.1, 0.1], 5.0),
+                last_second,
+                2e-5,
             );
         }
     }
     // The differentiator variant too (its L bounds x⁗ only for λ = 1, see the crate README).
     for lin in SCHEMES {
-        let o = simulate(
+        assert_tracks(
+            &format!("{lin:?}"),
             with_source(
                 config(lin, 1e-4),
                 DIFFERENTIATOR,
                 PositionLaw::QuasiContinuous,
             ),
-            [0.1, -0.1, 0.1],
-            5.0,
-        );
-        assert!(
-            o.failure.is_none() && o.final_error < 2e-5,
-            "{lin:?}: {:e} {:?}",
-            o.final_error,
-            o.failure
+            ([0.1, -0.1, 0.1], 5.0),
+            last_second,
+            2e-5,
         );
     }
 }
