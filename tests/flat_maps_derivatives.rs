@@ -13,7 +13,9 @@ mod support;
 use quadflat::maps::layout::{chi, jet, params as p};
 use quadflat::maps::{flat_to_input, flat_to_state, linearizing_law, split_jet, state_to_flat};
 use quadflat::model::{state_derivative, Params};
-use support::{central_difference, max_relative_error, sample_times, trajectories, PARAMS};
+use support::{
+    central_difference, max_relative_error, sample_times, trajectories, Trajectory, PARAMS,
+};
 
 const H: f64 = 1e-3;
 const TOL: f64 = 1e-8;
@@ -39,8 +41,21 @@ fn assert_close(
     err
 }
 
-/// Prints the worst error a test saw (quoted in the closing notes; visible with --nocapture).
-fn report(test: &str, worst: f64) {
+/// One comparison at one point: what, computed, expected, tolerance, floor (the unit).
+type Comparison = (&'static str, Vec<f64>, Vec<f64>, f64, f64);
+
+/// Asserts every comparison `compare` makes at every sample time of every trajectory, and
+/// prints the worst error of the test (quoted in the closing notes; visible with --nocapture).
+fn along_trajectories(test: &str, compare: impl Fn(&dyn Trajectory, f64) -> Vec<Comparison>) {
+    let mut worst = 0.0f64;
+    for traj in trajectories() {
+        for t in sample_times() {
+            for (what, got, expected, tol, floor) in compare(traj.as_ref(), t) {
+                let error = assert_close(what, &traj.name(), t, &got, &expected, tol, floor);
+                worst = worst.max(error);
+            }
+        }
+    }
     println!("{test}: worst error {worst:e}");
 }
 
@@ -54,35 +69,17 @@ fn params() -> Params {
 
 #[test]
 fn thrust_rate_and_acceleration_match_differences_of_thrust() {
-    let mut worst = 0.0f64;
-    for traj in trajectories() {
-        for t in sample_times() {
+    along_trajectories(
+        "thrust_rate_and_acceleration_match_differences_of_thrust",
+        |traj, t| {
             let out = flat_to_input(&traj.jet(t), &PARAMS);
             let du1 = central_difference(|s| [flat_to_input(&traj.jet(s), &PARAMS).u1], t, H);
             let ddu1 = central_difference(|s| [flat_to_input(&traj.jet(s), &PARAMS).u1_dot], t, H);
-            worst = worst.max(assert_close(
-                "u1_dot",
-                &traj.name(),
-                t,
-                &[out.u1_dot],
-                &du1,
-                TOL,
-                1.0,
-            ));
-            worst = worst.max(assert_close(
-                "u1_ddot",
-                &traj.name(),
-                t,
-                &[out.u1_ddot],
-                &ddu1,
-                TOL,
-                1.0,
-            ));
-        }
-    }
-    report(
-        "thrust_rate_and_acceleration_match_differences_of_thrust",
-        worst,
+            vec![
+                ("u1_dot", vec![out.u1_dot], du1.to_vec(), TOL, 1.0),
+                ("u1_ddot", vec![out.u1_ddot], ddu1.to_vec(), TOL, 1.0),
+            ]
+        },
     );
 }
 
@@ -90,41 +87,25 @@ fn thrust_rate_and_acceleration_match_differences_of_thrust() {
 /// the state map (4).
 #[test]
 fn body_acceleration_implied_by_u2_matches_differences_of_rates() {
-    let mut worst = 0.0f64;
     let [ixx, iyy, izz] = params().inertia;
-    for traj in trajectories() {
-        for t in sample_times() {
+    let rates = |jet: &[f64; 18]| {
+        let chi = flat_to_state(jet, &PARAMS).chi;
+        [chi[chi::P], chi[chi::Q], chi[chi::R]]
+    };
+    along_trajectories(
+        "body_acceleration_implied_by_u2_matches_differences_of_rates",
+        |traj, t| {
             let jet = traj.jet(t);
-            let chi = flat_to_state(&jet, &PARAMS).chi;
             let u2 = flat_to_input(&jet, &PARAMS).u2;
-            let [p, q, r] = [chi[chi::P], chi[chi::Q], chi[chi::R]];
-            let implied = [
+            let [p, q, r] = rates(&jet);
+            let implied = vec![
                 (u2[0] - (izz - iyy) * q * r) / ixx,
                 (u2[1] - (ixx - izz) * r * p) / iyy,
                 (u2[2] - (iyy - ixx) * p * q) / izz,
             ];
-            let differenced = central_difference(
-                |s| {
-                    let chi = flat_to_state(&traj.jet(s), &PARAMS).chi;
-                    [chi[chi::P], chi[chi::Q], chi[chi::R]]
-                },
-                t,
-                H,
-            );
-            worst = worst.max(assert_close(
-                "ω̇",
-                &traj.name(),
-                t,
-                &implied,
-                &differenced,
-                TOL,
-                1.0,
-            ));
-        }
-    }
-    report(
-        "body_acceleration_implied_by_u2_matches_differences_of_rates",
-        worst,
+            let differenced = central_difference(|s| rates(&traj.jet(s)), t, H);
+            vec![("ω̇", implied, differenced.to_vec(), TOL, 1.0)]
+        },
     );
 }
 
@@ -132,33 +113,20 @@ fn body_acceleration_implied_by_u2_matches_differences_of_rates() {
 /// d/dt χ(σ(t)) must equal model (1) evaluated at (χ, u1, u2) from the maps.
 #[test]
 fn flat_state_moves_as_model_one_predicts() {
-    let mut worst = 0.0f64;
     let params = params();
-    for traj in trajectories() {
-        for t in sample_times() {
-            let jet = traj.jet(t);
-            let state = flat_to_state(&jet, &PARAMS);
-            let input = flat_to_input(&jet, &PARAMS);
-            assert_eq!(
-                state.u1.to_bits(),
-                input.u1.to_bits(),
-                "u1 differs between maps"
-            );
-            let model = state_derivative(&state.chi, input.u1, &input.u2, &params);
-            let differenced =
-                central_difference(|s| flat_to_state(&traj.jet(s), &PARAMS).chi, t, H);
-            worst = worst.max(assert_close(
-                "χ̇",
-                &traj.name(),
-                t,
-                &model,
-                &differenced,
-                TOL,
-                1.0,
-            ));
-        }
-    }
-    report("flat_state_moves_as_model_one_predicts", worst);
+    along_trajectories("flat_state_moves_as_model_one_predicts", |traj, t| {
+        let jet = traj.jet(t);
+        let state = flat_to_state(&jet, &PARAMS);
+        let input = flat_to_input(&jet, &PARAMS);
+        assert_eq!(
+            state.u1.to_bits(),
+            input.u1.to_bits(),
+            "u1 differs between maps"
+        );
+        let model = state_derivative(&state.chi, input.u1, &input.u2, &params);
+        let differenced = central_difference(|s| flat_to_state(&traj.jet(s), &PARAMS).chi, t, H);
+        vec![("χ̇", model.to_vec(), differenced.to_vec(), TOL, 1.0)]
+    });
 }
 
 /// The inverse map (used by feedback linearization) recovers z = [σ σ̇ σ̈ σ⁽³⁾ …, ψ ψ̇] from the
@@ -166,70 +134,43 @@ fn flat_state_moves_as_model_one_predicts() {
 /// 1e-12 relative.
 #[test]
 fn state_to_flat_inverts_flat_to_state() {
-    let mut worst = 0.0f64;
-    for traj in trajectories() {
-        for t in sample_times() {
-            let jet = traj.jet(t);
-            let chi = flat_to_state(&jet, &PARAMS).chi;
-            let input = flat_to_input(&jet, &PARAMS);
-            let z = state_to_flat(&chi, input.u1, input.u1_dot, &PARAMS).z;
-            let (expected, _) = split_jet(&jet);
-            worst = worst.max(assert_close(
-                "z",
-                &traj.name(),
-                t,
-                &z,
-                &expected,
-                1e-12,
-                1.0,
-            ));
-        }
-    }
-    report("state_to_flat_inverts_flat_to_state", worst);
+    along_trajectories("state_to_flat_inverts_flat_to_state", |traj, t| {
+        let jet = traj.jet(t);
+        let chi = flat_to_state(&jet, &PARAMS).chi;
+        let input = flat_to_input(&jet, &PARAMS);
+        let z = state_to_flat(&chi, input.u1, input.u1_dot, &PARAMS).z;
+        let (expected, _) = split_jet(&jet);
+        vec![("z", z.to_vec(), expected.to_vec(), 1e-12, 1.0)]
+    });
 }
 
 /// Eq. (7) on z and v taken from the same jet must reproduce the input map: ξ̈ = ü1 and the same
 /// torques. Same expression tree up to CSE, so rounding-level agreement (1e-12) is expected.
 #[test]
 fn linearizing_law_equals_input_map_on_matching_jets() {
-    let mut worst = 0.0f64;
-    for traj in trajectories() {
-        for t in sample_times() {
+    along_trajectories(
+        "linearizing_law_equals_input_map_on_matching_jets",
+        |traj, t| {
             let jet = traj.jet(t);
             let (z, v) = split_jet(&jet);
             let law = linearizing_law(&z, &v, &PARAMS);
             let input = flat_to_input(&jet, &PARAMS);
-            worst = worst.max(assert_close(
-                "ξ̈",
-                &traj.name(),
-                t,
-                &[law.xi_ddot],
-                &[input.u1_ddot],
-                1e-12,
-                1.0,
-            ));
-            worst = worst.max(assert_close(
-                "u2",
-                &traj.name(),
-                t,
-                &law.u2,
-                &input.u2,
-                1e-12,
-                1e-3,
-            ));
-        }
-    }
-    report("linearizing_law_equals_input_map_on_matching_jets", worst);
+            vec![
+                ("ξ̈", vec![law.xi_ddot], vec![input.u1_ddot], 1e-12, 1.0),
+                ("u2", law.u2.to_vec(), input.u2.to_vec(), 1e-12, 1e-3),
+            ]
+        },
+    );
 }
 
 /// The paper's closed form, ü1 = m / √(αᵀα) · [αᵀγ + βᵀβ − (αᵀβ)² / (αᵀα)], typed in here
 /// independently of the derivation.
 #[test]
 fn thrust_acceleration_equals_papers_closed_form() {
-    let mut worst = 0.0f64;
     let (m, g) = (PARAMS[p::M], PARAMS[p::G]);
-    for traj in trajectories() {
-        for t in sample_times() {
+    along_trajectories(
+        "thrust_acceleration_equals_papers_closed_form",
+        |traj, t| {
             let jet = traj.jet(t);
             let alpha = [jet[jet::X_D2], jet[jet::Y_D2], jet[jet::Z_D2] + g];
             let beta = [jet[jet::X_D3], jet[jet::Y_D3], jet[jet::Z_D3]];
@@ -239,18 +180,9 @@ fn thrust_acceleration_equals_papers_closed_form() {
             let ab = dot(&alpha, &beta);
             let closed = m / aa.sqrt() * (dot(&alpha, &gamma) + dot(&beta, &beta) - ab * ab / aa);
             let generated = flat_to_input(&jet, &PARAMS).u1_ddot;
-            worst = worst.max(assert_close(
-                "ü1",
-                &traj.name(),
-                t,
-                &[generated],
-                &[closed],
-                1e-12,
-                1.0,
-            ));
-        }
-    }
-    report("thrust_acceleration_equals_papers_closed_form", worst);
+            vec![("ü1", vec![generated], vec![closed], 1e-12, 1.0)]
+        },
+    );
 }
 
 /// Sanity of the test inputs: the random polynomials really exercise the maps (non-zero thrust
