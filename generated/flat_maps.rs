@@ -954,6 +954,10 @@ impl Map {
         Map::StateToFlat,
         Map::LinearizingLaw,
     ];
+    /// The largest [`Map::input_len`] of all maps (a buffer for any map's inputs).
+    pub const MAX_INPUT_LEN: usize = 23;
+    /// The largest [`Map::output_len`] of all maps (a buffer for any map's outputs).
+    pub const MAX_OUTPUT_LEN: usize = 14;
     /// The function name, e.g. `"flat_to_state"`.
     #[must_use]
     pub const fn name(self) -> &'static str {

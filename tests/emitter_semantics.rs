@@ -125,6 +125,7 @@ fn layout_constants_and_dispatch() {
     let names: Vec<(&str, usize)> = map.inputs().iter().map(|p| (p.name, p.len)).collect();
     assert_eq!(names, [("x", 2), ("s", 1)]);
     assert_eq!((map.input_len(), map.output_len()), (3, 15 + 16 + 5 + 1));
+    assert_eq!((Map::MAX_INPUT_LEN, Map::MAX_OUTPUT_LEN), (3, 37));
 
     let (x, s) = ([0.3, 0.7], 1.5);
     let direct = every_op(&x, s);

@@ -108,6 +108,15 @@ pub fn emit_dispatch(functions: &[Function]) -> TokenStream {
     };
     let input_lens = total(|f| &f.inputs);
     let output_lens = total(|f| &f.outputs);
+    let largest = |select: fn(&Function) -> &[Port]| {
+        let len = functions
+            .iter()
+            .map(|function| select(function).iter().map(|p| p.size).sum::<usize>())
+            .max()
+            .unwrap_or(0);
+        Literal::usize_unsuffixed(len)
+    };
+    let (max_input, max_output) = (largest(|f| &f.inputs), largest(|f| &f.outputs));
     let arms = functions
         .iter()
         .zip(&variants)
@@ -155,6 +164,12 @@ pub fn emit_dispatch(functions: &[Function]) -> TokenStream {
         impl Map {
             /// Every map, in the order of the contract.
             pub const ALL: [Map; #count] = [#(Map::#variants),*];
+
+            /// The largest [`Map::input_len`] of all maps (a buffer for any map's inputs).
+            pub const MAX_INPUT_LEN: usize = #max_input;
+
+            /// The largest [`Map::output_len`] of all maps (a buffer for any map's outputs).
+            pub const MAX_OUTPUT_LEN: usize = #max_output;
 
             /// The function name, e.g. `"flat_to_state"`.
             #[must_use]
