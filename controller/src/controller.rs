@@ -51,7 +51,10 @@ struct Estimators {
 impl Estimators {
     /// Sliding vectors, Eq. (9), from the current estimates and the reference.
     fn sliding(&self, reference: &[f64; 18]) -> [[f64; 4]; 4] {
-        sliding(reference, |c, k| self.channels[c].estimates()[k])
+        sliding(reference, |c| {
+            let e = self.channels[c].estimates();
+            [e[0], e[1], e[2], e[3]]
+        })
     }
 }
 
@@ -88,13 +91,18 @@ fn wrap_angle(a: f64) -> f64 {
     }
 }
 
-/// Sliding vectors, Eq. (9): `estimate(c, k)` (derivative k of flat output c = x, y, z, ψ, for
-/// k below the order of the chain's z) minus the reference; the yaw error wrapped.
-fn sliding(reference: &[f64; 18], estimate: impl Fn(usize, usize) -> f64) -> [[f64; 4]; 4] {
+/// Sliding vectors, Eq. (9): per channel c = x, y, z, ψ, `estimate(c)` (the estimated
+/// derivatives of flat output c, of which the first `z::CHAIN_LEN[c]` are used) minus the
+/// reference; the yaw error wrapped.
+#[inline(always)]
+fn sliding(reference: &[f64; 18], estimate: impl Fn(usize) -> [f64; 4]) -> [[f64; 4]; 4] {
     let mut s = [[0.0; 4]; 4];
     for c in 0..4 {
-        for k in 0..z::CHAIN_LEN[c] {
-            s[c][k] = estimate(c, k) - reference[jet::CHAIN_START[c] + k];
+        let e = estimate(c);
+        for k in 0..4 {
+            if k < z::CHAIN_LEN[c] {
+                s[c][k] = e[k] - reference[jet::CHAIN_START[c] + k];
+            }
         }
     }
     s[3][0] = wrap_angle(s[3][0]);
@@ -103,7 +111,9 @@ fn sliding(reference: &[f64; 18], estimate: impl Fn(usize, usize) -> f64) -> [[f
 
 /// Sliding vectors, Eq. (9), from a flat-state estimate z (layout of Eq. 8) and the reference.
 fn sliding_from_z(flat: &[f64; 14], reference: &[f64; 18]) -> [[f64; 4]; 4] {
-    sliding(reference, |c, k| flat[z::CHAIN_START[c] + k])
+    sliding(reference, |c| {
+        core::array::from_fn(|k| flat.get(z::CHAIN_START[c] + k).copied().unwrap_or(0.0))
+    })
 }
 
 /// Measured position x, y, z in χ, by channel.
@@ -235,12 +245,17 @@ impl Controller {
             Some(est) => est.sliding(reference),
             None => sliding_from_z(&d.z, reference),
         };
-        // Finite inputs far apart (|χ − jet*| beyond 1e308) overflow here.
-        finite("sliding variable", d.sliding.as_flattened())?;
-        // z* and v* = [x⁗* y⁗* z⁗* ψ̈*] of the reference jet.
-        let (z_star, v_star) = maps::split_jet(reference);
+        // Finite inputs far apart (|χ − jet*| beyond 1e308) overflow here. One sum per channel
+        // is finite only if its terms are (or themselves beyond 4e307, which is then reported
+        // as the overflow it nearly is): 4 checks instead of 16.
+        finite(
+            "sliding variable",
+            &d.sliding.map(|s| s[0] + s[1] + s[2] + s[3]),
+        )?;
+        // v* = [x⁗* y⁗* z⁗* ψ̈*] and, for the feedforward law, z* of the reference jet.
+        let v_star = maps::split_jet(reference).1;
         if !feedback {
-            d.z = z_star;
+            d.z = maps::split_jet(reference).0;
         }
         for i in 0..4 {
             d.v[i] = v_star[i] + self.laws[i].control(&d.sliding[i]);

@@ -72,8 +72,10 @@ impl Plant {
         // A stage state and its attitude; the angle increments `a k` are the ones `axpy` adds.
         let stage = |k: &[f64; 12], a: f64| {
             let x = axpy(chi, a, k);
-            let [phi, theta, psi] = [chi::PHI, chi::THETA, chi::PSI].map(|i| a * k[i]);
-            (x, attitude.displaced([phi, theta, psi]))
+            (
+                x,
+                attitude.displaced([a * k[chi::PHI], a * k[chi::THETA], a * k[chi::PSI]]),
+            )
         };
         let [w0, w_half, w1] = match &self.disturbance {
             Some(d) => d.rk4_stages(t, h).map(Some),

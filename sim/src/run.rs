@@ -118,18 +118,19 @@ pub const PROGRESS_INTERVAL: u64 = 1 << 16;
 
 /// The flat output σ = [x y z ψ] of a reference jet.
 fn flat_output(jet: &[f64; 18]) -> [f64; 4] {
-    layout::jet::CHAIN_START.map(|i| jet[i])
+    use layout::jet::{PSI, X, Y, Z};
+    [jet[X], jet[Y], jet[Z], jet[PSI]]
 }
 
 fn tracking_error(chi: &[f64; 12], jet: &[f64; 18]) -> [f64; 4] {
-    let measured = [
-        layout::chi::X,
-        layout::chi::Y,
-        layout::chi::Z,
-        layout::chi::PSI,
-    ];
+    use layout::chi::{PSI, X, Y, Z};
     let wanted = flat_output(jet);
-    core::array::from_fn(|k| chi[measured[k]] - wanted[k])
+    [
+        chi[X] - wanted[0],
+        chi[Y] - wanted[1],
+        chi[Z] - wanted[2],
+        chi[PSI] - wanted[3],
+    ]
 }
 
 /// The plant state at `t` for the scenario's initial-state choice.
