@@ -6,8 +6,9 @@
 //! directory); a trailing `:line` or `#anchor` is dropped. It must resolve relative to the
 //! document, to the repository root, or to a workspace crate's directory (`benches/maps.rs` in
 //! BENCHMARKS.md). Not checked, by design: bare file names (`contract.py` beside
-//! `codegen/derive.py`), paths under `out/` (what `quadsim` writes, ignored by git), and paths
-//! outside the repository (`../shared/paper/`, the paper's text, is not part of it).
+//! `codegen/derive.py`), paths under `out/` (what `quadsim` writes, ignored by git) or with an
+//! upper-case placeholder component (`OUT/runs.jsonl`), and paths outside the repository
+//! (`../shared/paper/`, the paper's text, is not part of it).
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -79,7 +80,11 @@ fn as_path(candidate: &str) -> Option<String> {
     });
     let is_dir = path.ends_with('/');
     let outside = path.starts_with("../") || path.starts_with('/') || path.starts_with("out/");
-    ((is_file || is_dir) && !outside).then(|| path.to_string())
+    // An upper-case component is a placeholder: `OUT/runs.jsonl` is the `--out` directory's.
+    let placeholder = path
+        .split('/')
+        .any(|part| part.len() > 1 && part.chars().all(|c| c.is_ascii_uppercase() || c == '_'));
+    ((is_file || is_dir) && !outside && !placeholder).then(|| path.to_string())
 }
 
 #[test]
@@ -123,7 +128,7 @@ fn every_path_named_in_the_markdown_docs_exists() {
 fn paths_are_recognised_and_placeholders_are_not() {
     let text = "See `src/maps.rs:12`, [the IR](codegen/IR.md#top), `generated/`, \
                 `a/b`, `x / y`, `generated/<file>`, `out/paper/tables.md`, `contract.py`, \
-                `../shared/paper/EQUATIONS.md`, `https://example.org/x.md`.\n\
+                `../shared/paper/EQUATIONS.md`, `https://example.org/x.md`, `OUT/runs.jsonl`.\n\
                 ```\nnot/a/span.rs\n```\n";
     let found: Vec<String> = candidates(text).iter().filter_map(|c| as_path(c)).collect();
     assert_eq!(found, ["src/maps.rs", "generated/", "codegen/IR.md"]);

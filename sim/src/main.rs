@@ -1,6 +1,7 @@
 //! `quadsim`: command-line front end (see `quadsim --help`).
 
 use clap::{Parser, Subcommand};
+use quadsim::campaign::{Shard, MAX_RUNS};
 use quadsim::commands::{self, CampaignOptions, RunOptions};
 use quadsim::output_dir;
 use std::io::{IsTerminal, Write};
@@ -14,7 +15,7 @@ const EXIT_CODES: &str = "\
 Exit status:
   0         success; a diverged run is a result (reported, outputs written)
   1         error: invalid scenario, --set or campaign file, output directory refused, a file
-            not written, stdout closed or full; no results.json (campaign.json) is left
+            not written, stdout full or a closed pipe; no results.json (campaign.json) is left
   2         usage error (unknown option, missing or malformed argument)
   3         --fail-on-divergence was given and a run diverged (outputs written)
   130, 143  interrupted by SIGINT, SIGTERM: temporary files removed, no results.json
@@ -74,7 +75,7 @@ enum Command {
         /// scale 2 with ±10 % errors, 50–150 % amplitudes, random phases).
         file: Option<PathBuf>,
         /// Number of runs (overrides the file; default 100).
-        #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+        #[arg(long, value_parser = clap::value_parser!(u64).range(1..=MAX_RUNS as u64))]
         runs: Option<u64>,
         /// Master seed (overrides the file; default 0).
         #[arg(long)]
@@ -82,8 +83,29 @@ enum Command {
         /// Worker threads (default: one per core).
         #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
         threads: Option<u64>,
-        /// Output directory.
+        /// Run only shard K of N (1-based): the runs i with i mod N = K − 1. Its runs are
+        /// streamed to OUT/runs.jsonl; combine the shards with `quadsim merge`.
+        #[arg(long, value_name = "K/N", default_value = "1/1")]
+        shard: Shard,
+        /// Continue the stream OUT/runs.jsonl of an interrupted run of the same campaign and
+        /// shard: its complete runs are kept, the others run.
+        #[arg(long)]
+        resume: bool,
+        /// Output directory (the stream runs.jsonl; for the whole campaign also campaign.json
+        /// and campaign_summary.md).
         #[arg(long, default_value = "out/campaign")]
+        out: PathBuf,
+    },
+    /// Merge the streams of a campaign's shards into campaign.json and campaign_summary.md,
+    /// identical to the unsharded campaign's; refuses shards of different campaigns and reports
+    /// missing or repeated runs.
+    #[command(after_help = EXIT_CODES)]
+    Merge {
+        /// Shard output directories (or their runs.jsonl files).
+        #[arg(required = true)]
+        inputs: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(long)]
         out: PathBuf,
     },
 }
@@ -108,8 +130,25 @@ fn report_error(message: &str) {
     let _ = writeln!(std::io::stderr().lock(), "error: {message}");
 }
 
+/// Parses the command line; help and version go to stdout (status 0, or 1 if stdout is full or
+/// a closed pipe), usage errors to stderr (status 2).
+fn parse_cli() -> Result<Cli, ExitCode> {
+    Cli::try_parse().map_err(|e| {
+        // clap colours for a terminal; its write error is ours to report.
+        let printed = e.print().and_then(|()| std::io::stdout().flush());
+        match (e.use_stderr(), printed) {
+            (true, _) => ExitCode::from(2),
+            (false, Ok(())) => ExitCode::SUCCESS,
+            (false, Err(_)) => ExitCode::FAILURE,
+        }
+    })
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match parse_cli() {
+        Ok(cli) => cli,
+        Err(code) => return code,
+    };
     if let Err(e) = exit_on_signals() {
         report_error(&format!("cannot install the SIGINT/SIGTERM handler: {e}"));
         return ExitCode::FAILURE;
@@ -149,6 +188,8 @@ fn main() -> ExitCode {
             runs,
             seed,
             threads,
+            shard,
+            resume,
             out,
         } => (
             commands::campaign(
@@ -157,12 +198,15 @@ fn main() -> ExitCode {
                     runs: runs.map(|r| r as usize),
                     seed,
                     threads: threads.map(|t| t as usize),
+                    shard,
+                    resume,
                     out,
                 },
                 progress_bar,
             ),
             false,
         ),
+        Command::Merge { inputs, out } => (commands::merge(&inputs, &out), false),
     };
     match result {
         Ok(done) if fail_on_divergence && done.diverged > 0 => {

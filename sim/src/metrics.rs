@@ -5,7 +5,7 @@
 //! ten seconds"; the window start is configurable, the window ends with the run.
 
 use crate::bounds::{MIN_WINDOW_SAMPLES, WINDOW_SLACK};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// A metrics window with fewer than [`MIN_WINDOW_SAMPLES`] error samples: its integrals would
 /// be zero and look perfect, so it has no indexes.
@@ -15,14 +15,14 @@ use serde::Serialize;
      {MIN_WINDOW_SAMPLES} are needed"
 )]
 pub struct DegenerateWindow {
-    /// Start of the window [s].
+    /// Start of the window, in seconds.
     pub window_start: f64,
     /// Error samples in it.
     pub samples: u64,
 }
 
 /// Per-axis values for x, y, z, ψ.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Axes {
     /// x axis.
     pub x: f64,

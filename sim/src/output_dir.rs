@@ -7,7 +7,8 @@
 //!   survives beside the new one.
 //! - **Atomic files.** Every file is written to a temporary name in the same directory
 //!   (`.quadsim-tmp-<pid>-<name>`), flushed to disk and renamed: a file under its final name is
-//!   always complete. A write error removes the temporary.
+//!   always complete. A write error removes the temporary. The directory is synced after the
+//!   completion file, so the renames survive a crash of the machine too.
 //! - **Completion last.** [`OutputDir::finish`] writes the completion file (e.g. `results.json`)
 //!   last, so its presence means the command finished.
 //! - **Signals.** Temporaries are registered; [`remove_temporaries_and_exit`] (called on
@@ -141,6 +142,13 @@ impl OutputDir {
     /// Creates `path` if needed and claims it: refuses a non-empty directory without quadsim's
     /// manifest or with entries the manifest does not list, and removes the earlier run's files.
     pub fn claim(path: &Path) -> Result<OutputDir, OutputError> {
+        Self::claim_keeping(path, &[])
+    }
+
+    /// [`OutputDir::claim`], except that the earlier run's files named in `keep` (e.g. a
+    /// campaign's stream, continued by `--resume`) are neither removed nor dropped from the
+    /// manifest.
+    pub fn claim_keeping(path: &Path, keep: &[&str]) -> Result<OutputDir, OutputError> {
         let dir_err = |source| OutputError::Directory {
             path: path.to_path_buf(),
             source,
@@ -184,10 +192,16 @@ impl OutputDir {
                 entry: foreign.clone(),
             });
         }
+        let kept: Vec<String> = earlier
+            .iter()
+            .filter(|n| keep.contains(&n.as_str()))
+            .cloned()
+            .collect();
         // The completion file was written last: remove it first.
         let stale = earlier
             .iter()
             .rev()
+            .filter(|n| !kept.contains(n))
             .chain(entries.iter().filter(|e| e.starts_with(TEMP_PREFIX)));
         for name in stale {
             let file = path.join(name);
@@ -199,7 +213,7 @@ impl OutputDir {
         }
         let dir = OutputDir {
             path: path.to_path_buf(),
-            names: Vec::new(),
+            names: kept,
         };
         dir.write_manifest()?;
         Ok(dir)
@@ -250,7 +264,12 @@ impl OutputDir {
         };
         let file = {
             let mut registry = temporaries();
-            let file = File::create(&tmp).map_err(failed)?;
+            // A new file: never one planted under the temporary's name (or a link).
+            let file = File::options()
+                .write(true)
+                .create_new(true)
+                .open(&tmp)
+                .map_err(failed)?;
             registry.push(tmp.clone());
             file
         };
@@ -305,6 +324,16 @@ impl OutputDir {
     ) -> Result<(), OutputError> {
         self.reserve(&[name])?;
         self.publish(name, write)
+    }
+
+    /// Lists `name` in the manifest (unless a kept file of that name is listed already) and
+    /// returns its path, for a file the command writes in place itself, not atomically: a
+    /// stream whose readers accept a partial last line (a campaign's `runs.jsonl`).
+    pub fn in_place(&mut self, name: &str) -> Result<PathBuf, OutputError> {
+        if !self.names.iter().any(|n| n == name) {
+            self.reserve(&[name])?;
+        }
+        Ok(self.path.join(name))
     }
 
     /// Writes the file `name` with `contents`.
@@ -363,6 +392,13 @@ impl OutputDir {
     /// command finished.
     pub fn finish(mut self, name: &str, contents: &[u8]) -> Result<PathBuf, OutputError> {
         self.write_bytes(name, contents)?;
+        // The renames are durable once the directory itself is synced.
+        File::open(&self.path)
+            .and_then(|d| d.sync_all())
+            .map_err(|source| OutputError::Write {
+                path: self.path.clone(),
+                source,
+            })?;
         Ok(self.path.join(name))
     }
 }
@@ -397,6 +433,23 @@ mod tests {
         assert_eq!(names_in(&out), [MANIFEST, "c.csv"]);
         let manifest = fs::read_to_string(out.join(MANIFEST)).unwrap();
         assert!(manifest.ends_with("\nc.csv\n"), "{manifest}");
+    }
+
+    #[test]
+    fn a_kept_file_survives_the_claim_and_stays_listed() {
+        let root = tempfile::tempdir().unwrap();
+        let out = root.path().join("out");
+        let mut d = OutputDir::claim(&out).unwrap();
+        let stream = d.in_place("runs.jsonl").unwrap();
+        fs::write(&stream, "line\n").unwrap();
+        d.finish("campaign.json", b"{}").unwrap();
+        let mut d = OutputDir::claim_keeping(&out, &["runs.jsonl", "absent"]).unwrap();
+        assert_eq!(names_in(&out), [MANIFEST, "runs.jsonl"]);
+        assert_eq!(d.in_place("runs.jsonl").unwrap(), stream);
+        assert_eq!(fs::read_to_string(&stream).unwrap(), "line\n");
+        // Still ours: a plain claim replaces it.
+        OutputDir::claim(&out).unwrap();
+        assert_eq!(names_in(&out), [MANIFEST]);
     }
 
     #[test]
