@@ -51,10 +51,7 @@ struct Estimators {
 impl Estimators {
     /// Sliding vectors, Eq. (9), from the current estimates and the reference.
     fn sliding(&self, reference: &[f64; 18]) -> [[f64; 4]; 4] {
-        sliding(reference, |c| {
-            let e = self.channels[c].estimates();
-            [e[0], e[1], e[2], e[3]]
-        })
+        sliding(reference, |c, k| self.channels[c].estimates()[k])
     }
 }
 
@@ -91,29 +88,27 @@ fn wrap_angle(a: f64) -> f64 {
     }
 }
 
-/// Sliding vectors, Eq. (9): per channel c = x, y, z, ψ, `estimate(c)` (the estimated
-/// derivatives of flat output c, of which the first `z::CHAIN_LEN[c]` are used) minus the
-/// reference; the yaw error wrapped.
+/// Sliding vectors, Eq. (9): `estimate(c, k)` (derivative k of flat output c = x, y, z, ψ, for
+/// k below the order of the chain's z, `z::CHAIN_LEN[c]`) minus the reference; the yaw error
+/// wrapped. Written out per chain length (4 for x, y, z; 2 for ψ) so that it compiles to
+/// straight-line code.
 #[inline(always)]
-fn sliding(reference: &[f64; 18], estimate: impl Fn(usize) -> [f64; 4]) -> [[f64; 4]; 4] {
+fn sliding(reference: &[f64; 18], estimate: impl Fn(usize, usize) -> f64) -> [[f64; 4]; 4] {
+    const _: () = assert!(z::CHAIN_LEN[0] == 4 && z::CHAIN_LEN[3] == 2);
     let mut s = [[0.0; 4]; 4];
-    for c in 0..4 {
-        let e = estimate(c);
+    for c in 0..3 {
         for k in 0..4 {
-            if k < z::CHAIN_LEN[c] {
-                s[c][k] = e[k] - reference[jet::CHAIN_START[c] + k];
-            }
+            s[c][k] = estimate(c, k) - reference[jet::CHAIN_START[c] + k];
         }
     }
-    s[3][0] = wrap_angle(s[3][0]);
+    s[3][0] = wrap_angle(estimate(3, 0) - reference[jet::PSI]);
+    s[3][1] = estimate(3, 1) - reference[jet::PSI_D1];
     s
 }
 
 /// Sliding vectors, Eq. (9), from a flat-state estimate z (layout of Eq. 8) and the reference.
 fn sliding_from_z(flat: &[f64; 14], reference: &[f64; 18]) -> [[f64; 4]; 4] {
-    sliding(reference, |c| {
-        core::array::from_fn(|k| flat.get(z::CHAIN_START[c] + k).copied().unwrap_or(0.0))
-    })
+    sliding(reference, |c, k| flat[z::CHAIN_START[c] + k])
 }
 
 /// Measured position x, y, z in χ, by channel.
@@ -263,7 +258,7 @@ impl Controller {
             &d.sliding.map(|s| s[0] + s[1] + s[2] + s[3]),
         )?;
         // v* = [x⁗* y⁗* z⁗* ψ̈*] and, for the feedforward law, z* of the reference jet.
-        let v_star = maps::split_jet(reference).1;
+        let v_star = [jet::X_D4, jet::Y_D4, jet::Z_D4, jet::PSI_D2].map(|i| reference[i]);
         if !feedback {
             d.z = maps::split_jet(reference).0;
         }
