@@ -11,89 +11,26 @@
 //! - [`SmoothHelix`]: the same helix reached from rest through a C⁴ degree-9 polynomial blend, so
 //!   the effect of the paper's discontinuities can be separated from the controller's.
 
-/// Number of entries of a reference jet.
-pub const JET_LEN: usize = 18;
+/// Number of entries of a reference jet (`quadflat::maps::layout::jet`).
+pub use quadflat::maps::layout::jet::LEN as JET_LEN;
 
 /// Offsets of the x, y, z chains (5 entries each: value … snap) and of ψ (3 entries) in a jet.
-pub const CHAIN_OFFSETS: [usize; 4] = [0, 5, 10, 15];
+pub use quadflat::maps::layout::jet::CHAIN_START as CHAIN_OFFSETS;
 
-/// The helix of Section V: x* = cx + R cos(ω τ), y* = cy + R sin(ω τ), z* = z0 + νz τ,
-/// ψ* = ψ0 + ψ̇ τ, with τ = t − start_time.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Helix {
-    /// Start time of the helix [s] (paper: 5).
-    pub start_time: f64,
-    /// Centre of the gyration circle in the horizontal plane [m] (paper: the origin).
-    pub center: [f64; 2],
-    /// Radius R [m] (paper: 5).
-    pub radius: f64,
-    /// Angular velocity ω [rad/s] (paper: 0.4π).
-    pub angular_rate: f64,
-    /// Ascensional velocity νz [m/s] (paper: 0.2).
-    pub climb_rate: f64,
-    /// Altitude at the helix start [m] (paper: z̄ = 4).
-    pub altitude: f64,
-    /// Yaw at the helix start [rad] (paper: ψ̄ = π/2).
-    pub yaw: f64,
-    /// Yaw rate [rad/s] (paper: ω, "so that the quadrotor faces the helix rotation axis").
-    pub yaw_rate: f64,
-}
-
-impl Helix {
-    /// The helix of Section V: R = 5 m, ω = 0.4π rad/s, νz = 0.2 m/s, from t = 5 s at z̄ = 4 m,
-    /// ψ̄ = π/2, centred on the origin, yaw rate ω.
-    pub const PAPER: Helix = Helix {
-        start_time: 5.0,
-        center: [0.0, 0.0],
-        radius: 5.0,
-        angular_rate: 0.4 * core::f64::consts::PI,
-        climb_rate: 0.2,
-        altitude: 4.0,
-        yaw: core::f64::consts::FRAC_PI_2,
-        yaw_rate: 0.4 * core::f64::consts::PI,
-    };
-
-    /// The jet of the helix at time `t` (the helix formula is used for any `t`, also before its start).
-    pub fn jet(&self, t: f64) -> [f64; JET_LEN] {
-        let tau = t - self.start_time;
-        let (r, w) = (self.radius, self.angular_rate);
-        // libm's sincos: one argument reduction (≈ 90 instructions against glibc's ≈ 125).
-        let (s, c) = libm::sincos(w * tau);
-        let (w2, w3, w4) = (w * w, w * w * w, w * w * w * w);
-        [
-            self.center[0] + r * c,
-            -r * w * s,
-            -r * w2 * c,
-            r * w3 * s,
-            r * w4 * c,
-            self.center[1] + r * s,
-            r * w * c,
-            -r * w2 * s,
-            -r * w3 * c,
-            r * w4 * s,
-            self.altitude + self.climb_rate * tau,
-            self.climb_rate,
-            0.0,
-            0.0,
-            0.0,
-            self.yaw + self.yaw_rate * tau,
-            self.yaw_rate,
-            0.0,
-        ]
-    }
-}
+/// The helix of Section V (the one definition, shared with the tests: `quadflat::trajectory`).
+pub use quadflat::trajectory::Helix;
 
 /// The paper's reference: σ* = start before `step_time`, the step target from `step_time` to the
 /// helix start, the helix afterwards. Position and yaw derivatives are zero on the step segments.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepHelix {
-    /// Position before the step [m] (paper: the origin; y* = ȳ = 0 throughout).
+    /// Position before the step \[m\] (paper: the origin; y* = ȳ = 0 throughout).
     pub start: [f64; 3],
-    /// Time of the take-off step [s] (paper: 0.2).
+    /// Time of the take-off step \[s\] (paper: 0.2).
     pub step_time: f64,
-    /// Step target (x̄, ȳ, z̄) [m] (paper: 2.5, 0, 4).
+    /// Step target (x̄, ȳ, z̄) \[m\] (paper: 2.5, 0, 4).
     pub target: [f64; 3],
-    /// Yaw held during the step phase, ψ̄ [rad] (paper: π/2).
+    /// Yaw held during the step phase, ψ̄ \[rad\] (paper: π/2).
     pub yaw: f64,
     /// The helix that follows.
     pub helix: Helix,
@@ -125,9 +62,9 @@ impl StepHelix {
 /// A constant pose.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Hover {
-    /// Position [m].
+    /// Position \[m\].
     pub position: [f64; 3],
-    /// Yaw [rad].
+    /// Yaw \[rad\].
     pub yaw: f64,
 }
 
@@ -136,11 +73,11 @@ pub struct Hover {
 /// is C⁴ — the controller's virtual input, the snap, is continuous), then the helix.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SmoothHelix {
-    /// Rest position [m] before the blend.
+    /// Rest position \[m\] before the blend.
     pub start: [f64; 3],
-    /// Rest yaw [rad] before the blend.
+    /// Rest yaw \[rad\] before the blend.
     pub yaw: f64,
-    /// Start of the blend [s]; must be before `helix.start_time`.
+    /// Start of the blend \[s\]; must be before `helix.start_time`.
     pub blend_start: f64,
     /// The helix reached at `helix.start_time`.
     pub helix: Helix,
@@ -186,7 +123,7 @@ impl SmoothHelix {
         for (channel, blend) in self.blends.iter().enumerate() {
             let d = blend.derivatives(t - self.blend_start);
             let offset = CHAIN_OFFSETS[channel];
-            let len = if channel == 3 { 3 } else { 5 };
+            let len = quadflat::maps::layout::jet::CHAIN_LEN[channel];
             jet[offset..offset + len].copy_from_slice(&d[..len]);
         }
         jet

@@ -10,12 +10,13 @@ use crate::metrics::{DegenerateWindow, Metrics, MetricsAccumulator};
 use crate::plant::Plant;
 use crate::scenario::{DivergenceLimits, InitialState, Scenario};
 use quad_controller::{Command, ConfigError, Controller};
+use quadflat::maps::layout;
 use std::fmt;
 
 /// One recorded (decimated) instant.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sample {
-    /// Time [s].
+    /// Time \[s\].
     pub t: f64,
     /// Plant state χ = [x y z φ θ ψ ẋ ẏ ż p q r].
     pub chi: [f64; 12],
@@ -38,9 +39,9 @@ pub enum DivergenceCause {
     NonFiniteState,
     /// |φ| or |θ| reached the bound (the flat maps' domain is |φ|, |θ| < π/2).
     TiltOutOfDomain {
-        /// Roll [rad].
+        /// Roll \[rad\].
         phi: f64,
-        /// Pitch [rad].
+        /// Pitch \[rad\].
         theta: f64,
     },
     /// A tracking error exceeded its bound.
@@ -75,7 +76,7 @@ impl fmt::Display for DivergenceCause {
 /// When and why a run diverged.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Divergence {
-    /// Time of detection [s].
+    /// Time of detection \[s\].
     pub time: f64,
     /// Cause.
     pub cause: DivergenceCause,
@@ -115,12 +116,20 @@ pub enum RunError {
 /// Controller samples between two progress reports of [`simulate_observed`].
 pub const PROGRESS_INTERVAL: u64 = 1 << 16;
 
+/// The flat output σ = [x y z ψ] of a reference jet.
+fn flat_output(jet: &[f64; 18]) -> [f64; 4] {
+    use layout::jet::{PSI, X, Y, Z};
+    [jet[X], jet[Y], jet[Z], jet[PSI]]
+}
+
 fn tracking_error(chi: &[f64; 12], jet: &[f64; 18]) -> [f64; 4] {
+    use layout::chi::{PSI, X, Y, Z};
+    let wanted = flat_output(jet);
     [
-        chi[0] - jet[0],
-        chi[1] - jet[5],
-        chi[2] - jet[10],
-        chi[5] - jet[15],
+        chi[X] - wanted[0],
+        chi[Y] - wanted[1],
+        chi[Z] - wanted[2],
+        chi[PSI] - wanted[3],
     ]
 }
 
@@ -139,7 +148,7 @@ fn check_state(chi: &[f64; 12], scenario: &Scenario) -> Option<DivergenceCause> 
     if chi.iter().any(|v| !v.is_finite()) {
         return Some(DivergenceCause::NonFiniteState);
     }
-    let (phi, theta) = (chi[3], chi[4]);
+    let (phi, theta) = (chi[layout::chi::PHI], chi[layout::chi::THETA]);
     let bound = scenario.divergence().max_tilt;
     if phi.abs() >= bound || theta.abs() >= bound {
         return Some(DivergenceCause::TiltOutOfDomain { phi, theta });
@@ -233,7 +242,7 @@ pub fn simulate_observed(
             samples.push(Sample {
                 t,
                 chi,
-                reference: [jet[0], jet[5], jet[10], jet[15]],
+                reference: flat_output(&jet),
                 error,
                 input,
                 rotor_thrusts: command.rotor_thrusts,

@@ -94,7 +94,7 @@ impl Scenario {
         &self.description
     }
 
-    /// End time of the run [s] (the paper does not state it; default 40).
+    /// End time of the run \[s\] (the paper does not state it; default 40).
     pub fn end_time(&self) -> f64 {
         self.end_time
     }
@@ -104,7 +104,7 @@ impl Scenario {
         self.substeps
     }
 
-    /// Rate of the recorded time series [Hz] (CSV and figures; default 200).
+    /// Rate of the recorded time series \[Hz\] (CSV and figures; default 200).
     pub fn output_rate(&self) -> f64 {
         self.output_rate
     }
@@ -149,7 +149,7 @@ impl Scenario {
         self.noise.as_ref()
     }
 
-    /// Start of the metrics window [s] (paper: 10).
+    /// Start of the metrics window \[s\] (paper: 10).
     pub fn metrics_start(&self) -> f64 {
         self.metrics_start
     }
@@ -244,18 +244,18 @@ pub enum InitialState {
 /// Bounds past which a run is declared diverged.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DivergenceLimits {
-    /// Maximum |position error| on any axis [m].
+    /// Maximum |position error| on any axis \[m\].
     pub max_position_error: f64,
-    /// Maximum |yaw error| [rad].
+    /// Maximum |yaw error| \[rad\].
     pub max_yaw_error: f64,
-    /// Maximum |φ| and |θ| [rad]; the flat maps' domain is |φ|, |θ| < π/2.
+    /// Maximum |φ| and |θ| \[rad\]; the flat maps' domain is |φ|, |θ| < π/2.
     pub max_tilt: f64,
 }
 
 /// Parrot AR.Drone 2.0 actuator preset.
 ///
-/// No identified rotor-thrust figure for the AR.Drone 2.0 could be found in a paper or thesis with
-/// the search tool; the public source used is the Paparazzi UAV project's JSBSim model of the
+/// The paper gives no rotor limits, and no identified rotor-thrust figure of the AR.Drone 2.0 in
+/// a paper or thesis is known to us; the source is the Paparazzi UAV project's JSBSim model of the
 /// vehicle, `conf/simulator/jsbsim/aircraft/simple_ardrone2.xml` (F. Ruess, 2013): each motor gives
 /// at most 0.35 lbf = 1.557 N, the vehicle weighs 0.4 kg, and each rotor's reaction moment is
 /// modelled as "ten times weaker than the force" in SI units, i.e. M = 0.1 m × F.
