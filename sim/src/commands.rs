@@ -9,6 +9,8 @@ use crate::figures::{comparison_figure, run_figure, Trace};
 use crate::name::ScenarioName;
 use crate::output::{tables_latex, tables_markdown, write_csv, PaperTables, ResultEntry};
 use crate::output_dir::{OutputDir, OutputError};
+use crate::reading::{self, NamedReading};
+use crate::reproduce::{self, ReadingTables, TableScore};
 use crate::run::{simulate_observed, RunError, RunOutcome};
 use crate::scenario::{self, Scenario, ScenarioError};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -46,6 +48,9 @@ pub enum CommandError {
     /// A campaign error (its own messages).
     #[error("{0}")]
     Campaign(String),
+    /// A reading of the paper's unstated choices is unknown, or its search failed.
+    #[error("{0}")]
+    Reading(String),
 }
 
 /// What a finished command reports to `main`.
@@ -220,17 +225,45 @@ fn write_tables_and_results(
     Ok(())
 }
 
-/// `quadsim paper`: every paper scenario, then CSVs, figures, Tables II–III and results.json.
-pub fn paper(opts: &RunOptions) -> Result<Completed, CommandError> {
-    let scenarios = scenario::paper_scenarios(&opts.overrides)?;
+/// `quadsim paper`: every paper scenario under the as-printed reading and the closest one
+/// ([`reading::CLOSEST`]), or under the one reading `reading` names; then CSVs, figures (another
+/// reading's prefixed `NAME-`), Tables II–III side by side with the distance of every cell
+/// (`tables.md`; LaTeX per reading) and results.json (every entry with its `reading` and, for the
+/// table runs, the distance of its cells).
+pub fn paper(opts: &RunOptions, reading: Option<&str>) -> Result<Completed, CommandError> {
+    let named = |n: &str| reading::named(n).map_err(|e| CommandError::Reading(e.to_string()));
+    let readings: Vec<&NamedReading> = match reading {
+        Some(name) => vec![named(name)?],
+        None => vec![named(reading::AS_PRINTED)?, named(reading::CLOSEST)?],
+    };
+    let mut runs: Vec<(&NamedReading, Scenario)> = Vec::new();
+    for r in &readings {
+        for s in reproduce::reading_scenarios(&r.reading(), &opts.overrides, false)? {
+            let s = if r.name == reading::AS_PRINTED {
+                s
+            } else {
+                let name = ScenarioName::new(&format!("{}-{}", r.name, s.name()))
+                    .map_err(|e| CommandError::Reading(e.to_string()))?;
+                s.with_name(name)
+            };
+            runs.push((*r, s));
+        }
+    }
+    let scenarios: Vec<Scenario> = runs.iter().map(|(_, s)| s.clone()).collect();
+    scenario::check_unique_names(&scenarios)?;
     let mut dir = OutputDir::claim(&opts.out)?;
     let started = Instant::now();
     let outcomes = simulate_all(&scenarios, opts.progress_bar)?;
     let simulated = started.elapsed().as_secs_f64();
-    let entries: Vec<ResultEntry> = scenarios
+    let entries: Vec<ResultEntry> = runs
         .iter()
         .zip(&outcomes)
-        .map(|(s, (o, _))| ResultEntry::new(s, o))
+        .map(|((r, s), (o, _))| {
+            let mut e = ResultEntry::new(s, o);
+            e.reading = Some(r.name.to_string());
+            e.distance = reproduce::entry_distance(&e);
+            e
+        })
         .collect();
     for (e, (_, wall)) in entries.iter().zip(&outcomes) {
         print_entry(e, *wall)?;
@@ -238,21 +271,75 @@ pub fn paper(opts: &RunOptions) -> Result<Completed, CommandError> {
     for (s, (o, _)) in scenarios.iter().zip(&outcomes) {
         write_run_artifacts(&mut dir, s, o)?;
     }
-    let saturated = |lin: Linearization| {
-        scenarios
+    let mut per_reading = Vec::new();
+    for r in &readings {
+        let mine: Vec<usize> = (0..runs.len())
+            .filter(|&i| runs[i].0.name == r.name)
+            .collect();
+        let prefix = if r.name == reading::AS_PRINTED {
+            String::new()
+        } else {
+            format!("{}-", r.name)
+        };
+        saturation_figure(&mut dir, &prefix, &mine, &scenarios, &outcomes)?;
+        let table_entries: Vec<ResultEntry> = mine.iter().map(|&i| entries[i].clone()).collect();
+        let tables = PaperTables::from_entries(&table_entries);
+        dir.write_bytes(
+            &format!("{prefix}tables.tex"),
+            tables_latex(&tables).as_bytes(),
+        )?;
+        let score = TableScore::of(&tables);
+        per_reading.push((*r, tables, score));
+    }
+    let md = reproduce::reading_tables_markdown(
+        &per_reading
             .iter()
-            .zip(&outcomes)
-            .find(|(s, _)| s.saturation() && s.controller().linearization == lin)
-            .map(|(_, (o, _))| Trace {
-                samples: &o.samples,
-                diverged_at: o.divergence.as_ref().map(|d| d.time),
+            .map(|(reading, tables, score)| ReadingTables {
+                reading,
+                tables,
+                score,
+            })
+            .collect::<Vec<_>>(),
+    );
+    say(&format!("\n{md}"))?;
+    say(&format!(
+        "simulated {} scenarios in {simulated:.2} s (wall, parallel); outputs in {}",
+        scenarios.len(),
+        opts.out.display()
+    ))?;
+    dir.write_bytes("tables.md", md.as_bytes())?;
+    let json = serde_json::to_string_pretty(&entries)?;
+    dir.finish("results.json", json.as_bytes())?;
+    Ok(Completed {
+        diverged: entries.iter().filter(|e| e.diverged).count(),
+    })
+}
+
+/// Fig. 6 of one reading (the runs `mine`): its saturated FF and FB errors, if both were run.
+fn saturation_figure(
+    dir: &mut OutputDir,
+    prefix: &str,
+    mine: &[usize],
+    scenarios: &[Scenario],
+    outcomes: &[(RunOutcome, f64)],
+) -> Result<(), CommandError> {
+    let saturated = |lin: Linearization| {
+        mine.iter()
+            .find(|&&i| scenarios[i].saturation() && scenarios[i].controller().linearization == lin)
+            .map(|&i| Trace {
+                samples: &outcomes[i].0.samples,
+                diverged_at: outcomes[i].0.divergence.as_ref().map(|d| d.time),
             })
     };
     if let (Some(ff), Some(fb)) = (
         saturated(Linearization::Feedforward),
         saturated(Linearization::Feedback),
     ) {
-        dir.write_with_paths(&["fig6_saturation.png", "fig6_saturation.svg"], |p| {
+        let (png, svg) = (
+            format!("{prefix}fig6_saturation.png"),
+            format!("{prefix}fig6_saturation.svg"),
+        );
+        dir.write_with_paths(&[&png, &svg], |p| {
             comparison_figure(
                 &p[0],
                 &p[1],
@@ -262,19 +349,7 @@ pub fn paper(opts: &RunOptions) -> Result<Completed, CommandError> {
             )
         })?;
     }
-    say(&format!(
-        "\n{}",
-        tables_markdown(&PaperTables::from_entries(&entries))
-    ))?;
-    say(&format!(
-        "simulated {} scenarios in {simulated:.2} s (wall, parallel); outputs in {}",
-        scenarios.len(),
-        opts.out.display()
-    ))?;
-    write_tables_and_results(dir, &entries)?;
-    Ok(Completed {
-        diverged: entries.iter().filter(|e| e.diverged).count(),
-    })
+    Ok(())
 }
 
 /// `quadsim run FILE`: one scenario, same outputs.

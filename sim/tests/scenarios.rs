@@ -222,6 +222,16 @@ fn controller_tables_resolve_and_fail_as_in_a_file() {
     .unwrap_err()
     .to_string();
     assert!(e.contains("actuators.arm_length"), "{e}");
+    // The controller's model is checked as a `[nominal]` table is.
+    let negative = quad_controller::Params {
+        mass: -nominal.mass,
+        ..nominal
+    };
+    let e = scenario::controller_from_tables(toml::Table::new(), negative, None).unwrap_err();
+    assert!(
+        matches!(e, ScenarioError::Invalid { ref key, .. } if key == "nominal.mass"),
+        "{e}"
+    );
 }
 
 /// A parsed scenario changes only through validating methods: a variant outside the ranges or
