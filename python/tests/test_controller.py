@@ -116,7 +116,7 @@ def test_configuration_errors_are_the_scenario_files():
         with pytest.raises(ValueError) as error:
             quadflat.Controller(config)
         assert message in str(error.value), (config, str(error.value))
-    with pytest.raises(ValueError, match="nominal.mass = 0"):
+    with pytest.raises(ValueError, match=r"invalid `nominal.mass` = 0: expected a finite number > 0"):
         quadflat.Controller(params=[0.0, 9.81, 1e-3, 1e-3, 1e-3])
     with pytest.raises(ValueError, match="params: expected shape"):
         quadflat.Controller(params=[0.5, 9.81])
