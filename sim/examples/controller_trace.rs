@@ -40,28 +40,35 @@ fn run() -> Result<(), String> {
         .parse()
         .map_err(|e| format!("SAMPLES `{samples}`: {e}"))?;
     let scenario = scenario::load(std::path::Path::new(path)).map_err(|e| e.to_string())?;
-    if scenario.disturbance.is_some() || scenario.noise.is_some() {
+    if scenario.disturbance().is_some() || scenario.noise().is_some() {
         return Err("scenarios with a disturbance or noise are not supported".into());
     }
-    let mut controller = Controller::new(scenario.controller).map_err(|e| e.to_string())?;
+    let mut controller = Controller::new(*scenario.controller()).map_err(|e| e.to_string())?;
     let plant = Plant {
-        params: scenario.plant,
+        params: *scenario.plant(),
         disturbance: None,
     };
-    let ts = scenario.controller.sample_time;
+    let ts = scenario.controller().sample_time;
     let mut chi = initial_state(&scenario);
     controller
-        .reset(0.0, &chi, &scenario.reference.jet(0.0))
+        .reset(0.0, &chi, &scenario.reference().jet(0.0))
         .map_err(|e| format!("reset: {e}"))?;
     let mut out = std::io::stdout().lock();
     for k in 0..samples {
         let t = k as f64 * ts;
-        let jet = scenario.reference.jet(t);
+        let jet = scenario.reference().jet(t);
         let command = controller
             .step(t, &chi, &jet)
             .map_err(|e| format!("sample {k}: {e}"))?;
         writeln!(out, "{}", record(t, &chi, &jet, &command)).map_err(|e| e.to_string())?;
-        plant.advance(t, &mut chi, command.u1, &command.u2, ts, scenario.substeps);
+        plant.advance(
+            t,
+            &mut chi,
+            command.u1,
+            &command.u2,
+            ts,
+            scenario.substeps(),
+        );
     }
     Ok(())
 }

@@ -15,6 +15,7 @@
 //! simulated values, which are bit-identical whatever the thread count, so the ranking is too.
 
 use crate::output::{Cell, CellDistance, PaperTables, ResultEntry, PAPER_ISE, PAPER_ISI};
+use crate::output_dir::OutputDir;
 use crate::reading::{NamedReading, Reading, FAMILY};
 use crate::run::simulate;
 use crate::scenario::{self, Condition, Scenario, ScenarioError, PAPER_SCENARIOS};
@@ -620,9 +621,10 @@ pub fn entry_distance(e: &ResultEntry) -> Option<CellDistance> {
     })
 }
 
-/// `quadsim reproduce`: with `search`, runs [`search`] and writes `ranking.json` (every evaluated
-/// reading, closest first) and `ranking.md` (the first 30); without, scores the committed
-/// readings ([`crate::reading::NAMED`]) and writes `readings.json`.
+/// `quadsim reproduce`: with `search`, runs [`search`] and writes `ranking.md` (the first 30)
+/// and `ranking.json` (every evaluated reading, closest first); without, scores the committed
+/// readings ([`crate::reading::NAMED`]) and writes `readings.json` — into a claimed
+/// [`OutputDir`], the JSON last.
 pub fn command(
     out: &std::path::Path,
     search_options: Option<SearchOptions>,
@@ -633,15 +635,11 @@ pub fn command(
         builder = builder.num_threads(t);
     }
     let pool = builder.build().map_err(|e| e.to_string())?;
-    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
-    let write = |name: &str, text: &str| {
-        let path = out.join(name);
-        std::fs::write(&path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
-    };
+    // Claimed before anything runs; every file atomic, the JSON (the completion file) last.
+    let mut dir = OutputDir::claim(out).map_err(|e| e.to_string())?;
     match search_options {
         Some(opts) => {
             let ranking = pool.install(|| search(&opts, |line| eprintln!("{line}")))?;
-            write("ranking.json", &json(&ranking)?)?;
             let md = format!(
                 "Search: {} random starts (seed {}), at most {} fitted knobs, {} passes; {} readings \
                  evaluated.\n\n{}",
@@ -652,7 +650,10 @@ pub fn command(
                 ranking.len(),
                 ranking_markdown(&ranking, 30)
             );
-            write("ranking.md", &md)?;
+            dir.write_bytes("ranking.md", md.as_bytes())
+                .map_err(|e| e.to_string())?;
+            dir.finish("ranking.json", json(&ranking)?.as_bytes())
+                .map_err(|e| e.to_string())?;
             println!("{md}");
         }
         None => {
@@ -672,7 +673,8 @@ pub fn command(
                     "score": score,
                 }));
             }
-            write("readings.json", &json(&rows)?)?;
+            dir.finish("readings.json", json(&rows)?.as_bytes())
+                .map_err(|e| e.to_string())?;
         }
     }
     println!("outputs in {}", out.display());
