@@ -9,6 +9,7 @@
 //! ```
 //! with Ω = 20π rad/s (10 Hz).
 
+use crate::attitude::StageAttitude;
 use quadflat::model::Attitude;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -17,15 +18,15 @@ use rand_distr::{Distribution, StandardNormal};
 /// The paper's sinusoidal input disturbance (amplitudes, frequency and phases configurable).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SinusoidalDisturbance {
-    /// Du1 [N].
+    /// Du1 \[N\].
     pub force_amplitude: f64,
     /// Du2 [N m].
     pub moment_amplitude: f64,
-    /// Common frequency [Hz] (paper: 10, i.e. 20π rad/s).
+    /// Common frequency \[Hz\] (paper: 10, i.e. 20π rad/s).
     pub frequency_hz: f64,
-    /// Phases of the three world-frame force components [rad] (paper: 0, 3, −1).
+    /// Phases of the three world-frame force components \[rad\] (paper: 0, 3, −1).
     pub force_phases: [f64; 3],
-    /// Phases of the three world-frame moment components [rad] (paper: 0.2, −0.25, 0).
+    /// Phases of the three world-frame moment components \[rad\] (paper: 0.2, −0.25, 0).
     pub moment_phases: [f64; 3],
 }
 
@@ -40,7 +41,7 @@ impl SinusoidalDisturbance {
     };
 
     /// Precomputes the phase rotations for fast evaluation, and the rotations by the half and
-    /// the full RK4 step `rk4_step` [s] for [`DisturbanceEvaluator::rk4_stages`].
+    /// the full RK4 step `rk4_step` \[s\] for [`DisturbanceEvaluator::rk4_stages`].
     pub fn evaluator(&self, rk4_step: f64) -> DisturbanceEvaluator {
         let phase = |p: [f64; 3], amplitude: f64| {
             p.map(|a| {
@@ -123,7 +124,7 @@ pub struct DisturbanceEvaluator {
 /// instant, before the rotation into the body frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WorldDisturbance {
-    /// Force components [N].
+    /// Force components \[N\].
     pub force: [f64; 3],
     /// Moment components [N m].
     pub moment: [f64; 3],
@@ -163,7 +164,7 @@ impl DisturbanceEvaluator {
 
     /// (du1, du2) at time `t` for the attitude (φ, θ, ψ) of the state `chi`.
     pub fn evaluate(&self, t: f64, chi: &[f64; 12]) -> (f64, [f64; 3]) {
-        self.world(t).inputs(&Attitude::new(chi[3], chi[4], chi[5]))
+        self.world(t).inputs(&Attitude::of_state(chi))
     }
 
     /// (sin Ωt, cos Ωt) from the fraction of a period f t − ⌊f t⌋ ∈ [0, 1): the nearest quarter
@@ -337,7 +338,7 @@ mod tests {
         let d = SinusoidalDisturbance::PAPER.evaluator(1e-4);
         let t = 0.031;
         let mut chi = [0.0; 12];
-        chi[5] = core::f64::consts::FRAC_PI_2;
+        chi[quadflat::maps::layout::chi::PSI] = core::f64::consts::FRAC_PI_2;
         let (_, du2) = d.evaluate(t, &chi);
         let w = 20.0 * core::f64::consts::PI * t;
         assert_relative_eq!(du2[0], 1.41 * (w - 0.25).sin(), epsilon = 1e-12);

@@ -20,6 +20,7 @@ use crate::run::Sample;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::{register_font, FontStyle};
+use quadflat::maps::layout;
 use std::ops::Range;
 use std::path::Path;
 use std::sync::Once;
@@ -76,7 +77,7 @@ fn padded_range(values: impl Iterator<Item = f64>) -> Range<f64> {
 /// The recorded values of one time bucket (a pixel column) of a series.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Bucket {
-    /// Midpoint of the first and last time in the bucket [s].
+    /// Midpoint of the first and last time in the bucket \[s\].
     pub t: f64,
     /// Smallest value in the bucket.
     pub min: f64,
@@ -221,9 +222,11 @@ fn draw_trajectory<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     samples: &[Sample],
 ) -> DrawResult {
-    let xs = padded_range(samples.iter().flat_map(|s| [s.chi[0], s.reference[0]]));
-    let ys = padded_range(samples.iter().flat_map(|s| [s.chi[1], s.reference[1]]));
-    let zs = padded_range(samples.iter().flat_map(|s| [s.chi[2], s.reference[2]]));
+    let (x, y, z) = (layout::chi::X, layout::chi::Y, layout::chi::Z);
+    // `reference` is σ = [x y z ψ].
+    let xs = padded_range(samples.iter().flat_map(|s| [s.chi[x], s.reference[0]]));
+    let ys = padded_range(samples.iter().flat_map(|s| [s.chi[y], s.reference[1]]));
+    let zs = padded_range(samples.iter().flat_map(|s| [s.chi[z], s.reference[2]]));
     let mut chart = ChartBuilder::on(area)
         .caption("(a) trajectory", (FONT, 22))
         .margin(10)
@@ -246,7 +249,7 @@ fn draw_trajectory<DB: DrawingBackend>(
     // where tracking is good, and visible only where the vehicle is away from it).
     chart
         .draw_series(LineSeries::new(
-            samples.iter().map(|s| (s.chi[0], s.chi[2], s.chi[1])),
+            samples.iter().map(|s| (s.chi[x], s.chi[z], s.chi[y])),
             ShapeStyle::from(&BLACK).stroke_width(1),
         ))
         .map_err(err)?
@@ -345,7 +348,7 @@ fn draw_run<DB: DrawingBackend>(
 pub struct Trace<'a> {
     /// Recorded samples (up to the divergence, if any).
     pub samples: &'a [Sample],
-    /// Divergence time [s], if the run diverged.
+    /// Divergence time \[s\], if the run diverged.
     pub diverged_at: Option<f64>,
 }
 

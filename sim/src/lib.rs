@@ -2,8 +2,9 @@
 //! Mode Controllers for Quadrotor Vehicles via Flatness-based Feedback and Feedforward
 //! Linearization Strategies", ECC 2021, Section V.
 //!
-//! - [`reference`]: step + helix, hover, smooth blend, with analytic derivatives (the 18-jet);
+//! - [`reference`](mod@reference): step + helix, hover, smooth blend, with analytic derivatives (the 18-jet);
 //! - [`plant`]: model (1) with its own parameters, additive disturbances, RK4;
+//! - [`attitude`]: the integrator's shortcuts for an RK4 stage's attitude trigonometry;
 //! - [`disturbance`]: the paper's sinusoidal input disturbances, measurement noise;
 //! - [`scenario`]: TOML scenario files (schema in `scenarios/README.md`), [`name`]: validated
 //!   scenario names, [`bounds`]: the run bounds;
@@ -16,6 +17,7 @@
 //!   Tables II–III and the search for the closest reading;
 //! - [`commands`]: the `quadsim` subcommands.
 
+pub mod attitude;
 pub mod bounds;
 pub mod campaign;
 pub mod commands;
