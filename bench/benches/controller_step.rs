@@ -45,6 +45,7 @@ fn record(config: ControllerConfig) -> Recording {
     let plant = Plant {
         params: config.nominal,
         disturbance: None,
+        terms: quadsim::plant::PlantTerms::NONE,
     };
     let ts = config.sample_time;
     let jet0 = helix.jet(START_TIME);

@@ -200,13 +200,17 @@ class StateConverter:
 class HosmController:
     """The flatness-based HOSM controller (``quadflat.Controller``) as a RotorPy controller.
 
-    HosmController(quad_params, config=None)
+    HosmController(quad_params, config=None, **options)
 
     quad_params: RotorPy's vehicle dict (e.g. ``rotorpy.vehicles.hummingbird_params.quad_params``):
         mass, Ixx, Iyy, Izz (products of inertia must be 0), rotor_pos, rotor_directions, k_eta,
         k_m, rotor_speed_min/max. The controller's model is [mass, 9.81, Ixx, Iyy, Izz].
     config: the keys of a scenario file's ``[controller]`` table (see ``quadflat.Controller``);
         missing keys take the paper's values, including sample_time = 1e-4 s.
+    options: without ``config``, the options of the design rule of issue 8
+        (:func:`quadflat.design.design_config`: sample_time, derivative_source, position_law,
+        authority_fraction, ...); with neither, the rule's defaults, i.e. the study's best
+        configuration derived from ``quad_params`` (docs/ROTORPY.md). Giving both is an error.
 
     Sample time: the controller runs at its own Ts = ``config["sample_time"]``, on the samples
     t0, t0 + Ts, ... (t0 = the first update's t). Each ``update(t, ...)`` runs every sample that
@@ -225,7 +229,13 @@ class HosmController:
     #: The RotorPy control abstraction of ``update``'s output (``cmd_thrust``, ``cmd_moment``).
     control_abstraction = "cmd_ctbm"
 
-    def __init__(self, quad_params: Mapping[str, Any], config: Optional[Mapping[str, Any]] = None):
+    def __init__(self, quad_params: Mapping[str, Any], config: Optional[Mapping[str, Any]] = None, **options: Any):
+        if config is not None and options:
+            raise ValueError(f"give either config or design options, not both (options: {sorted(options)})")
+        if config is None:
+            from .design import design_config
+
+            config = design_config(quad_params, **options)
         self.params = params_from_rotorpy(quad_params)
         self.geometry = RotorGeometry(quad_params)
         self.controller = Controller(dict(config or {}), self.params)

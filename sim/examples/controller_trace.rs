@@ -47,6 +47,7 @@ fn run() -> Result<(), String> {
     let plant = Plant {
         params: scenario.plant,
         disturbance: None,
+        terms: quadsim::plant::PlantTerms::NONE,
     };
     let ts = scenario.controller.sample_time;
     let mut chi = initial_state(&scenario);

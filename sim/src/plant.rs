@@ -1,8 +1,36 @@
 //! The simulated quadrotor: model (1) with its own (possibly mismatched) parameters, the additive
-//! input disturbances du1, du2, and a fixed-step classical Runge–Kutta (RK4) integrator.
+//! input disturbances du1, du2, optional terms outside model (1) (linear rotor drag, first-order
+//! motor lag; [`PlantTerms`]), and a fixed-step classical Runge–Kutta (RK4) integrator.
 
 use crate::disturbance::{DisturbanceEvaluator, WorldDisturbance};
 use quadflat::model::{state_derivative_at, Attitude, Params};
+
+/// Terms of the plant outside model (1), off by default (issue 8: the effects RotorPy's
+/// vehicles have and the paper's model has not, reproducible without Python).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlantTerms {
+    /// Linear rotor drag `D = diag(dx, dy, dz)` [1/s] (Faessler, Franchi, Scaramuzza, RA-L 2018):
+    /// the acceleration gains `−R D Rᵀ v`, i.e. a drag force `−m R D Rᵀ v` opposing the
+    /// body-frame velocity axis by axis. RotorPy's rotor drag `H = −ω k_d v` per rotor gives
+    /// `dx = dy ≈ 4 ω_hover k_d / m`.
+    pub rotor_drag: [f64; 3],
+    /// Time constant τ [s] of a first-order lag from the commanded (u1, u2) to the applied one,
+    /// `τ u̇ = u_cmd − u` (RotorPy's motor model `τ ω̇ = ω_cmd − ω`, linearized, acting on the
+    /// thrust and torques); 0 = no lag.
+    pub motor_time_constant: f64,
+}
+
+impl PlantTerms {
+    /// Model (1) itself: no drag, no lag.
+    pub const NONE: PlantTerms = PlantTerms {
+        rotor_drag: [0.0; 3],
+        motor_time_constant: 0.0,
+    };
+
+    fn has_drag(&self) -> bool {
+        self.rotor_drag != [0.0; 3]
+    }
+}
 
 /// Model (1) as the "real" vehicle.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -11,7 +39,12 @@ pub struct Plant {
     pub params: Params,
     /// Additive input disturbance, evaluated continuously in time inside the integrator.
     pub disturbance: Option<DisturbanceEvaluator>,
+    /// Terms outside model (1) ([`PlantTerms::NONE`] for the paper's plant).
+    pub terms: PlantTerms,
 }
+
+/// The applied thrust and torques `[u1, u2]` of a plant with motor lag, carried between samples.
+pub type AppliedInput = [f64; 4];
 
 /// `base + a k` componentwise (an RK4 stage state).
 #[inline]
@@ -32,14 +65,26 @@ impl Plant {
         u1: f64,
         u2: &[f64; 3],
     ) -> [f64; 12] {
-        match world {
+        let mut derivative = match world {
             None => state_derivative_at(chi, attitude, u1, u2, &self.params),
             Some(w) => {
                 let (du1, du2) = w.inputs(attitude);
                 let u2 = [u2[0] + du2[0], u2[1] + du2[1], u2[2] + du2[2]];
                 state_derivative_at(chi, attitude, u1 + du1, &u2, &self.params)
             }
+        };
+        if self.terms.has_drag() {
+            // −R D Rᵀ v on the velocity's derivative (χ̇[6..9]).
+            let r = attitude.rotation();
+            let v = [chi[6], chi[7], chi[8]];
+            let body: [f64; 3] = core::array::from_fn(|j| {
+                self.terms.rotor_drag[j] * (r[0][j] * v[0] + r[1][j] * v[1] + r[2][j] * v[2])
+            });
+            for i in 0..3 {
+                derivative[6 + i] -= r[i][0] * body[0] + r[i][1] * body[1] + r[i][2] * body[2];
+            }
         }
+        derivative
     }
 
     /// Advances `chi` from `t` over `duration` with the command held (zero-order hold), in
@@ -55,7 +100,47 @@ impl Plant {
     ) {
         let h = duration / f64::from(substeps);
         for i in 0..substeps {
-            self.rk4_step(t + f64::from(i) * h, chi, u1, u2, h);
+            let held = [(u1, *u2); 3];
+            self.rk4_step(t + f64::from(i) * h, chi, &held, h);
+        }
+    }
+
+    /// As [`Plant::advance`] with the first-order motor lag of [`PlantTerms`]: the command
+    /// `[u1, u2]` is held, the applied input `applied` follows it exactly,
+    /// `u(t + s) = c + (u(t) − c) e^(−s/τ)`, evaluated at each RK4 stage's time, and is
+    /// left at its value at `t + duration`. With τ = 0 the applied input is the command.
+    pub fn advance_lagged(
+        &self,
+        t: f64,
+        chi: &mut [f64; 12],
+        applied: &mut AppliedInput,
+        command: &AppliedInput,
+        duration: f64,
+        substeps: u32,
+    ) {
+        let tau = self.terms.motor_time_constant;
+        if tau == 0.0 {
+            *applied = *command;
+            self.advance(
+                t,
+                chi,
+                command[0],
+                &[command[1], command[2], command[3]],
+                duration,
+                substeps,
+            );
+            return;
+        }
+        let h = duration / f64::from(substeps);
+        let at = |start: &AppliedInput, s: f64| -> AppliedInput {
+            let decay = libm::exp(-s / tau);
+            core::array::from_fn(|i| command[i] + (start[i] - command[i]) * decay)
+        };
+        for i in 0..substeps {
+            let stages = [*applied, at(applied, 0.5 * h), at(applied, h)]
+                .map(|u| (u[0], [u[1], u[2], u[3]]));
+            self.rk4_step(t + f64::from(i) * h, chi, &stages, h);
+            *applied = at(applied, h);
         }
     }
 
@@ -65,7 +150,9 @@ impl Plant {
     /// stage, whose angles differ from the start's by h/2·k or h·k (small), takes them by
     /// [`Attitude::displaced`].
     #[inline]
-    fn rk4_step(&self, t: f64, chi: &mut [f64; 12], u1: f64, u2: &[f64; 3], h: f64) {
+    /// `inputs`: (u1, u2) at the step's start, middle and end.
+    fn rk4_step(&self, t: f64, chi: &mut [f64; 12], inputs: &[(f64, [f64; 3]); 3], h: f64) {
+        let [(u1_0, u2_0), (u1_h, u2_h), (u1_1, u2_1)] = inputs;
         let attitude = Attitude::new(chi[3], chi[4], chi[5]);
         // A stage state and its attitude; the angle increments `a k` are the ones `axpy` adds.
         let stage = |k: &[f64; 12], a: f64| {
@@ -77,13 +164,13 @@ impl Plant {
             None => [None; 3],
         };
         let half = 0.5 * h;
-        let k1 = self.derivative(w0.as_ref(), chi, &attitude, u1, u2);
+        let k1 = self.derivative(w0.as_ref(), chi, &attitude, *u1_0, u2_0);
         let (x2, a2) = stage(&k1, half);
-        let k2 = self.derivative(w_half.as_ref(), &x2, &a2, u1, u2);
+        let k2 = self.derivative(w_half.as_ref(), &x2, &a2, *u1_h, u2_h);
         let (x3, a3) = stage(&k2, half);
-        let k3 = self.derivative(w_half.as_ref(), &x3, &a3, u1, u2);
+        let k3 = self.derivative(w_half.as_ref(), &x3, &a3, *u1_h, u2_h);
         let (x4, a4) = stage(&k3, h);
-        let k4 = self.derivative(w1.as_ref(), &x4, &a4, u1, u2);
+        let k4 = self.derivative(w1.as_ref(), &x4, &a4, *u1_1, u2_1);
         let sixth = h / 6.0;
         let slopes = k1.iter().zip(&k2).zip(k3.iter().zip(&k4));
         for (x, ((a, b), (c, d))) in chi.iter_mut().zip(slopes) {
@@ -125,6 +212,7 @@ mod tests {
         let plant = Plant {
             params,
             disturbance: None,
+            terms: PlantTerms::NONE,
         };
         let (p, u1, horizon) = (3.0, 6.0, 2.0);
         let mut chi = rolling_exact(0.0, p, u1, &params);
@@ -158,6 +246,7 @@ mod tests {
         let plant = Plant {
             params,
             disturbance: None,
+            terms: PlantTerms::NONE,
         };
         let mut chi = [0.0; 12];
         chi[2] = 1.0;
@@ -190,6 +279,7 @@ mod tests {
         let plant = Plant {
             params,
             disturbance: Some(evaluator),
+            terms: PlantTerms::NONE,
         };
         let chi0 = [
             0.3, -1.2, 4.0, 0.25, -0.4, 31.7, 1.0, -0.5, 0.2, 2.0, -3.0, 4.0,
@@ -213,5 +303,78 @@ mod tests {
         for i in 0..12 {
             assert_relative_eq!(chi[i], expected[i], epsilon = 1e-12);
         }
+    }
+
+    /// Level attitude, hover thrust u1 = m g, u2 = 0 and horizontal velocity v0: with linear
+    /// rotor drag D (R = I) the velocity decays as v0 e^(−d t) per axis and the position moves
+    /// by v0 (1 − e^(−d t)) / d, while z and the attitude stay put.
+    #[test]
+    fn rotor_drag_decays_the_velocity_exponentially() {
+        let params = Params::PAPER;
+        let (dx, dy) = (0.4, 0.7);
+        let plant = Plant {
+            params,
+            disturbance: None,
+            terms: PlantTerms {
+                rotor_drag: [dx, dy, 0.3],
+                motor_time_constant: 0.0,
+            },
+        };
+        let (vx, vy, horizon) = (2.0, -1.5, 1.5);
+        let mut chi = [0.0; 12];
+        chi[6] = vx;
+        chi[7] = vy;
+        let u1 = params.mass * params.gravity;
+        plant.advance(0.0, &mut chi, u1, &[0.0; 3], horizon, 1000);
+        let decay = |d: f64| (-d * horizon).exp();
+        assert_relative_eq!(chi[6], vx * decay(dx), max_relative = 1e-10);
+        assert_relative_eq!(chi[7], vy * decay(dy), max_relative = 1e-10);
+        assert_relative_eq!(chi[0], vx * (1.0 - decay(dx)) / dx, max_relative = 1e-10);
+        assert_relative_eq!(chi[1], vy * (1.0 - decay(dy)) / dy, max_relative = 1e-10);
+        for i in [2, 3, 4, 5, 8, 9, 10, 11] {
+            assert!(chi[i].abs() < 1e-12, "chi[{i}] = {}", chi[i]);
+        }
+    }
+
+    /// A thrust step from m g to m g + Δ through the lag τ, from hover at rest: the applied
+    /// thrust is m g + Δ (1 − e^(−t/τ)), so ż(t) = (Δ/m)(t − τ (1 − e^(−t/τ))); the applied input
+    /// left at the end is the closed form's. Without lag (τ = 0) the same call is `advance`.
+    #[test]
+    fn motor_lag_filters_a_thrust_step() {
+        let params = Params::PAPER;
+        let tau = 0.02;
+        let mut plant = Plant {
+            params,
+            disturbance: None,
+            terms: PlantTerms {
+                rotor_drag: [0.0; 3],
+                motor_time_constant: tau,
+            },
+        };
+        let (hover, delta, horizon) = (params.mass * params.gravity, 0.8, 0.1);
+        let mut chi = [0.0; 12];
+        let mut applied = [hover, 0.0, 0.0, 0.0];
+        let command = [hover + delta, 0.0, 0.0, 0.0];
+        for k in 0..100 {
+            plant.advance_lagged(
+                f64::from(k) * 1e-3,
+                &mut chi,
+                &mut applied,
+                &command,
+                1e-3,
+                1,
+            );
+        }
+        let e = (-horizon / tau).exp();
+        assert_relative_eq!(applied[0], hover + delta * (1.0 - e), max_relative = 1e-12);
+        let vz = delta / params.mass * (horizon - tau * (1.0 - e));
+        assert_relative_eq!(chi[8], vz, max_relative = 1e-9);
+        plant.terms.motor_time_constant = 0.0;
+        let (mut a, mut b) = ([0.0; 12], [0.0; 12]);
+        let mut applied = [hover, 0.0, 0.0, 0.0];
+        plant.advance_lagged(0.0, &mut a, &mut applied, &command, 1e-3, 2);
+        plant.advance(0.0, &mut b, command[0], &[0.0; 3], 1e-3, 2);
+        assert_eq!(a, b);
+        assert_eq!(applied, command);
     }
 }

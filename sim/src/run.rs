@@ -166,6 +166,7 @@ pub fn simulate(scenario: &Scenario) -> Result<RunOutcome, SetupError> {
         disturbance: scenario
             .disturbance
             .map(|d| d.evaluator(ts / f64::from(scenario.substeps))),
+        terms: scenario.plant_terms,
     };
     let mut noise = scenario.noise.as_ref().map(NoiseSource::new);
     let steps = (scenario.end_time / ts).round() as u64;
@@ -173,6 +174,13 @@ pub fn simulate(scenario: &Scenario) -> Result<RunOutcome, SetupError> {
     let mut samples = Vec::with_capacity((steps / decimation + 2) as usize);
     let mut metrics = MetricsAccumulator::new(scenario.metrics_start);
     let mut chi = initial_state(scenario);
+    // The applied input of a plant with motor lag: the reference's at t = 0 (as the state).
+    let lagged = scenario.plant_terms.motor_time_constant > 0.0;
+    let mut applied = {
+        let u =
+            quadflat::maps::flat_to_input(&scenario.reference.jet(0.0), &scenario.plant.to_array());
+        [u.u1, u.u2[0], u.u2[1], u.u2[2]]
+    };
     let mut saturated_steps = 0u64;
     let mut divergence = None;
     let mut measure = |chi: &[f64; 12]| match noise.as_mut() {
@@ -227,7 +235,11 @@ pub fn simulate(scenario: &Scenario) -> Result<RunOutcome, SetupError> {
         }
         until_recorded -= 1;
         metrics.add_held_input(t, ts, input);
-        plant.advance(t, &mut chi, command.u1, &command.u2, ts, scenario.substeps);
+        if lagged {
+            plant.advance_lagged(t, &mut chi, &mut applied, &input, ts, scenario.substeps);
+        } else {
+            plant.advance(t, &mut chi, command.u1, &command.u2, ts, scenario.substeps);
+        }
         k += 1;
         if let Some(cause) = check_state(&chi, scenario) {
             divergence = Some(Divergence {

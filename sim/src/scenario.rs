@@ -5,6 +5,7 @@
 //! Every section is optional: an empty file is the paper's feedback-linearized nominal run.
 
 use crate::disturbance::{MeasurementNoise, SinusoidalDisturbance};
+use crate::plant::PlantTerms;
 use crate::reference::{paper_helix, Helix, Hover, Reference, SmoothHelix, StepHelix};
 use quad_controller::{
     AllocationConfig, ControllerConfig, DerivativeSource, DifferentiatorConfig, Linearization,
@@ -30,6 +31,9 @@ pub struct Scenario {
     pub controller: ControllerConfig,
     /// The plant's parameters (the "real" vehicle).
     pub plant: Params,
+    /// The plant's terms outside model (1) (`[plant] rotor_drag`, `motor_time_constant`;
+    /// [`PlantTerms::NONE`] unless given).
+    pub plant_terms: PlantTerms,
     /// The reference trajectory.
     pub reference: Reference,
     /// The initial plant state.
@@ -51,7 +55,11 @@ impl Scenario {
         let disturbed = self
             .disturbance
             .is_some_and(|d| d.force_amplitude != 0.0 || d.moment_amplitude != 0.0);
-        if self.plant != self.controller.nominal || disturbed || self.noise.is_some() {
+        if self.plant != self.controller.nominal
+            || self.plant_terms != PlantTerms::NONE
+            || disturbed
+            || self.noise.is_some()
+        {
             "perturbed"
         } else {
             "nominal"
@@ -260,6 +268,10 @@ fn default_gravity() -> f64 {
 struct PlantSection {
     mass_factor: f64,
     inertia_factor: f64,
+    /// Linear rotor drag diag(dx, dy, dz) [1/s] ([`PlantTerms::rotor_drag`]).
+    rotor_drag: [f64; 3],
+    /// First-order motor lag τ [s] ([`PlantTerms::motor_time_constant`]).
+    motor_time_constant: f64,
 }
 
 impl Default for PlantSection {
@@ -267,6 +279,8 @@ impl Default for PlantSection {
         PlantSection {
             mass_factor: 1.0,
             inertia_factor: 1.0,
+            rotor_drag: [0.0; 3],
+            motor_time_constant: 0.0,
         }
     }
 }
@@ -497,6 +511,14 @@ fn non_negative(key: &str, v: f64) -> Result<f64, ScenarioError> {
         Ok(v)
     } else {
         Err(invalid(key, v, "a finite number >= 0"))
+    }
+}
+
+fn non_negative_array<const N: usize>(key: &str, v: [f64; N]) -> Result<[f64; N], ScenarioError> {
+    if v.iter().all(|x| x.is_finite() && *x >= 0.0) {
+        Ok(v)
+    } else {
+        Err(invalid(key, format!("{v:?}"), "finite numbers >= 0"))
     }
 }
 
@@ -775,6 +797,13 @@ fn resolve(file: ScenarioFile, default_name: &str) -> Result<Scenario, ScenarioE
     };
     let mass_factor = positive("plant.mass_factor", file.plant.mass_factor)?;
     let inertia_factor = positive("plant.inertia_factor", file.plant.inertia_factor)?;
+    let plant_terms = PlantTerms {
+        rotor_drag: non_negative_array("plant.rotor_drag", file.plant.rotor_drag)?,
+        motor_time_constant: non_negative(
+            "plant.motor_time_constant",
+            file.plant.motor_time_constant,
+        )?,
+    };
     let plant = Params {
         mass: nominal.mass * mass_factor,
         gravity: nominal.gravity,
@@ -849,6 +878,7 @@ fn resolve(file: ScenarioFile, default_name: &str) -> Result<Scenario, ScenarioE
         output_rate,
         controller,
         plant,
+        plant_terms,
         reference,
         initial_state,
         disturbance,

@@ -5,6 +5,58 @@ use quadsim::campaign::{run_campaign, Campaign, Draws};
 use quadsim::run::{simulate, DivergenceCause};
 use quadsim::scenario;
 
+/// Issue 8 in quadsim: the paper's smooth helix (5 m radius) on model (1) plus linear rotor drag
+/// (0.45 1/s in x, y: RotorPy's Hummingbird, 4 ω_hover k_d / m) and a 5 ms motor lag, Ts = 1 ms,
+/// γ = 50. With the model-based sliding variables (the paper's reading) the drag biases s̈ and
+/// the error is metres; with Levant's differentiator on the measured positions the same gains
+/// track to micrometres (measured: 1.39 m vs 1.3e-5 m RMS in x; 1e-9 m without drag and lag).
+fn drag_and_lag_scenario(derivatives: &str) -> scenario::Scenario {
+    scenario::parse(
+        &format!(
+            r#"
+            [simulation]
+            end_time = 15.0
+            [controller]
+            sample_time = 1e-3
+            gains = [50.0, 50.0, 50.0, 1.0]
+            {derivatives}
+            [reference]
+            kind = "smooth_helix"
+            start = [0.0, 0.0, 0.0]
+            blend_start = 0.2
+            [reference.helix]
+            start_time = 5.0
+            radius = 5.0
+            [plant]
+            rotor_drag = [0.45, 0.45, 0.0]
+            motor_time_constant = 0.005
+            [metrics]
+            skip = 10.0
+            "#
+        ),
+        "drag_and_lag",
+    )
+    .unwrap()
+}
+
+#[test]
+fn with_rotor_drag_and_motor_lag_the_differentiator_converges_where_the_model_does_not() {
+    let plain = simulate(&drag_and_lag_scenario("")).unwrap();
+    let remedy = simulate(&drag_and_lag_scenario(
+        "derivative_source = \"differentiator\"\ndifferentiator_lipschitz = [100.0, 100.0, 100.0, 2.0]",
+    ))
+    .unwrap();
+    assert!(remedy.divergence.is_none(), "{:?}", remedy.divergence);
+    let m = remedy.metrics.expect("completed");
+    for (axis, e) in [("x", m.max_abs.x), ("y", m.max_abs.y), ("z", m.max_abs.z)] {
+        assert!(e < 1e-3, "differentiator, {axis}: max error {e} m");
+    }
+    // The plain design either diverges or misses by more than 0.2 m.
+    if let Some(p) = plain.metrics {
+        assert!(p.max_abs.x > 0.2 && p.max_abs.y > 0.2, "{:?}", p.max_abs);
+    }
+}
+
 #[test]
 fn hover_from_an_offset_converges() {
     // 0.3 m / 0.2 m / 0.2 m / 0.1 rad initial offsets, nominal plant, 5 s at Ts = 1e-4.
