@@ -10,16 +10,25 @@ crate docs of ``hosm``; ``U ∈ [-1, 1]``):
    ``k_m / k_eta`` times the spin direction for yaw). So the angular acceleration authority is
    ``α_i = τ_i / I_i`` and, since x⁗ ≈ g θ̈ near hover (Eq. 1 differentiated twice), the snap
    authority of the horizontal channels is ``g · min(α_x, α_y)``.
-2. **Amplitude.** The sliding term's amplitude ``A = γ λ^4`` is the fraction ``authority_fraction``
-   of that snap authority (the rest is the reference's own torques, the disturbance and the yaw
-   channel), the same for x, y and z; yaw: ``A_ψ = γ_4 λ_4^2`` = the same fraction of ``α_z``.
-3. **Time scale.** ``λ = (A / normalized_gain)^(1/4)`` (``λ_4 = (A_ψ / normalized_gain)^(1/2)``):
-   the law then runs, in the time ``λ t``, with the fixed normalized gain ``γ = normalized_gain``,
-   i.e. the same closed-loop shape on every vehicle, only faster where the authority is larger.
+2. **Amplitude.** The sliding term's amplitude ``A = γ λ^4`` of x, y, z is the smaller of the
+   fraction ``authority_fraction`` (0.15) of that snap authority (the rest is left to the
+   reference's own torques, the disturbance and the yaw channel) and ``lag_accuracy / τ_m^4``:
+   a sign-based 4-SMC behind an actuator lag τ_m chatters with an amplitude of order
+   ``A τ_m^4`` in s (real sliding of order ρ = 4 with respect to the parasitic time constant), so
+   this bounds it by ``lag_accuracy`` (1.5 mm). Yaw: ``γ_4`` (with ``λ_4 = 1``) is the smaller of
+   ``yaw_authority_fraction`` (0.1) of ``α_z`` and ``yaw_lag_accuracy / τ_m^2`` (ρ = 2; 10 mrad).
+   Measured (docs/ROTORPY.md): a yaw gain beyond the yaw authority chatters the rotor pairs
+   against each other, and through the lagged, quadratic rotors that costs thrust (the z error).
+3. **Time scale.** ``λ = (A / normalized_gain)^(1/4)``: the law runs, in the time ``λ t``, with
+   the fixed normalized gain ``γ = normalized_gain`` (50: the gain that works on both vehicles at
+   λ = 1, issue 7), i.e. the same closed-loop shape on every vehicle, faster where the authority
+   allows. (Lowering γ to raise λ at equal A oscillated in the study.)
 4. **Differentiator.** Levant's differentiator of order 3 on the measured positions (order 1 on
-   yaw) with ``L = A + snap_bound`` (``L_ψ = A_ψ``): the bound of ``|x⁗| ≤ |x*⁗| + |v_sm|``.
-5. **Law.** Levant's quasi-continuous 4-SMC on x, y, z (the command is continuous away from the
-   origin, so the rotors do not chatter), the SOSM of Eq. (11) on ψ.
+   yaw) with ``L = 2 A + snap_bound`` (``L_ψ = γ_4``): a bound of ``|x⁗| ≤ |x*⁗| + |v_sm|`` with
+   a factor 2 of margin for the transients (``L = A + snap_bound`` lagged in the study); this
+   removes the drag bias of the model-based derivatives.
+5. **Law.** Levant's nested 4-SMC of Eq. (11) on x, y, z (the quasi-continuous law is an option;
+   it was worse in the study), the SOSM of Eq. (11) on ψ.
 """
 
 from __future__ import annotations
@@ -38,9 +47,9 @@ DEFAULTS: dict[str, Any] = {
     "linearization": "feedback",
     "derivative_source": "differentiator",
     "position_law": "nested",
-    "authority_fraction": 0.1,
+    "authority_fraction": 0.15,
     "yaw_authority_fraction": 0.1,
-    "lag_accuracy": 1e-3,
+    "lag_accuracy": 1.5e-3,
     "yaw_lag_accuracy": 1e-2,
     "normalized_gain": 50.0,
     "snap_bound": 20.0,
@@ -129,6 +138,6 @@ def design_config(quad_params: Mapping[str, Any], **options: Any) -> dict[str, A
         "derivative_source": o["derivative_source"],
     }
     if o["derivative_source"] == "differentiator":
-        lip = amplitude + snap
+        lip = 2 * amplitude + snap
         config["differentiator_lipschitz"] = [lip, lip, lip, yaw_amplitude]
     return config

@@ -1,0 +1,84 @@
+"""The design rule of issue 8 (quadflat.design) and the default HosmController on RotorPy."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+pytest.importorskip("rotorpy")
+
+from rotorpy.vehicles.crazyflie_params import quad_params as crazyflie  # noqa: E402
+from rotorpy.vehicles.hummingbird_params import quad_params as hummingbird  # noqa: E402
+
+from quadflat.design import authority, design_config  # noqa: E402
+from quadflat.rotorpy import HosmController  # noqa: E402
+
+
+def test_authority_by_hand():
+    # Hummingbird, X layout: arms at (+-a, +-a) with a = 0.12020815 m, hover 0.5 * 9.81 / 4 N per
+    # rotor, F_min = 0 < F_h, so dF = F_h; roll torque 4 a F_h, yaw torque 4 (k_m / k_eta) F_h.
+    hover = 0.5 * 9.81 / 4
+    a = authority(hummingbird)
+    assert a.torque[0] == pytest.approx(4 * 0.12020815 * hover, rel=1e-12)
+    assert a.torque[1] == pytest.approx(4 * 0.12020815 * hover, rel=1e-12)
+    assert a.torque[2] == pytest.approx(4 * (1.36e-07 / 5.57e-06) * hover, rel=1e-12)
+    assert a.snap == pytest.approx(9.81 * a.torque[1] / 0.00368, rel=1e-12)  # Iyy > Ixx binds
+    # Crazyflie: F_max = 2.3e-8 * 2500^2 = 0.14375 N < 2 F_h, so the upper margin binds.
+    hover = 0.03 * 9.81 / 4
+    margin = 2.3e-08 * 2500**2 - hover
+    assert authority(crazyflie).torque[0] == pytest.approx(4 * 0.03040559 * margin, rel=1e-12)
+
+
+def test_rule_values():
+    c = design_config(hummingbird)
+    amplitude = 0.15 * authority(hummingbird).snap  # tau_m = 5 ms: 1.5e-3 / tau^4 is far larger
+    assert c["time_scales"][0] == pytest.approx((amplitude / 50) ** 0.25, rel=1e-12)
+    assert c["gains"][:3] == [50.0, 50.0, 50.0]
+    assert c["differentiator_lipschitz"][0] == pytest.approx(2 * amplitude + 20, rel=1e-12)
+    # Crazyflie: tau_m = 72 ms, so the lag bound A = 1.5e-3 / tau^4 binds, and yaw 1e-2 / tau^2.
+    c = design_config(crazyflie)
+    assert c["time_scales"][0] == pytest.approx((1.5e-3 / 0.072**4 / 50) ** 0.25, rel=1e-12)
+    assert c["gains"][3] == pytest.approx(1e-2 / 0.072**2, rel=1e-12)
+    assert design_config(crazyflie, derivative_source="model").get("differentiator_lipschitz") is None
+
+
+@pytest.mark.parametrize(
+    "options, message",
+    [
+        ({"gain": 3.0}, "unknown option"),
+        ({"authority_fraction": 1.5}, "authority_fraction"),
+        ({"normalized_gain": -1.0}, "normalized_gain"),
+        ({"snap_bound": float("nan")}, "snap_bound"),
+    ],
+)
+def test_bad_options_raise(options, message):
+    with pytest.raises(ValueError, match=message):
+        HosmController(hummingbird, **options)
+
+
+def test_config_and_options_are_exclusive():
+    with pytest.raises(ValueError, match="either config or design options"):
+        HosmController(hummingbird, {"sample_time": 1e-3}, position_law="nested")
+
+
+def test_default_flight_beats_the_plain_design():
+    """Hummingbird, drag on, 2 m circle at 0.2 Hz, 1 kHz, 3 s, from the reference's drag-free
+    flat state: the largest position error over the flight must stay below 0.4 m with the default
+    controller; the plain design of issue 7 (model derivatives, gamma = 50, 10) exceeds it.
+
+    Why this bound: the start is off the drag equilibrium (2.5 m/s at 0.45 1/s of rotor drag is
+    about 1.1 m/s^2 of unmodelled deceleration), so both transients start alike; with model-based
+    derivatives the drag biases s'' and the plain design settles at decimetres to a metre (study:
+    0.9 m RMS), while the default, whose derivatives come from the measured positions, peaks at
+    about 0.2 m and then converges (study: docs/ROTORPY.md). A frame or sign error diverges.
+    """
+    from quadflat.studies.rotorpy import fly, hosm_config, trajectory, wind
+
+    def worst(controller):
+        flight = fly(hummingbird, controller, trajectory("circle"), wind("none"), 3.0)
+        assert flight.diverged_at is None, flight.cause
+        return float(np.linalg.norm(flight.position - flight.reference, axis=1).max())
+
+    ours = worst(HosmController(hummingbird))
+    plain = worst(HosmController(hummingbird, hosm_config(50.0, "feedback", "model")))
+    assert ours < 0.4 < plain, (ours, plain)
