@@ -15,18 +15,21 @@ from quadflat.rotorpy import HosmController  # noqa: E402
 
 
 def test_authority_by_hand():
-    # Hummingbird, X layout: arms at (+-a, +-a) with a = 0.12020815 m, hover 0.5 * 9.81 / 4 N per
-    # rotor, F_min = 0 < F_h, so dF = F_h; roll torque 4 a F_h, yaw torque 4 (k_m / k_eta) F_h.
+    # Hummingbird, X layout: arms at (+-d, +-d) (d = 0.1202 m), hover 0.5 * 9.81 / 4 N per
+    # rotor, F_min = 0 < F_h, so dF = F_h; roll torque 4 d F_h, yaw torque 4 (k_m / k_eta) F_h.
     hover = 0.5 * 9.81 / 4
+    d = hummingbird["rotor_pos"]["r1"][0]
+    assert d == pytest.approx(0.12020815, abs=1e-8)
     a = authority(hummingbird)
-    assert a.torque[0] == pytest.approx(4 * 0.12020815 * hover, rel=1e-12)
-    assert a.torque[1] == pytest.approx(4 * 0.12020815 * hover, rel=1e-12)
+    assert a.torque[0] == pytest.approx(4 * d * hover, rel=1e-12)
+    assert a.torque[1] == pytest.approx(4 * d * hover, rel=1e-12)
     assert a.torque[2] == pytest.approx(4 * (1.36e-07 / 5.57e-06) * hover, rel=1e-12)
     assert a.snap == pytest.approx(9.81 * a.torque[1] / 0.00368, rel=1e-12)  # Iyy > Ixx binds
     # Crazyflie: F_max = 2.3e-8 * 2500^2 = 0.14375 N < 2 F_h, so the upper margin binds.
     hover = 0.03 * 9.81 / 4
     margin = 2.3e-08 * 2500**2 - hover
-    assert authority(crazyflie).torque[0] == pytest.approx(4 * 0.03040559 * margin, rel=1e-12)
+    d = crazyflie["rotor_pos"]["r1"][0]
+    assert authority(crazyflie).torque[0] == pytest.approx(4 * d * margin, rel=1e-12)
 
 
 def test_rule_values():

@@ -221,8 +221,13 @@ def main(argv: Optional[list[str]] = None) -> int:
     parser.add_argument("--duration", type=float, default=10.0, help="goal flights' time [s]")
     parser.add_argument("--settle", type=float, default=3.0)
     parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument(
+        "--tables-only", action="store_true", help="rewrite the document's tables from the results_*.json in --out, fly nothing"
+    )
     args = parser.parse_args(argv)
     groups = args.groups.split(",")
+    if args.tables_only:
+        return write_tables(args.out, args.doc)
     os.makedirs(args.out, exist_ok=True)
     started = time.time()
     runs: list[Run] = []
@@ -249,14 +254,29 @@ def main(argv: Optional[list[str]] = None) -> int:
     with open(path + ".partial", "w") as f:
         json.dump(summary, f, indent=1, default=float)
     os.replace(path + ".partial", path)
-    if args.doc:
-        with open(args.doc) as f:
-            text = f.read()
-        for g in groups:
-            text = replace_block(text, f"design:{g}", goal_table(results) if g == "goal" else table(results, g))
-        with open(args.doc, "w") as f:
-            f.write(text)
     print(f"{len(results)} runs in {time.time() - started:.0f} s; wrote {path}")
+    return write_tables(args.out, args.doc) if args.doc else 0
+
+
+def write_tables(out: str, doc: str) -> int:
+    """Rewrites the marked tables of ``doc`` from every ``results_*.json`` in ``out`` (sorted by
+    name; a later file's flight replaces an earlier one with the same group and label)."""
+    flights: dict[tuple, dict[str, Any]] = {}
+    for name in sorted(os.listdir(out)):
+        if name.startswith("results_") and name.endswith(".json"):
+            with open(os.path.join(out, name)) as f:
+                for r in json.load(f)["runs"]:
+                    run = r["run"]
+                    flights[(run["group"], run["label"], run["vehicle"], run["trajectory"], run["wind"], run["rate"])] = r
+    order = list(vehicles())
+    results = sorted(flights.values(), key=lambda r: order.index(r["run"]["vehicle"]))
+    with open(doc) as f:
+        text = f.read()
+    for g in ("causes", "remedies", "goal"):
+        if any(r["run"]["group"] == g for r in results):
+            text = replace_block(text, f"design:{g}", goal_table(results) if g == "goal" else table(results, g))
+    with open(doc, "w") as f:
+        f.write(text)
     return 0
 
 
