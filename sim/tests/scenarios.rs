@@ -110,6 +110,16 @@ fn invalid_values_are_rejected_with_key_value_and_expectation() {
             "-1",
         ),
         ("[plant]\nmass_factor = 0.0", "plant.mass_factor", "0"),
+        (
+            "[plant]\nrotor_drag = [0.4, -0.1, 0.0]",
+            "plant.rotor_drag",
+            "[0.4, -0.1, 0.0]",
+        ),
+        (
+            "[plant]\nmotor_time_constant = -0.005",
+            "plant.motor_time_constant",
+            "-0.005",
+        ),
         ("[metrics]\nskip = 50.0", "metrics.skip", "50"),
         (
             "[simulation]\noutput_rate = 1e6",
