@@ -200,6 +200,8 @@ def figures(results: list[dict[str, Any]], out: str) -> None:
                     label = "SE3Control" if run["label"] == "SE3" else "ours (default)"
                     if r.get("diverged_at") is not None:
                         label += f" (diverged {r['diverged_at']:.2f} s)"
+                    if "trace" not in r:
+                        continue
                     ax.semilogy(r["trace"]["t"], np.maximum(r["trace"]["error"], 1e-5), label=label, lw=1)
                 ax.set_title(f"{v}, {traj}, wind: {w}", fontsize=9)
                 ax.set_ylabel("‖e‖ [m]")
@@ -221,6 +223,8 @@ def main(argv: Optional[list[str]] = None) -> int:
     parser.add_argument("--duration", type=float, default=10.0, help="goal flights' time [s]")
     parser.add_argument("--settle", type=float, default=3.0)
     parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--winds", default="none,sinusoid", help="winds of the goal flights")
+    parser.add_argument("--only", default="", help="fly only the runs whose label contains this text")
     parser.add_argument(
         "--tables-only", action="store_true", help="rewrite the document's tables from the results_*.json in --out, fly nothing"
     )
@@ -238,19 +242,18 @@ def main(argv: Optional[list[str]] = None) -> int:
     if "remedies" in groups:
         runs += remedy_runs()
     if "goal" in groups:
-        runs += goal_runs(args.duration, args.settle)
+        runs += [r for r in goal_runs(args.duration, args.settle) if r.wind in args.winds.split(",")]
+    runs = [r for r in runs if args.only in r.label]
     results = run_all(runs, args.jobs)
-    if "goal" in groups:
-        figures(results, args.out)
-    for r in results:
-        r.pop("trace", None)
     summary = {
         "command": "python -m quadflat.studies.design " + " ".join(argv if argv is not None else sys.argv[1:]),
         "python": platform.python_version(),
         "elapsed_s": time.time() - started,
         "runs": results,
     }
-    path = os.path.join(args.out, f"results_{'_'.join(groups)}.json")
+    tag = "_".join(groups) + ("_" + args.winds.replace(",", "_") if "goal" in groups else "")
+    tag += f"_{args.only.replace(' ', '_')}" if args.only else ""
+    path = os.path.join(args.out, f"results_{tag}.json")
     with open(path + ".partial", "w") as f:
         json.dump(summary, f, indent=1, default=float)
     os.replace(path + ".partial", path)
@@ -260,7 +263,8 @@ def main(argv: Optional[list[str]] = None) -> int:
 
 def write_tables(out: str, doc: str) -> int:
     """Rewrites the marked tables of ``doc`` from every ``results_*.json`` in ``out`` (sorted by
-    name; a later file's flight replaces an earlier one with the same group and label)."""
+    name; a later file's flight replaces an earlier one with the same group and label), and
+    draws the goal flights' error traces (``errors_<vehicle>.png``/``.svg``)."""
     flights: dict[tuple, dict[str, Any]] = {}
     for name in sorted(os.listdir(out)):
         if name.startswith("results_") and name.endswith(".json"):
@@ -270,6 +274,8 @@ def write_tables(out: str, doc: str) -> int:
                     flights[(run["group"], run["label"], run["vehicle"], run["trajectory"], run["wind"], run["rate"])] = r
     order = list(vehicles())
     results = sorted(flights.values(), key=lambda r: order.index(r["run"]["vehicle"]))
+    if any(r["run"]["group"] == "goal" for r in results):
+        figures(results, out)
     with open(doc) as f:
         text = f.read()
     for g in ("causes", "remedies", "goal"):
