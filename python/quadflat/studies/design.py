@@ -17,6 +17,7 @@ import argparse
 import json
 import os
 import platform
+import re
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -136,6 +137,7 @@ def goal_runs(t_final: float, settle: float) -> list[Run]:
                 base = dict(group="goal", vehicle=v, trajectory=traj, wind=w, t_final=t_final, settle=settle)
                 runs.append(Run(label="SE3", options=None, **base))
                 runs.append(Run(label="default", options=options(), **base))
+                runs.append(Run(label="rule + quasi-continuous", options=options(position_law="quasi_continuous"), **base))
     return runs
 
 
@@ -161,11 +163,18 @@ def table(results: list[dict[str, Any]], group: str) -> str:
 
 def goal_table(results: list[dict[str, Any]]) -> str:
     lines = [
-        "| vehicle | trajectory | wind | SE3 RMS ‖e‖ [mm] | ours RMS ‖e‖ [mm] | ratio | ours at limit | goal (≤ 0.2, ≤ 1 %) |",
-        "|---|---|---|---|---|---|---|---|",
+        "| vehicle | trajectory | wind | ours | SE3 RMS ‖e‖ [mm] | ours RMS ‖e‖ [mm] | ratio | ours at limit | goal (≤ 0.2, ≤ 1 %) |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     se3 = {(r["run"]["vehicle"], r["run"]["trajectory"], r["run"]["wind"]): r for r in results if r["run"]["group"] == "goal" and r["run"]["label"] == "SE3"}
-    for r in results:
+    trajectories, winds = ("circle", "lissajous", "minsnap"), ("none", "sinusoid")
+    order = list(vehicles())
+
+    def key(r: dict[str, Any]) -> tuple:
+        run = r["run"]
+        return (order.index(run["vehicle"]), trajectories.index(run["trajectory"]), winds.index(run["wind"]), run["label"])
+
+    for r in sorted(results, key=key):
         run = r["run"]
         if run["group"] != "goal" or run["label"] == "SE3":
             continue
@@ -178,7 +187,7 @@ def goal_table(results: list[dict[str, Any]]) -> str:
             q = r["rms_norm"] / ref["rms_norm"] if ref.get("rms_norm") else float("nan")
             ratio, limit = f"{q:.3g}", f"{100 * r['at_limit']:.1f} %"
             goal = "met" if q <= 0.2 and r["at_limit"] <= 0.01 else "missed"
-        lines.append(f"| {run['vehicle']} | {run['trajectory']} | {run['wind']} | {theirs} | {ours} | {ratio} | {limit} | {goal} |")
+        lines.append(f"| {run['vehicle']} | {run['trajectory']} | {run['wind']} | {run['label']} | {theirs} | {ours} | {ratio} | {limit} | {goal} |")
     return "\n".join(lines)
 
 
@@ -197,7 +206,7 @@ def figures(results: list[dict[str, Any]], out: str) -> None:
                     run = r["run"]
                     if run["group"] != "goal" or (run["vehicle"], run["trajectory"], run["wind"]) != (v, traj, w):
                         continue
-                    label = "SE3Control" if run["label"] == "SE3" else "ours (default)"
+                    label = "SE3Control" if run["label"] == "SE3" else f"ours ({run['label']})"
                     if r.get("diverged_at") is not None:
                         label += f" (diverged {r['diverged_at']:.2f} s)"
                     if "trace" not in r:
@@ -224,7 +233,7 @@ def main(argv: Optional[list[str]] = None) -> int:
     parser.add_argument("--settle", type=float, default=3.0)
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--winds", default="none,sinusoid", help="winds of the goal flights")
-    parser.add_argument("--only", default="", help="fly only the runs whose label contains this text")
+    parser.add_argument("--only", default="", help="fly only the runs whose label contains one of these |-separated texts")
     parser.add_argument(
         "--tables-only", action="store_true", help="rewrite the document's tables from the results_*.json in --out, fly nothing"
     )
@@ -243,7 +252,7 @@ def main(argv: Optional[list[str]] = None) -> int:
         runs += remedy_runs()
     if "goal" in groups:
         runs += [r for r in goal_runs(args.duration, args.settle) if r.wind in args.winds.split(",")]
-    runs = [r for r in runs if args.only in r.label]
+    runs = [r for r in runs if any(part in r.label for part in args.only.split("|"))]
     results = run_all(runs, args.jobs)
     summary = {
         "command": "python -m quadflat.studies.design " + " ".join(argv if argv is not None else sys.argv[1:]),
@@ -252,7 +261,7 @@ def main(argv: Optional[list[str]] = None) -> int:
         "runs": results,
     }
     tag = "_".join(groups) + ("_" + args.winds.replace(",", "_") if "goal" in groups else "")
-    tag += f"_{args.only.replace(' ', '_')}" if args.only else ""
+    tag += "_" + re.sub(r"[^A-Za-z0-9]+", "_", args.only).strip("_") if args.only else ""
     path = os.path.join(args.out, f"results_{tag}.json")
     with open(path + ".partial", "w") as f:
         json.dump(summary, f, indent=1, default=float)
