@@ -27,8 +27,10 @@ crate docs of ``hosm``; ``U ∈ [-1, 1]``):
    yaw) with ``L = 2 A + snap_bound`` (``L_ψ = γ_4``): a bound of ``|x⁗| ≤ |x*⁗| + |v_sm|`` with
    a factor 2 of margin for the transients (``L = A + snap_bound`` lagged in the study); this
    removes the drag bias of the model-based derivatives.
-5. **Law.** Levant's nested 4-SMC of Eq. (11) on x, y, z (the quasi-continuous law is an option;
-   it was worse in the study), the SOSM of Eq. (11) on ψ.
+5. **Law.** Levant's quasi-continuous 4-SMC on x, y, z: the command is continuous away from
+   s = ṡ = s̈ = s⃛ = 0, so the motor lag does not turn it into the A τ_m^4 chattering of the
+   sign-based nested law (``position_law = "nested"``, Eq. 11: about 1 cm on the Crazyflie in
+   the study, against 1 mm with this law); the SOSM of Eq. (11) on ψ.
 """
 
 from __future__ import annotations
@@ -46,7 +48,7 @@ DEFAULTS: dict[str, Any] = {
     "sample_time": 1e-3,
     "linearization": "feedback",
     "derivative_source": "differentiator",
-    "position_law": "nested",
+    "position_law": "quasi_continuous",
     "authority_fraction": 0.15,
     "yaw_authority_fraction": 0.1,
     "lag_accuracy": 1.5e-3,

@@ -122,9 +122,9 @@ def remedy_runs() -> list[Run]:
             Run(label="+ differentiator (L = 2γ)", options=options(config=hosm_config(50.0, "feedback", "differentiator")), **c),
             Run(label="+ quasi-continuous law", options=options(config=dict(hosm_config(50.0, "feedback", "model"), position_law="quasi_continuous")), **c),
             Run(label="+ yaw gain by the rule", options=options(config=dict(hosm_config(50.0, "feedback", "model"), gains=[50.0, 50.0, 50.0, rule["gains"][3]])), **c),
-            Run(label="rule (γ, λ, γ4), model derivatives", options=options(derivative_source="model"), **c),
-            Run(label="rule + differentiator (the default)", options=options(), **c),
-            Run(label="rule + differentiator + quasi-continuous", options=options(position_law="quasi_continuous"), **c),
+            Run(label="rule (γ, λ, γ4), model derivatives, nested", options=options(derivative_source="model", position_law="nested"), **c),
+            Run(label="rule + differentiator, nested", options=options(position_law="nested"), **c),
+            Run(label="rule + differentiator + quasi-continuous (the default)", options=options(), **c),
         ]
     return runs
 
@@ -136,8 +136,14 @@ def goal_runs(t_final: float, settle: float) -> list[Run]:
             for w in ("none", "sinusoid"):
                 base = dict(group="goal", vehicle=v, trajectory=traj, wind=w, t_final=t_final, settle=settle)
                 runs.append(Run(label="SE3", options=None, **base))
-                runs.append(Run(label="default", options=options(), **base))
-                runs.append(Run(label="rule + quasi-continuous", options=options(position_law="quasi_continuous"), **base))
+                runs.append(Run(label="default (rule + quasi-continuous)", options=options(), **base))
+                runs.append(Run(label="rule + nested", options=options(position_law="nested"), **base))
+    # 500 Hz (RotorPy's step and the controller's sample time 2 ms), circle, no wind.
+    for v in vehicles():
+        base = dict(group="goal", vehicle=v, trajectory="circle", wind="none", t_final=t_final, settle=settle, rate=500.0)
+        runs.append(Run(label="SE3, 500 Hz", options=None, **base))
+        runs.append(Run(label="default (rule + quasi-continuous), 500 Hz", options=options(sample_time=2e-3), **base))
+        runs.append(Run(label="rule + nested, 500 Hz", options=options(sample_time=2e-3, position_law="nested"), **base))
     return runs
 
 
@@ -166,19 +172,25 @@ def goal_table(results: list[dict[str, Any]]) -> str:
         "| vehicle | trajectory | wind | ours | SE3 RMS ‖e‖ [mm] | ours RMS ‖e‖ [mm] | ratio | ours at limit | goal (≤ 0.2, ≤ 1 %) |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
-    se3 = {(r["run"]["vehicle"], r["run"]["trajectory"], r["run"]["wind"]): r for r in results if r["run"]["group"] == "goal" and r["run"]["label"] == "SE3"}
+    se3 = {
+        (r["run"]["vehicle"], r["run"]["trajectory"], r["run"]["wind"], r["run"]["rate"]): r
+        for r in results
+        if r["run"]["group"] == "goal" and r["run"]["label"].startswith("SE3")
+    }
     trajectories, winds = ("circle", "lissajous", "minsnap"), ("none", "sinusoid")
     order = list(vehicles())
 
     def key(r: dict[str, Any]) -> tuple:
         run = r["run"]
-        return (order.index(run["vehicle"]), trajectories.index(run["trajectory"]), winds.index(run["wind"]), run["label"])
+        return (run["rate"] != 1000.0, order.index(run["vehicle"]), trajectories.index(run["trajectory"]), winds.index(run["wind"]), run["label"])
 
     for r in sorted(results, key=key):
         run = r["run"]
-        if run["group"] != "goal" or run["label"] == "SE3":
+        if run["group"] != "goal" or run["label"].startswith("SE3"):
             continue
-        ref = se3[(run["vehicle"], run["trajectory"], run["wind"])]
+        ref = se3.get((run["vehicle"], run["trajectory"], run["wind"], run["rate"]))
+        if ref is None:
+            continue  # its SE3 flight is not stored (yet)
         theirs = "–" if ref.get("diverged_at") is not None else f"{1000 * ref['rms_norm']:.3g}"
         if r.get("diverged_at") is not None:
             ours, ratio, limit, goal = f"diverged {r['diverged_at']:.2f} s", "–", "–", "missed"
@@ -205,6 +217,8 @@ def figures(results: list[dict[str, Any]], out: str) -> None:
                 for r in results:
                     run = r["run"]
                     if run["group"] != "goal" or (run["vehicle"], run["trajectory"], run["wind"]) != (v, traj, w):
+                        continue
+                    if run["rate"] != 1000.0:
                         continue
                     label = "SE3Control" if run["label"] == "SE3" else f"ours ({run['label']})"
                     if r.get("diverged_at") is not None:
