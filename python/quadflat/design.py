@@ -35,8 +35,9 @@ crate docs of ``hosm``; ``U ∈ [-1, 1]``):
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 

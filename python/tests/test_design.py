@@ -4,14 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from rotorpy.vehicles.crazyflie_params import quad_params as crazyflie
+from rotorpy.vehicles.hummingbird_params import quad_params as hummingbird
 
-pytest.importorskip("rotorpy")
-
-from rotorpy.vehicles.crazyflie_params import quad_params as crazyflie  # noqa: E402
-from rotorpy.vehicles.hummingbird_params import quad_params as hummingbird  # noqa: E402
-
-from quadflat.design import authority, design_config  # noqa: E402
-from quadflat.rotorpy import HosmController  # noqa: E402
+from quadflat.design import authority, design_config
+from quadflat.rotorpy import HosmController
 
 
 def test_authority_by_hand():
@@ -71,9 +68,10 @@ def test_default_flight_beats_the_plain_design():
 
     Why this bound: the start is off the drag equilibrium (2.5 m/s at 0.45 1/s of rotor drag is
     about 1.1 m/s^2 of unmodelled deceleration), so both transients start alike; with model-based
-    derivatives the drag biases s'' and the plain design settles at decimetres to a metre (study:
-    0.9 m RMS), while the default, whose derivatives come from the measured positions, peaks at
-    about 0.2 m and then converges (study: docs/ROTORPY.md). A frame or sign error diverges.
+    derivatives the drag biases s'' and the plain design settles at decimetres to a metre
+    (measured: 0.98 m max), while the default, whose derivatives come from the measured positions,
+    peaks at 0.065 m and converges (docs/ROTORPY_DESIGN.md). 0.4 m leaves a factor of 6 to ours
+    and of 2.4 to the plain design; a frame or sign error diverges.
     """
     from quadflat.studies.rotorpy import fly, hosm_config, trajectory, wind
 

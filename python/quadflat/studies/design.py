@@ -21,14 +21,22 @@ import re
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass, field
-from typing import Any, Optional
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from ..design import design_config
 from ..rotorpy import HosmController
-from .rotorpy import fly, hosm_config, metrics, replace_block, trajectory, vehicles, wind
+from .rotorpy import (
+    fly,
+    hosm_config,
+    metrics,
+    replace_block,
+    trajectory,
+    vehicles,
+    wind,
+)
 
 #: The issue's "new user" configuration (issue 7): FB, model derivatives, γ = 50, γ4 = 10.
 PLAIN = {"config": hosm_config(50.0, "feedback", "model")}
@@ -42,7 +50,7 @@ class Run:
     group: str
     label: str
     vehicle: str
-    options: Optional[tuple] = None  # sorted items of the options dict (hashable)
+    options: tuple | None = None  # sorted items of the options dict (hashable)
     trajectory: str = "circle"
     wind: str = "none"
     plant: tuple = ()  # overrides of quad_params for the plant only (cause isolation)
@@ -66,7 +74,9 @@ def execute(run: Run) -> dict[str, Any]:
     else:
         # The controller is built from the vehicle as shipped: it never sees the overrides.
         controller = HosmController(quad_params, **dict(run.options))
-    flight = fly(plant, controller, trajectory(run.trajectory), wind(run.wind), run.t_final, rate=run.rate, aero=run.aero)
+    flight = fly(
+        plant, controller, trajectory(run.trajectory), wind(run.wind), run.t_final, rate=run.rate, aero=run.aero
+    )
     result = {"run": {**run.__dict__, "options": dict(run.options or ()), "plant": dict(run.plant)}}
     result.update(metrics(flight, plant, run.settle))
     if run.group == "goal":
@@ -96,17 +106,47 @@ def cause_runs() -> list[Run]:
             Run(label="plain, RotorPy as shipped", **c),
             Run(label="aero off", aero=False, **c),
             Run(label="rotor drag off (k_d = k_z = 0)", plant=(("k_d", 0.0), ("k_z", 0.0)), **c),
-            Run(label="body drag and lift off (c_D = k_h = 0)", plant=(("c_Dx", 0.0), ("c_Dy", 0.0), ("c_Dz", 0.0), ("k_h", 0.0)), **c),
+            Run(
+                label="body drag and lift off (c_D = k_h = 0)",
+                plant=(("c_Dx", 0.0), ("c_Dy", 0.0), ("c_Dz", 0.0), ("k_h", 0.0)),
+                **c,
+            ),
             Run(label="motors tau_m = 1 ms", plant=(("tau_m", 1e-3),), **c),
             Run(label="aero off, tau_m = 1 ms", aero=False, plant=(("tau_m", 1e-3),), **c),
-            Run(label="paper gains 800/400, aero off, tau_m = 1 ms", aero=False, plant=(("tau_m", 1e-3),), group="causes", vehicle=v,
-                options=options(config=hosm_config(800.0, "feedback", "model", 400.0))),
-            Run(label="yaw gain γ4 = 400 (γ = 50)", group="causes", vehicle=v, options=options(config=hosm_config(50.0, "feedback", "model", 400.0))),
-            Run(label="sample time 2 ms (500 Hz)", rate=500.0, group="causes", vehicle=v,
-                options=options(config=dict(hosm_config(50.0, "feedback", "model"), sample_time=2e-3))),
-            Run(label="yaw gain γ4 = 1", group="causes", vehicle=v, options=options(config=hosm_config(50.0, "feedback", "model", 1.0))),
-            Run(label="yaw gain γ4 = 1, aero off", aero=False, group="causes", vehicle=v,
-                options=options(config=hosm_config(50.0, "feedback", "model", 1.0))),
+            Run(
+                label="paper gains 800/400, aero off, tau_m = 1 ms",
+                aero=False,
+                plant=(("tau_m", 1e-3),),
+                group="causes",
+                vehicle=v,
+                options=options(config=hosm_config(800.0, "feedback", "model", 400.0)),
+            ),
+            Run(
+                label="yaw gain γ4 = 400 (γ = 50)",
+                group="causes",
+                vehicle=v,
+                options=options(config=hosm_config(50.0, "feedback", "model", 400.0)),
+            ),
+            Run(
+                label="sample time 2 ms (500 Hz)",
+                rate=500.0,
+                group="causes",
+                vehicle=v,
+                options=options(config=dict(hosm_config(50.0, "feedback", "model"), sample_time=2e-3)),
+            ),
+            Run(
+                label="yaw gain γ4 = 1",
+                group="causes",
+                vehicle=v,
+                options=options(config=hosm_config(50.0, "feedback", "model", 1.0)),
+            ),
+            Run(
+                label="yaw gain γ4 = 1, aero off",
+                aero=False,
+                group="causes",
+                vehicle=v,
+                options=options(config=hosm_config(50.0, "feedback", "model", 1.0)),
+            ),
         ]
     return runs
 
@@ -119,10 +159,28 @@ def remedy_runs() -> list[Run]:
         rule = design_config(vehicles()[v])
         runs += [
             Run(label="plain", options=options(**PLAIN), **c),
-            Run(label="+ differentiator (L = 2γ)", options=options(config=hosm_config(50.0, "feedback", "differentiator")), **c),
-            Run(label="+ quasi-continuous law", options=options(config=dict(hosm_config(50.0, "feedback", "model"), position_law="quasi_continuous")), **c),
-            Run(label="+ yaw gain by the rule", options=options(config=dict(hosm_config(50.0, "feedback", "model"), gains=[50.0, 50.0, 50.0, rule["gains"][3]])), **c),
-            Run(label="rule (γ, λ, γ4), model derivatives, nested", options=options(derivative_source="model", position_law="nested"), **c),
+            Run(
+                label="+ differentiator (L = 2γ)",
+                options=options(config=hosm_config(50.0, "feedback", "differentiator")),
+                **c,
+            ),
+            Run(
+                label="+ quasi-continuous law",
+                options=options(config=dict(hosm_config(50.0, "feedback", "model"), position_law="quasi_continuous")),
+                **c,
+            ),
+            Run(
+                label="+ yaw gain by the rule",
+                options=options(
+                    config=dict(hosm_config(50.0, "feedback", "model"), gains=[50.0, 50.0, 50.0, rule["gains"][3]])
+                ),
+                **c,
+            ),
+            Run(
+                label="rule (γ, λ, γ4), model derivatives, nested",
+                options=options(derivative_source="model", position_law="nested"),
+                **c,
+            ),
             Run(label="rule + differentiator, nested", options=options(position_law="nested"), **c),
             Run(label="rule + differentiator + quasi-continuous (the default)", options=options(), **c),
         ]
@@ -140,10 +198,14 @@ def goal_runs(t_final: float, settle: float) -> list[Run]:
                 runs.append(Run(label="rule + nested", options=options(position_law="nested"), **base))
     # 500 Hz (RotorPy's step and the controller's sample time 2 ms), circle, no wind.
     for v in vehicles():
-        base = dict(group="goal", vehicle=v, trajectory="circle", wind="none", t_final=t_final, settle=settle, rate=500.0)
+        base = dict(
+            group="goal", vehicle=v, trajectory="circle", wind="none", t_final=t_final, settle=settle, rate=500.0
+        )
         runs.append(Run(label="SE3, 500 Hz", options=None, **base))
         runs.append(Run(label="default (rule + quasi-continuous), 500 Hz", options=options(sample_time=2e-3), **base))
-        runs.append(Run(label="rule + nested, 500 Hz", options=options(sample_time=2e-3, position_law="nested"), **base))
+        runs.append(
+            Run(label="rule + nested, 500 Hz", options=options(sample_time=2e-3, position_law="nested"), **base)
+        )
     return runs
 
 
@@ -182,7 +244,13 @@ def goal_table(results: list[dict[str, Any]]) -> str:
 
     def key(r: dict[str, Any]) -> tuple:
         run = r["run"]
-        return (run["rate"] != 1000.0, order.index(run["vehicle"]), trajectories.index(run["trajectory"]), winds.index(run["wind"]), run["label"])
+        return (
+            run["rate"] != 1000.0,
+            order.index(run["vehicle"]),
+            trajectories.index(run["trajectory"]),
+            winds.index(run["wind"]),
+            run["label"],
+        )
 
     for r in sorted(results, key=key):
         run = r["run"]
@@ -199,7 +267,9 @@ def goal_table(results: list[dict[str, Any]]) -> str:
             q = r["rms_norm"] / ref["rms_norm"] if ref.get("rms_norm") else float("nan")
             ratio, limit = f"{q:.3g}", f"{100 * r['at_limit']:.1f} %"
             goal = "met" if q <= 0.2 and r["at_limit"] <= 0.01 else "missed"
-        lines.append(f"| {run['vehicle']} | {run['trajectory']} | {run['wind']} | {run['label']} | {theirs} | {ours} | {ratio} | {limit} | {goal} |")
+        lines.append(
+            f"| {run['vehicle']} | {run['trajectory']} | {run['wind']} | {run['label']} | {theirs} | {ours} | {ratio} | {limit} | {goal} |"
+        )
     return "\n".join(lines)
 
 
@@ -234,22 +304,32 @@ def figures(results: list[dict[str, Any]], out: str) -> None:
             ax.set_xlabel("t [s]")
         fig.tight_layout()
         for ext in ("png", "svg"):
-            fig.savefig(os.path.join(out, f"errors_{v}.{ext}"), dpi=100, metadata={"Software": None} if ext == "png" else {"Date": None})
+            fig.savefig(
+                os.path.join(out, f"errors_{v}.{ext}"),
+                dpi=100,
+                metadata={"Software": None} if ext == "png" else {"Date": None},
+            )
         plt.close(fig)
 
 
-def main(argv: Optional[list[str]] = None) -> int:
+def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m quadflat.studies.design", description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", default="docs/design")
-    parser.add_argument("--doc", default="docs/ROTORPY.md", help="document whose marked tables are rewritten ('' to skip)")
+    parser.add_argument(
+        "--doc", default="docs/ROTORPY.md", help="document whose marked tables are rewritten ('' to skip)"
+    )
     parser.add_argument("--groups", default="causes,remedies,goal")
     parser.add_argument("--duration", type=float, default=10.0, help="goal flights' time [s]")
     parser.add_argument("--settle", type=float, default=3.0)
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--winds", default="none,sinusoid", help="winds of the goal flights")
-    parser.add_argument("--only", default="", help="fly only the runs whose label contains one of these |-separated texts")
     parser.add_argument(
-        "--tables-only", action="store_true", help="rewrite the document's tables from the results_*.json in --out, fly nothing"
+        "--only", default="", help="fly only the runs whose label contains one of these |-separated texts"
+    )
+    parser.add_argument(
+        "--tables-only",
+        action="store_true",
+        help="rewrite the document's tables from the results_*.json in --out, fly nothing",
     )
     args = parser.parse_args(argv)
     groups = args.groups.split(",")
@@ -294,7 +374,9 @@ def write_tables(out: str, doc: str) -> int:
             with open(os.path.join(out, name)) as f:
                 for r in json.load(f)["runs"]:
                     run = r["run"]
-                    flights[(run["group"], run["label"], run["vehicle"], run["trajectory"], run["wind"], run["rate"])] = r
+                    flights[
+                        (run["group"], run["label"], run["vehicle"], run["trajectory"], run["wind"], run["rate"])
+                    ] = r
     order = list(vehicles())
     results = sorted(flights.values(), key=lambda r: order.index(r["run"]["vehicle"]))
     if any(r["run"]["group"] == "goal" for r in results):
