@@ -206,6 +206,18 @@ def goal_runs(t_final: float, settle: float) -> list[Run]:
         runs.append(
             Run(label="rule + nested, 500 Hz", options=options(sample_time=2e-3, position_law="nested"), **base)
         )
+    # The Crazyflie's circle (the misses) over 10 s, window 3-10 s (issue 7's flight length).
+    base = {
+        "group": "goal",
+        "vehicle": "crazyflie",
+        "trajectory": "circle",
+        "wind": "none",
+        "t_final": 10.0,
+        "settle": 3.0,
+    }
+    runs.append(Run(label="SE3, 10 s", options=None, **base))
+    runs.append(Run(label="default (rule + quasi-continuous), 10 s", options=options(), **base))
+    runs.append(Run(label="rule + nested, 10 s", options=options(position_law="nested"), **base))
     return runs
 
 
@@ -235,7 +247,7 @@ def goal_table(results: list[dict[str, Any]]) -> str:
         "|---|---|---|---|---|---|---|---|---|",
     ]
     se3 = {
-        (r["run"]["vehicle"], r["run"]["trajectory"], r["run"]["wind"], r["run"]["rate"]): r
+        (r["run"]["vehicle"], r["run"]["trajectory"], r["run"]["wind"], r["run"]["rate"], r["run"]["t_final"]): r
         for r in results
         if r["run"]["group"] == "goal" and r["run"]["label"].startswith("SE3")
     }
@@ -245,6 +257,7 @@ def goal_table(results: list[dict[str, Any]]) -> str:
     def key(r: dict[str, Any]) -> tuple:
         run = r["run"]
         return (
+            run["t_final"],
             run["rate"] != 1000.0,
             order.index(run["vehicle"]),
             trajectories.index(run["trajectory"]),
@@ -256,7 +269,7 @@ def goal_table(results: list[dict[str, Any]]) -> str:
         run = r["run"]
         if run["group"] != "goal" or run["label"].startswith("SE3"):
             continue
-        ref = se3.get((run["vehicle"], run["trajectory"], run["wind"], run["rate"]))
+        ref = se3.get((run["vehicle"], run["trajectory"], run["wind"], run["rate"], run["t_final"]))
         if ref is None:
             continue  # its SE3 flight is not stored (yet)
         theirs = "–" if ref.get("diverged_at") is not None else f"{1000 * ref['rms_norm']:.3g}"
@@ -288,7 +301,7 @@ def figures(results: list[dict[str, Any]], out: str) -> None:
                     run = r["run"]
                     if run["group"] != "goal" or (run["vehicle"], run["trajectory"], run["wind"]) != (v, traj, w):
                         continue
-                    if run["rate"] != 1000.0:
+                    if run["rate"] != 1000.0 or run["label"].endswith(", 10 s"):
                         continue
                     label = "SE3Control" if run["label"] == "SE3" else f"ours ({run['label']})"
                     if r.get("diverged_at") is not None:
