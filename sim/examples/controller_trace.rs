@@ -62,7 +62,14 @@ fn run() -> Result<(), String> {
             .step(t, &chi, &jet)
             .map_err(|e| format!("sample {k}: {e}"))?;
         writeln!(out, "{}", record(t, &chi, &jet, &command)).map_err(|e| e.to_string())?;
-        plant.advance(t, &mut chi, command.u1, &command.u2, ts, scenario.substeps());
+        plant.advance(
+            t,
+            &mut chi,
+            command.u1,
+            &command.u2,
+            ts,
+            scenario.substeps(),
+        );
     }
     Ok(())
 }

@@ -1100,8 +1100,8 @@ fn resolve_controller(
 
 /// The controller configured by a `[controller]` table given as a value rather than a file (the
 /// Python package's `quadflat.Controller(config)`): the same schema, defaults, validation and
-/// error texts as a scenario file's `[controller]` table, with `nominal` as the `[nominal]` table's
-/// result and `actuators` (if any) parsed as the `[actuators]` table.
+/// error texts as a scenario file's `[controller]` table, with `nominal` as the controller's
+/// model and `actuators` (if any) parsed as the `[actuators]` table.
 ///
 /// # Errors
 /// [`ScenarioError::Parse`] for an unknown key or a mistyped value (the message is serde's, as
@@ -1112,9 +1112,11 @@ pub fn controller_from_tables(
     actuators: Option<toml::Table>,
 ) -> Result<ControllerConfig, ScenarioError> {
     let controller: ControllerSection = from_table("controller", controller)?;
-    let allocation = actuators
-        .map(|table| from_table("actuators", table).and_then(resolve_actuators))
+    let actuators: Option<ActuatorSection> = actuators
+        .map(|table| from_table("actuators", table))
         .transpose()?;
+    let nominal = checked_params("nominal", nominal)?;
+    let allocation = actuators.map(resolve_actuators).transpose()?;
     resolve_controller(controller, nominal, allocation)
 }
 
@@ -1125,9 +1127,7 @@ fn from_table<T: serde::de::DeserializeOwned>(
 ) -> Result<T, ScenarioError> {
     toml::Value::Table(table)
         .try_into()
-        .map_err(|e: toml::de::Error| {
-            ScenarioError::Parse(format!("[{name}]: {}", e.to_string().trim_end()))
-        })
+        .map_err(|e| ScenarioError::Parse(format!("[{name}]: {}", parse_error(e))))
 }
 
 fn resolve_name(name: Option<String>, default_name: &str) -> Result<ScenarioName, ScenarioError> {
