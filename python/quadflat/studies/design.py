@@ -75,7 +75,13 @@ def execute(run: Run) -> dict[str, Any]:
         # The controller is built from the vehicle as shipped: it never sees the overrides.
         controller = HosmController(quad_params, **dict(run.options))
     flight = fly(
-        plant, controller, trajectory(run.trajectory), wind(run.wind), run.t_final, rate=run.rate, aero=run.aero
+        plant,
+        controller,
+        trajectory(run.trajectory),
+        wind(run.wind),
+        run.t_final,
+        rate=run.rate,
+        aero=run.aero,
     )
     result = {"run": {**run.__dict__, "options": dict(run.options or ()), "plant": dict(run.plant)}}
     result.update(metrics(flight, plant, run.settle))
@@ -166,13 +172,17 @@ def remedy_runs() -> list[Run]:
             ),
             Run(
                 label="+ quasi-continuous law",
-                options=options(config=dict(hosm_config(50.0, "feedback", "model"), position_law="quasi_continuous")),
+                options=options(
+                    config=dict(hosm_config(50.0, "feedback", "model"), position_law="quasi_continuous")
+                ),
                 **c,
             ),
             Run(
                 label="+ yaw gain by the rule",
                 options=options(
-                    config=dict(hosm_config(50.0, "feedback", "model"), gains=[50.0, 50.0, 50.0, rule["gains"][3]])
+                    config=dict(
+                        hosm_config(50.0, "feedback", "model"), gains=[50.0, 50.0, 50.0, rule["gains"][3]]
+                    )
                 ),
                 **c,
             ),
@@ -199,25 +209,44 @@ def goal_runs(t_final: float, settle: float) -> list[Run]:
     # 500 Hz (RotorPy's step and the controller's sample time 2 ms), circle, no wind.
     for v in vehicles():
         base = dict(
-            group="goal", vehicle=v, trajectory="circle", wind="none", t_final=t_final, settle=settle, rate=500.0
+            group="goal",
+            vehicle=v,
+            trajectory="circle",
+            wind="none",
+            t_final=t_final,
+            settle=settle,
+            rate=500.0,
         )
         runs.append(Run(label="SE3, 500 Hz", options=None, **base))
-        runs.append(Run(label="default (rule + quasi-continuous), 500 Hz", options=options(sample_time=2e-3), **base))
         runs.append(
-            Run(label="rule + nested, 500 Hz", options=options(sample_time=2e-3, position_law="nested"), **base)
+            Run(label="default (rule + quasi-continuous), 500 Hz", options=options(sample_time=2e-3), **base)
         )
-    # The Crazyflie's circle (the misses) over 10 s, window 3-10 s (issue 7's flight length).
-    base = {
-        "group": "goal",
-        "vehicle": "crazyflie",
-        "trajectory": "circle",
-        "wind": "none",
-        "t_final": 10.0,
-        "settle": 3.0,
-    }
-    runs.append(Run(label="SE3, 10 s", options=None, **base))
-    runs.append(Run(label="default (rule + quasi-continuous), 10 s", options=options(), **base))
-    runs.append(Run(label="rule + nested, 10 s", options=options(position_law="nested"), **base))
+        runs.append(
+            Run(
+                label="rule + nested, 500 Hz",
+                options=options(sample_time=2e-3, position_law="nested"),
+                **base,
+            )
+        )
+    # Issue 7's flight length, 10 s with the window 3-10 s: every case against SE3, and the
+    # nested law on the Crazyflie's circle (the 5-s misses).
+    for v in vehicles():
+        for traj in ("circle", "lissajous", "minsnap"):
+            for w in ("none", "sinusoid"):
+                base = {
+                    "group": "goal",
+                    "vehicle": v,
+                    "trajectory": traj,
+                    "wind": w,
+                    "t_final": 10.0,
+                    "settle": 3.0,
+                }
+                runs.append(Run(label="SE3, 10 s", options=None, **base))
+                runs.append(Run(label="default (rule + quasi-continuous), 10 s", options=options(), **base))
+                if (v, traj) == ("crazyflie", "circle"):
+                    runs.append(
+                        Run(label="rule + nested, 10 s", options=options(position_law="nested"), **base)
+                    )
     return runs
 
 
@@ -243,11 +272,18 @@ def table(results: list[dict[str, Any]], group: str) -> str:
 
 def goal_table(results: list[dict[str, Any]]) -> str:
     lines = [
-        "| vehicle | trajectory | wind | ours | SE3 RMS ‖e‖ [mm] | ours RMS ‖e‖ [mm] | ratio | ours at limit | goal (≤ 0.2, ≤ 1 %) |",
+        "| vehicle | trajectory | wind | ours | SE3 RMS ‖e‖ [mm] | ours RMS ‖e‖ [mm] | ratio "
+        "| ours at limit | goal (≤ 0.2, ≤ 1 %) |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
     se3 = {
-        (r["run"]["vehicle"], r["run"]["trajectory"], r["run"]["wind"], r["run"]["rate"], r["run"]["t_final"]): r
+        (
+            r["run"]["vehicle"],
+            r["run"]["trajectory"],
+            r["run"]["wind"],
+            r["run"]["rate"],
+            r["run"]["t_final"],
+        ): r
         for r in results
         if r["run"]["group"] == "goal" and r["run"]["label"].startswith("SE3")
     }
@@ -281,7 +317,8 @@ def goal_table(results: list[dict[str, Any]]) -> str:
             ratio, limit = f"{q:.3g}", f"{100 * r['at_limit']:.1f} %"
             goal = "met" if q <= 0.2 and r["at_limit"] <= 0.01 else "missed"
         lines.append(
-            f"| {run['vehicle']} | {run['trajectory']} | {run['wind']} | {run['label']} | {theirs} | {ours} | {ratio} | {limit} | {goal} |"
+            f"| {run['vehicle']} | {run['trajectory']} | {run['wind']} | {run['label']} | {theirs} "
+            f"| {ours} | {ratio} | {limit} | {goal} |"
         )
     return "\n".join(lines)
 
@@ -299,7 +336,11 @@ def figures(results: list[dict[str, Any]], out: str) -> None:
                 ax = axes[i][j]
                 for r in results:
                     run = r["run"]
-                    if run["group"] != "goal" or (run["vehicle"], run["trajectory"], run["wind"]) != (v, traj, w):
+                    if run["group"] != "goal" or (run["vehicle"], run["trajectory"], run["wind"]) != (
+                        v,
+                        traj,
+                        w,
+                    ):
                         continue
                     if run["rate"] != 1000.0 or run["label"].endswith(", 10 s"):
                         continue
@@ -326,7 +367,9 @@ def figures(results: list[dict[str, Any]], out: str) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m quadflat.studies.design", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(
+        prog="python -m quadflat.studies.design", description=__doc__.split("\n\n")[0]
+    )
     parser.add_argument("--out", default="docs/design")
     parser.add_argument(
         "--doc", default="docs/ROTORPY.md", help="document whose marked tables are rewritten ('' to skip)"
@@ -338,6 +381,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--winds", default="none,sinusoid", help="winds of the goal flights")
     parser.add_argument(
         "--only", default="", help="fly only the runs whose label contains one of these |-separated texts"
+    )
+    parser.add_argument(
+        "--skip-stored", action="store_true", help="fly only what no results_*.json in --out holds"
     )
     parser.add_argument(
         "--tables-only",
@@ -360,9 +406,13 @@ def main(argv: list[str] | None = None) -> int:
     if "goal" in groups:
         runs += [r for r in goal_runs(args.duration, args.settle) if r.wind in args.winds.split(",")]
     runs = [r for r in runs if any(part in r.label for part in args.only.split("|"))]
+    if args.skip_stored:
+        stored = {flight_key(r["run"]) for r in stored_results(args.out)}
+        runs = [r for r in runs if flight_key(r.__dict__) not in stored]
     results = run_all(runs, args.jobs)
     summary = {
-        "command": "python -m quadflat.studies.design " + " ".join(argv if argv is not None else sys.argv[1:]),
+        "command": "python -m quadflat.studies.design "
+        + " ".join(argv if argv is not None else sys.argv[1:]),
         "python": platform.python_version(),
         "elapsed_s": time.time() - started,
         "runs": results,
@@ -377,28 +427,38 @@ def main(argv: list[str] | None = None) -> int:
     return write_tables(args.out, args.doc) if args.doc else 0
 
 
+def flight_key(run: dict[str, Any]) -> tuple:
+    return (run["group"], run["label"], run["vehicle"], run["trajectory"], run["wind"], run["rate"])
+
+
+def stored_results(out: str) -> list[dict[str, Any]]:
+    """Every flight of the ``results_*.json`` in ``out`` (sorted by file name; a later file's
+    flight replaces an earlier one with the same key)."""
+    flights: dict[tuple, dict[str, Any]] = {}
+    if os.path.isdir(out):
+        for name in sorted(os.listdir(out)):
+            if name.startswith("results_") and name.endswith(".json"):
+                with open(os.path.join(out, name)) as f:
+                    for r in json.load(f)["runs"]:
+                        flights[flight_key(r["run"])] = r
+    return list(flights.values())
+
+
 def write_tables(out: str, doc: str) -> int:
     """Rewrites the marked tables of ``doc`` from every ``results_*.json`` in ``out`` (sorted by
     name; a later file's flight replaces an earlier one with the same group and label), and
     draws the goal flights' error traces (``errors_<vehicle>.png``/``.svg``)."""
-    flights: dict[tuple, dict[str, Any]] = {}
-    for name in sorted(os.listdir(out)):
-        if name.startswith("results_") and name.endswith(".json"):
-            with open(os.path.join(out, name)) as f:
-                for r in json.load(f)["runs"]:
-                    run = r["run"]
-                    flights[
-                        (run["group"], run["label"], run["vehicle"], run["trajectory"], run["wind"], run["rate"])
-                    ] = r
     order = list(vehicles())
-    results = sorted(flights.values(), key=lambda r: order.index(r["run"]["vehicle"]))
+    results = sorted(stored_results(out), key=lambda r: order.index(r["run"]["vehicle"]))
     if any(r["run"]["group"] == "goal" for r in results):
         figures(results, out)
     with open(doc) as f:
         text = f.read()
     for g in ("causes", "remedies", "goal"):
         if any(r["run"]["group"] == g for r in results):
-            text = replace_block(text, f"design:{g}", goal_table(results) if g == "goal" else table(results, g))
+            text = replace_block(
+                text, f"design:{g}", goal_table(results) if g == "goal" else table(results, g)
+            )
     with open(doc, "w") as f:
         f.write(text)
     return 0
