@@ -230,7 +230,9 @@ class HosmController:
     #: The RotorPy control abstraction of ``update``'s output (``cmd_thrust``, ``cmd_moment``).
     control_abstraction = "cmd_ctbm"
 
-    def __init__(self, quad_params: Mapping[str, Any], config: Optional[Mapping[str, Any]] = None, **options: Any):
+    def __init__(
+        self, quad_params: Mapping[str, Any], config: Optional[Mapping[str, Any]] = None, **options: Any
+    ):
         if config is not None and options:
             raise ValueError(f"give either config or design options, not both (options: {sorted(options)})")
         if config is None:
