@@ -48,6 +48,10 @@ enum Command {
         /// VALUE is one TOML value, strings quoted).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         overrides: Vec<String>,
+        /// Run only this reading of the paper's unstated choices ("as_printed", "closest";
+        /// default: both).
+        #[arg(long)]
+        reading: Option<String>,
         /// Exit with status 3 if any run diverged.
         #[arg(long)]
         fail_on_divergence: bool,
@@ -67,6 +71,32 @@ enum Command {
         /// Exit with status 3 if the run diverged.
         #[arg(long)]
         fail_on_divergence: bool,
+    },
+    /// Distance of the readings of the paper's unstated choices to Tables II–III: without
+    /// `--search`, the committed readings' scores; with it, the seeded coordinate-descent search
+    /// over the family of readings, ranked (ranking.json, ranking.md).
+    Reproduce {
+        /// Run the search (deterministic for given options, whatever the thread count).
+        #[arg(long)]
+        search: bool,
+        /// Random starts besides the as-printed reading.
+        #[arg(long, default_value_t = 12)]
+        starts: usize,
+        /// Seed of the random starts.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Largest number of fitted knobs a reading may have.
+        #[arg(long, default_value_t = 2)]
+        max_fitted: usize,
+        /// Coordinate-descent passes per start.
+        #[arg(long, default_value_t = 4)]
+        passes: usize,
+        /// Worker threads (default: one per core).
+        #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
+        threads: Option<u64>,
+        /// Output directory.
+        #[arg(long, default_value = "out/reproduce")]
+        out: PathBuf,
     },
     /// Monte Carlo campaign: seeded per-run draws of mass/inertia errors and disturbance
     /// amplitudes/phases, run in parallel, with summary statistics.
@@ -159,13 +189,17 @@ fn main() -> ExitCode {
         Command::Paper {
             out,
             overrides,
+            reading,
             fail_on_divergence,
         } => (
-            commands::paper(&RunOptions {
-                out,
-                overrides,
-                progress_bar,
-            }),
+            commands::paper(
+                &RunOptions {
+                    out,
+                    overrides,
+                    progress_bar,
+                },
+                reading.as_deref(),
+            ),
             fail_on_divergence,
         ),
         Command::Run {
@@ -208,6 +242,29 @@ fn main() -> ExitCode {
             false,
         ),
         Command::Merge { inputs, out } => (commands::merge(&inputs, &out), false),
+        Command::Reproduce {
+            search,
+            starts,
+            seed,
+            max_fitted,
+            passes,
+            threads,
+            out,
+        } => (
+            quadsim::reproduce::command(
+                &out,
+                search.then_some(quadsim::reproduce::SearchOptions {
+                    starts,
+                    seed,
+                    max_fitted,
+                    passes,
+                }),
+                threads.map(|t| t as usize),
+            )
+            .map(|()| commands::Completed { diverged: 0 })
+            .map_err(commands::CommandError::Reading),
+            false,
+        ),
     };
     match result {
         Ok(done) if fail_on_divergence && done.diverged > 0 => {

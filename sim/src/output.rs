@@ -31,24 +31,40 @@ pub struct ResultEntry {
     pub rms: Option<Axes>,
     /// Max |error| per axis over the window; `null` when the run diverged.
     pub max_abs_error: Option<Axes>,
-    /// [start, end] of the metrics window [s]: the scenario's metrics start and end time.
+    /// [start, end] of the metrics window \[s\]: the scenario's metrics start and end time.
     pub window: [f64; 2],
     /// Divergence time and cause, if any.
     pub divergence: Option<DivergenceEntry>,
     /// Fraction of samples with a clipped command.
     pub saturated_fraction: f64,
-    /// Controller sample time [s].
+    /// Controller sample time \[s\].
     pub sample_time: f64,
     /// RK4 sub-steps per sample.
     pub substeps: u32,
-    /// Scheduled end time [s].
+    /// Scheduled end time \[s\].
     pub end_time: f64,
+    /// `quadsim paper`: the reading of the paper's unstated choices the run belongs to
+    /// (`"as_printed"` or a name from `quadsim::reading::NAMED`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reading: Option<String>,
+    /// `quadsim paper`, table runs: the distance of this run's cells to the paper's.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub distance: Option<CellDistance>,
+}
+
+/// The distance of one table run's cells to the paper's (see `quadsim::reproduce`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CellDistance {
+    /// d = |log₁₀(ours / paper)| per ISE cell, x, y, z, ψ (`null`: diverged).
+    pub ise_d: [Option<f64>; 4],
+    /// (ours − paper) / paper of the ISI (`null`: diverged).
+    pub isi_relative: Option<f64>,
 }
 
 /// Divergence in `results.json`.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct DivergenceEntry {
-    /// Time of detection [s].
+    /// Time of detection \[s\].
     pub time: f64,
     /// Human-readable cause.
     pub cause: String,
@@ -77,6 +93,8 @@ impl ResultEntry {
             sample_time: scenario.controller().sample_time,
             substeps: scenario.substeps(),
             end_time: scenario.end_time(),
+            reading: None,
+            distance: None,
         }
     }
 }
@@ -144,12 +162,21 @@ pub enum Cell<T> {
     Missing,
     /// The run completed: its index(es).
     Value(T),
-    /// The run diverged at this time [s]: it has no index.
+    /// The run diverged at this time \[s\]: it has no index.
     Diverged(f64),
 }
 
 impl<T: Copy> Cell<T> {
-    fn map<U>(self, f: impl FnOnce(T) -> U) -> Cell<U> {
+    /// The value of a completed run; `None` for a missing or diverged one.
+    pub fn value(self) -> Option<T> {
+        match self {
+            Cell::Value(v) => Some(v),
+            _ => None,
+        }
+    }
+
+    /// The value mapped, a divergence or a missing run kept.
+    pub fn map<U>(self, f: impl FnOnce(T) -> U) -> Cell<U> {
         match self {
             Cell::Missing => Cell::Missing,
             Cell::Value(v) => Cell::Value(f(v)),

@@ -8,7 +8,9 @@
 //! document and validated with it; an error they cause names the `--set`.
 
 use crate::bounds::{number, BoundError, Timing};
-use crate::disturbance::{MeasurementNoise, SinusoidalDisturbance};
+use crate::disturbance::{
+    DisturbanceFrame, DisturbanceReading, MeasurementNoise, SinusoidalDisturbance,
+};
 use crate::name::{NameError, ScenarioName};
 use crate::plant::PlantTerms;
 use crate::reference::{Helix, Hover, Reference, SmoothHelix, StepHelix};
@@ -72,10 +74,15 @@ pub struct Scenario {
     initial_state: InitialState,
     /// Additive input disturbance, if any.
     disturbance: Option<SinusoidalDisturbance>,
+    /// How the disturbance vectors map to the inputs (frame, torque or angular acceleration).
+    disturbance_reading: DisturbanceReading,
     /// Measurement noise, if any.
     noise: Option<MeasurementNoise>,
     /// Start of the metrics window [s] (paper: 10).
     metrics_start: f64,
+    /// The ISI integrates the plant's input u + du instead of the command u (`metrics.isi_input
+    /// = "applied"`; default "command").
+    isi_of_applied_input: bool,
     /// Divergence bounds.
     divergence: DivergenceLimits,
 }
@@ -91,7 +98,7 @@ impl Scenario {
         &self.description
     }
 
-    /// End time of the run [s] (the paper does not state it; default 40).
+    /// End time of the run \[s\] (the paper does not state it; default 40).
     pub fn end_time(&self) -> f64 {
         self.end_time
     }
@@ -101,7 +108,7 @@ impl Scenario {
         self.substeps
     }
 
-    /// Rate of the recorded time series [Hz] (CSV and figures; default 200).
+    /// Rate of the recorded time series \[Hz\] (CSV and figures; default 200).
     pub fn output_rate(&self) -> f64 {
         self.output_rate
     }
@@ -136,12 +143,22 @@ impl Scenario {
         self.disturbance.as_ref()
     }
 
+    /// How the disturbance vectors map to the inputs.
+    pub fn disturbance_reading(&self) -> &DisturbanceReading {
+        &self.disturbance_reading
+    }
+
+    /// Whether the ISI integrates the plant's input u + du (`metrics.isi_input = "applied"`).
+    pub fn isi_of_applied_input(&self) -> bool {
+        self.isi_of_applied_input
+    }
+
     /// Measurement noise, if any.
     pub fn noise(&self) -> Option<&MeasurementNoise> {
         self.noise.as_ref()
     }
 
-    /// Start of the metrics window [s] (paper: 10).
+    /// Start of the metrics window \[s\] (paper: 10).
     pub fn metrics_start(&self) -> f64 {
         self.metrics_start
     }
@@ -240,18 +257,18 @@ pub enum InitialState {
 /// Bounds past which a run is declared diverged.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DivergenceLimits {
-    /// Maximum |position error| on any axis [m].
+    /// Maximum |position error| on any axis \[m\].
     pub max_position_error: f64,
-    /// Maximum |yaw error| [rad].
+    /// Maximum |yaw error| \[rad\].
     pub max_yaw_error: f64,
-    /// Maximum |φ| and |θ| [rad]; the flat maps' domain is |φ|, |θ| < π/2.
+    /// Maximum |φ| and |θ| \[rad\]; the flat maps' domain is |φ|, |θ| < π/2.
     pub max_tilt: f64,
 }
 
 /// Parrot AR.Drone 2.0 actuator preset.
 ///
-/// No identified rotor-thrust figure for the AR.Drone 2.0 could be found in a paper or thesis with
-/// the search tool; the public source used is the Paparazzi UAV project's JSBSim model of the
+/// The paper gives no rotor limits, and no identified rotor-thrust figure of the AR.Drone 2.0 in
+/// a paper or thesis is known to us; the source is the Paparazzi UAV project's JSBSim model of the
 /// vehicle, `conf/simulator/jsbsim/aircraft/simple_ardrone2.xml` (F. Ruess, 2013): each motor gives
 /// at most 0.35 lbf = 1.557 N, the vehicle weighs 0.4 kg, and each rotor's reaction moment is
 /// modelled as "ten times weaker than the force" in SI units, i.e. M = 0.1 m × F.
@@ -461,11 +478,24 @@ fn default_gravity() -> f64 {
     Params::PAPER.gravity
 }
 
+/// Which model carries the "modeling error of 10 % on mass and inertia" (a reading: the paper
+/// does not say).
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq)]
+#[serde(rename_all = "snake_case")]
+enum ErrorOn {
+    /// The plant = factor × nominal; the controller keeps `[nominal]` (our default).
+    Plant,
+    /// The controller's model = factor × nominal; the plant keeps `[nominal]` (Table I is the
+    /// simulated vehicle's).
+    Controller,
+}
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 struct PlantSection {
     mass_factor: f64,
     inertia_factor: f64,
+    error_on: ErrorOn,
     /// Linear rotor drag diag(dx, dy, dz) [1/s] ([`PlantTerms::rotor_drag`]).
     rotor_drag: [f64; 3],
     /// First-order motor lag τ [s] ([`PlantTerms::motor_time_constant`]).
@@ -477,6 +507,7 @@ impl Default for PlantSection {
         PlantSection {
             mass_factor: 1.0,
             inertia_factor: 1.0,
+            error_on: ErrorOn::Plant,
             rotor_drag: [0.0; 3],
             motor_time_constant: 0.0,
         }
@@ -529,6 +560,22 @@ enum InitialStateSection {
     },
 }
 
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq)]
+#[serde(rename_all = "snake_case")]
+enum FrameName {
+    World,
+    Body,
+}
+
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq)]
+#[serde(rename_all = "snake_case")]
+enum MomentKind {
+    /// Du2 in N m (as printed).
+    Torque,
+    /// Du2 in rad/s²: du2 = I Rᵀ Du2 [...] with the plant's inertia.
+    AngularAcceleration,
+}
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 struct DisturbanceSection {
@@ -537,6 +584,8 @@ struct DisturbanceSection {
     frequency_hz: f64,
     force_phases: [f64; 3],
     moment_phases: [f64; 3],
+    frame: FrameName,
+    moment_kind: MomentKind,
 }
 
 impl Default for DisturbanceSection {
@@ -548,6 +597,8 @@ impl Default for DisturbanceSection {
             frequency_hz: p.frequency_hz,
             force_phases: p.force_phases,
             moment_phases: p.moment_phases,
+            frame: FrameName::World,
+            moment_kind: MomentKind::Torque,
         }
     }
 }
@@ -584,15 +635,28 @@ struct ActuatorSection {
     max_rotor_thrust: Option<f64>,
 }
 
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq)]
+#[serde(rename_all = "snake_case")]
+enum IsiInput {
+    /// The controller's command u.
+    Command,
+    /// The plant's input u + du.
+    Applied,
+}
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 struct MetricsSection {
     skip: f64,
+    isi_input: IsiInput,
 }
 
 impl Default for MetricsSection {
     fn default() -> Self {
-        MetricsSection { skip: 10.0 }
+        MetricsSection {
+            skip: 10.0,
+            isi_input: IsiInput::Command,
+        }
     }
 }
 
@@ -1112,11 +1176,10 @@ pub fn controller_from_tables(
     actuators: Option<toml::Table>,
 ) -> Result<ControllerConfig, ScenarioError> {
     let controller: ControllerSection = from_table("controller", controller)?;
-    let actuators: Option<ActuatorSection> = actuators
-        .map(|table| from_table("actuators", table))
+    let allocation = actuators
+        .map(|table| from_table("actuators", table).and_then(resolve_actuators))
         .transpose()?;
     let nominal = checked_params("nominal", nominal)?;
-    let allocation = actuators.map(resolve_actuators).transpose()?;
     resolve_controller(controller, nominal, allocation)
 }
 
@@ -1147,7 +1210,7 @@ fn resolve(file: ScenarioFile, default_name: &str) -> Result<Scenario, ScenarioE
     let sim = file.simulation;
     let end_time = positive("simulation.end_time", sim.end_time)?;
     let output_rate = positive("simulation.output_rate", sim.output_rate)?;
-    let nominal = match file.nominal {
+    let given = match file.nominal {
         Some(p) => checked_params(
             "nominal",
             Params {
@@ -1158,8 +1221,6 @@ fn resolve(file: ScenarioFile, default_name: &str) -> Result<Scenario, ScenarioE
         )?,
         None => Params::PAPER,
     };
-    let allocation = file.actuators.map(resolve_actuators).transpose()?;
-    let controller = resolve_controller(file.controller, nominal, allocation)?;
     let mass_factor = positive("plant.mass_factor", file.plant.mass_factor)?;
     let inertia_factor = positive("plant.inertia_factor", file.plant.inertia_factor)?;
     let plant_terms = PlantTerms {
@@ -1169,11 +1230,17 @@ fn resolve(file: ScenarioFile, default_name: &str) -> Result<Scenario, ScenarioE
             file.plant.motor_time_constant,
         )?,
     };
-    let plant = Params {
-        mass: nominal.mass * mass_factor,
-        gravity: nominal.gravity,
-        inertia: nominal.inertia.map(|i| i * inertia_factor),
+    let erroneous = Params {
+        mass: given.mass * mass_factor,
+        gravity: given.gravity,
+        inertia: given.inertia.map(|i| i * inertia_factor),
     };
+    let (nominal, plant) = match file.plant.error_on {
+        ErrorOn::Plant => (given, erroneous),
+        ErrorOn::Controller => (erroneous, given),
+    };
+    let allocation = file.actuators.map(resolve_actuators).transpose()?;
+    let controller = resolve_controller(file.controller, nominal, allocation)?;
     let reference = resolve_reference(file.reference)?;
     let initial_state = match file.initial_state {
         InitialStateSection::OnReference => InitialState::OnReference,
@@ -1181,6 +1248,19 @@ fn resolve(file: ScenarioFile, default_name: &str) -> Result<Scenario, ScenarioE
             InitialState::Explicit(finite("initial_state.state", state)?)
         }
     };
+    let disturbance_reading =
+        file.disturbance
+            .as_ref()
+            .map_or(DisturbanceReading::AS_PRINTED, |d| DisturbanceReading {
+                frame: match d.frame {
+                    FrameName::World => DisturbanceFrame::World,
+                    FrameName::Body => DisturbanceFrame::Body,
+                },
+                moment_scale: match d.moment_kind {
+                    MomentKind::Torque => [1.0; 3],
+                    MomentKind::AngularAcceleration => plant.inertia,
+                },
+            });
     let disturbance = file
         .disturbance
         .map(|d| {
@@ -1237,8 +1317,10 @@ fn resolve(file: ScenarioFile, default_name: &str) -> Result<Scenario, ScenarioE
         reference,
         initial_state,
         disturbance,
+        disturbance_reading,
         noise,
         metrics_start,
+        isi_of_applied_input: file.metrics.isi_input == IsiInput::Applied,
         divergence: DivergenceLimits {
             max_position_error: positive("divergence.max_position_error", d.max_position_error)?,
             max_yaw_error: positive("divergence.max_yaw_error", d.max_yaw_error)?,
