@@ -193,6 +193,7 @@ pub fn simulate_observed(
             d.evaluator(ts / f64::from(scenario.substeps()))
                 .with_reading(*scenario.disturbance_reading())
         }),
+        terms: *scenario.plant_terms(),
     };
     let mut noise = scenario.noise().map(NoiseSource::new);
     let (steps, decimation) = (size.steps, size.decimation);
@@ -200,6 +201,15 @@ pub fn simulate_observed(
     let mut samples = Vec::new();
     let mut metrics = MetricsAccumulator::new(scenario.metrics_start());
     let mut chi = initial_state(scenario);
+    // The applied input of a plant with motor lag: the reference's at t = 0 (as the state).
+    let lagged = scenario.plant_terms().motor_time_constant > 0.0;
+    let mut applied = {
+        let u = quadflat::maps::flat_to_input(
+            &scenario.reference().jet(0.0),
+            &scenario.plant().to_array(),
+        );
+        [u.u1, u.u2[0], u.u2[1], u.u2[2]]
+    };
     let mut saturated_steps = 0u64;
     let mut divergence = None;
     let mut measure = |chi: &[f64; 12]| match noise.as_mut() {
@@ -264,14 +274,18 @@ pub fn simulate_observed(
             }
             _ => metrics.add_held_input(t, ts, input),
         }
-        plant.advance(
-            t,
-            &mut chi,
-            command.u1,
-            &command.u2,
-            ts,
-            scenario.substeps(),
-        );
+        if lagged {
+            plant.advance_lagged(t, &mut chi, &mut applied, &input, ts, scenario.substeps());
+        } else {
+            plant.advance(
+                t,
+                &mut chi,
+                command.u1,
+                &command.u2,
+                ts,
+                scenario.substeps(),
+            );
+        }
         k += 1;
         if k % PROGRESS_INTERVAL == 0 {
             progress(PROGRESS_INTERVAL);

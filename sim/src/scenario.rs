@@ -12,6 +12,7 @@ use crate::disturbance::{
     DisturbanceFrame, DisturbanceReading, MeasurementNoise, SinusoidalDisturbance,
 };
 use crate::name::{NameError, ScenarioName};
+use crate::plant::PlantTerms;
 use crate::reference::{Helix, Hover, Reference, SmoothHelix, StepHelix};
 use quad_controller::{
     AllocationConfig, ConfigError, ControllerConfig, DerivativeSource, DifferentiatorConfig,
@@ -64,6 +65,9 @@ pub struct Scenario {
     controller: ControllerConfig,
     /// The plant's parameters (the "real" vehicle).
     plant: Params,
+    /// The plant's terms outside model (1) (`[plant] rotor_drag`, `motor_time_constant`;
+    /// [`PlantTerms::NONE`] unless given).
+    plant_terms: PlantTerms,
     /// The reference trajectory.
     reference: Reference,
     /// The initial plant state.
@@ -117,6 +121,11 @@ impl Scenario {
     /// The plant's parameters (the "real" vehicle).
     pub fn plant(&self) -> &Params {
         &self.plant
+    }
+
+    /// The plant's terms outside model (1) ([`PlantTerms::NONE`] unless `[plant]` gives them).
+    pub fn plant_terms(&self) -> &PlantTerms {
+        &self.plant_terms
     }
 
     /// The reference trajectory.
@@ -208,7 +217,11 @@ impl Scenario {
         let disturbed = self
             .disturbance
             .is_some_and(|d| d.force_amplitude != 0.0 || d.moment_amplitude != 0.0);
-        if self.plant != self.controller.nominal || disturbed || self.noise.is_some() {
+        if self.plant != self.controller.nominal
+            || self.plant_terms != PlantTerms::NONE
+            || disturbed
+            || self.noise.is_some()
+        {
             Condition::Perturbed
         } else {
             Condition::Nominal
@@ -483,6 +496,10 @@ struct PlantSection {
     mass_factor: f64,
     inertia_factor: f64,
     error_on: ErrorOn,
+    /// Linear rotor drag diag(dx, dy, dz) [1/s] ([`PlantTerms::rotor_drag`]).
+    rotor_drag: [f64; 3],
+    /// First-order motor lag τ [s] ([`PlantTerms::motor_time_constant`]).
+    motor_time_constant: f64,
 }
 
 impl Default for PlantSection {
@@ -491,6 +508,8 @@ impl Default for PlantSection {
             mass_factor: 1.0,
             inertia_factor: 1.0,
             error_on: ErrorOn::Plant,
+            rotor_drag: [0.0; 3],
+            motor_time_constant: 0.0,
         }
     }
 }
@@ -906,6 +925,14 @@ fn non_negative(key: &str, v: f64) -> Result<f64, ScenarioError> {
     }
 }
 
+fn non_negative_array<const N: usize>(key: &str, v: [f64; N]) -> Result<[f64; N], ScenarioError> {
+    if v.iter().all(|x| x.is_finite() && *x >= 0.0) {
+        Ok(v)
+    } else {
+        Err(invalid(key, format!("{v:?}"), "finite numbers >= 0"))
+    }
+}
+
 fn finite<const N: usize>(key: &str, v: [f64; N]) -> Result<[f64; N], ScenarioError> {
     if v.iter().all(|x| x.is_finite()) {
         Ok(v)
@@ -1196,6 +1223,13 @@ fn resolve(file: ScenarioFile, default_name: &str) -> Result<Scenario, ScenarioE
     };
     let mass_factor = positive("plant.mass_factor", file.plant.mass_factor)?;
     let inertia_factor = positive("plant.inertia_factor", file.plant.inertia_factor)?;
+    let plant_terms = PlantTerms {
+        rotor_drag: non_negative_array("plant.rotor_drag", file.plant.rotor_drag)?,
+        motor_time_constant: non_negative(
+            "plant.motor_time_constant",
+            file.plant.motor_time_constant,
+        )?,
+    };
     let erroneous = Params {
         mass: given.mass * mass_factor,
         gravity: given.gravity,
@@ -1279,6 +1313,7 @@ fn resolve(file: ScenarioFile, default_name: &str) -> Result<Scenario, ScenarioE
         output_rate,
         controller,
         plant,
+        plant_terms,
         reference,
         initial_state,
         disturbance,
