@@ -1,11 +1,11 @@
 //! `quadflat._native`: the extension module behind the Python package `quadflat`.
 //!
-//! - [`maps`]: the four generated flat maps of `quadflat::maps` on one point or a batch of numpy
+//! - `maps`: the four generated flat maps of `quadflat::maps` on one point or a batch of numpy
 //!   arrays (the batch loop runs without the GIL);
-//! - [`controller`]: `quad_controller::Controller` configured from a `[controller]` table
+//! - `controller`: `quad_controller::Controller` configured from a `[controller]` table
 //!   (`quadsim::scenario::controller_from_tables`, the scenario files' own parser), its commands,
 //!   and `ControlError`;
-//! - [`campaign`]: one shard of a `quadsim` campaign and the merge of shard streams (for
+//! - `campaign`: one shard of a `quadsim` campaign and the merge of shard streams (for
 //!   `quadflat.campaign.run_ray`).
 //!
 //! Nothing below this crate knows Python: it only converts arrays and errors.

@@ -16,7 +16,7 @@ pub struct PlantTerms {
     /// body-frame velocity axis by axis. RotorPy's rotor drag `H = −ω k_d v` per rotor gives
     /// `dx = dy ≈ 4 ω_hover k_d / m`.
     pub rotor_drag: [f64; 3],
-    /// Time constant τ [s] of a first-order lag from the commanded (u1, u2) to the applied one,
+    /// Time constant τ \[s\] of a first-order lag from the commanded (u1, u2) to the applied one,
     /// `τ u̇ = u_cmd − u` (RotorPy's motor model `τ ω̇ = ω_cmd − ω`, linearized, acting on the
     /// thrust and torques); 0 = no lag.
     pub motor_time_constant: f64,

@@ -19,20 +19,20 @@ use std::fmt;
 /// The values a reading sets; [`Values::AS_PRINTED`] is the scenario files' defaults.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Values {
-    /// Ts [s] (`controller.sample_time`).
+    /// Ts \[s\] (`controller.sample_time`).
     pub sample_time: f64,
     /// RK4 steps per sample (`simulation.substeps`).
     pub substeps: u32,
-    /// `simulation.end_time` [s] (the metrics window ends there).
+    /// `simulation.end_time` \[s\] (the metrics window ends there).
     pub end_time: f64,
     /// The initial plant state starts level at rest at the origin with ψ = 0 instead of on the
     /// reference (ψ = π/2).
     pub start_yaw_zero: bool,
-    /// `reference.helix.center` [m].
+    /// `reference.helix.center` \[m\].
     pub helix_center: [f64; 2],
-    /// `reference.helix.radius` [m].
+    /// `reference.helix.radius` \[m\].
     pub helix_radius: f64,
-    /// `reference.target` x̄ [m].
+    /// `reference.target` x̄ \[m\].
     pub step_x: f64,
     /// Time scale λ of the x, y, z laws.
     pub lambda_xyz: f64,

@@ -412,7 +412,7 @@ fn fitted_grid(base: &Reading, max_fitted: usize) -> Vec<Reading> {
 /// Runs the search and ranks every reading it evaluated, closest first: coordinate descents
 /// from the as-printed reading and `opts.starts` seeded random starts; then every combination
 /// of at most `opts.max_fitted` fitted choices on the argued choices of the closest reading so
-/// far ([`fitted_grid`]); then a last descent from the closest.
+/// far (`fitted_grid`); then a last descent from the closest.
 pub fn search(opts: &SearchOptions, mut progress: impl FnMut(&str)) -> Result<Vec<Ranked>, String> {
     let mut state = SearchState {
         memo: Memo::new(),
