@@ -14,7 +14,8 @@
 //!   ξ, ξ̇ advanced exactly over Ts for the held ξ̈; optional allocation to F1..F4
 //! ```
 //!
-//! Modules: [`config`] (configuration, paper defaults, validation), [`hosm`] (Eq. 11 laws and the
+//! Modules: [`config`] (configuration, paper defaults, validation), [`design`] (issue 8's
+//! configuration rule from a vehicle's authority), [`hosm`] (Eq. 11 laws and the
 //! time scale λ), [`differentiator`] (discrete Levant differentiator), [`extension`] (ξ),
 //! [`allocation`] (u ↔ F1..F4 with clipping), [`guards`] (domain checks and [`ControlError`]),
 //! [`controller`] (the step).
@@ -62,6 +63,7 @@ extern crate std;
 pub mod allocation;
 pub mod config;
 pub mod controller;
+pub mod design;
 pub mod differentiator;
 pub mod extension;
 pub mod guards;
@@ -72,4 +74,5 @@ pub use config::{
     GuardConfig, HosmConfig, Linearization, Params, PositionLaw,
 };
 pub use controller::{Command, Controller, Diagnostics};
+pub use design::{design, DesignError, DesignRule, VehicleAuthority};
 pub use guards::{ControlError, Subject, Tilt};

@@ -1,0 +1,349 @@
+//! The design rule of issue 8: a working [`ControllerConfig`] from a vehicle's authority alone
+//! (docs/ROTORPY_DESIGN.md, "Default configuration rule"; `quadflat.design` in Python reads
+//! RotorPy's `quad_params` into a [`VehicleAuthority`] and calls [`design`]).
+//!
+//! In the controller's terms (`v_sm = −γ λ^ρ U(s, ṡ/λ, …)`, [`crate::hosm`], `|U| ≤ 1`):
+//!
+//! 1. **Authority.** `α_i = τ_i / I_i` per body axis from the hover torque authority τ
+//!    ([`VehicleAuthority::torque`]); since x⁗ ≈ g θ̈ near hover (Eq. 1 differentiated twice),
+//!    the snap authority of the horizontal channels is `g · min(α_x, α_y)`.
+//! 2. **Amplitude.** `A = γ λ⁴` of x, y, z is the smaller of `authority_fraction` of the snap
+//!    authority and `lag_accuracy / τ_m⁴` (a sign-based 4-SMC behind a lag τ_m chatters with an
+//!    amplitude of order `A τ_m⁴` in s). Yaw: `γ_4` (λ_4 = 1) is the smaller of
+//!    `yaw_authority_fraction · α_z` and `yaw_lag_accuracy / τ_m²` (ρ = 2). With τ_m = 0 only
+//!    the authority bounds apply.
+//! 3. **Time scale.** `λ = (A / normalized_gain)^(1/4)`, with γ = `normalized_gain` on x, y, z.
+//! 4. **Differentiator.** Levant's differentiator of order 3 on x, y, z (order 1 on ψ) with
+//!    `L = 2 A + snap_bound` (`L_ψ = γ_4`).
+//! 5. **Law.** The position law of [`DesignRule::position_law`] (quasi-continuous by default), the
+//!    SOSM of Eq. (11) on ψ.
+use core::fmt;
+
+use crate::config::{
+    ControllerConfig, DerivativeSource, DifferentiatorConfig, GuardConfig, HosmConfig,
+    Linearization, Params, PositionLaw,
+};
+
+/// What the rule needs to know of a vehicle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VehicleAuthority {
+    /// m, g, I: the controller's nominal model and the rule's `α_i = τ_i / I_i`, `g · α`.
+    pub params: Params,
+    /// Largest torque per body axis x, y, z \[N m\] that keeps the hover thrust (for RotorPy:
+    /// `Σ_r |a_ri| ΔF`, `ΔF = min(F_max − F_h, F_h − F_min)`, computed by `quadflat.design`).
+    pub torque: [f64; 3],
+    /// Motor time constant τ_m \[s\] (0: no lag bound).
+    pub motor_time_constant: f64,
+}
+
+impl VehicleAuthority {
+    /// Angular acceleration authority `α_i = τ_i / I_i` \[rad/s²\].
+    pub fn angular_acceleration(&self) -> [f64; 3] {
+        let [ix, iy, iz] = self.params.inertia;
+        [
+            self.torque[0] / ix,
+            self.torque[1] / iy,
+            self.torque[2] / iz,
+        ]
+    }
+
+    /// Snap authority of the horizontal channels `g · min(α_x, α_y)` \[m/s⁴\].
+    pub fn snap(&self) -> f64 {
+        let a = self.angular_acceleration();
+        self.params.gravity * a[0].min(a[1])
+    }
+}
+
+/// The rule's constants and the choices it leaves to the user (defaults: [`DesignRule::DEFAULT`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DesignRule {
+    /// Ts \[s\].
+    pub sample_time: f64,
+    pub linearization: Linearization,
+    /// Levant differentiators on the measured outputs (`true`) or model-based derivatives.
+    pub differentiator: bool,
+    pub position_law: PositionLaw,
+    /// Fraction (0, 1] of the snap authority given to the sliding term of x, y, z.
+    pub authority_fraction: f64,
+    /// Fraction (0, 1] of the yaw angular acceleration authority given to γ_4.
+    pub yaw_authority_fraction: f64,
+    /// Bound \[m\] of the lag chattering `A τ_m⁴` of the position channels.
+    pub lag_accuracy: f64,
+    /// Bound \[rad\] of the lag chattering `γ_4 τ_m²` of ψ.
+    pub yaw_lag_accuracy: f64,
+    /// γ of x, y, z in the time `λ t` (50: issue 7).
+    pub normalized_gain: f64,
+    /// Bound \[m/s⁴\] of the reference's |x*⁗|.
+    pub snap_bound: f64,
+}
+
+impl DesignRule {
+    /// The study's defaults (docs/ROTORPY_DESIGN.md): Ts = 1 ms, feedback, differentiators,
+    /// quasi-continuous law, 0.15, 0.1, 1.5 mm, 10 mrad, γ = 50, 20 m/s⁴.
+    pub const DEFAULT: DesignRule = DesignRule {
+        sample_time: 1e-3,
+        linearization: Linearization::Feedback,
+        differentiator: true,
+        position_law: PositionLaw::QuasiContinuous,
+        authority_fraction: 0.15,
+        yaw_authority_fraction: 0.1,
+        lag_accuracy: 1.5e-3,
+        yaw_lag_accuracy: 1e-2,
+        normalized_gain: 50.0,
+        snap_bound: 20.0,
+    };
+
+    fn validate(&self) -> Result<(), DesignError> {
+        fraction("authority_fraction", self.authority_fraction)?;
+        positive("normalized_gain", self.normalized_gain)?;
+        positive("snap_bound", self.snap_bound)?;
+        positive("lag_accuracy", self.lag_accuracy)?;
+        positive("yaw_lag_accuracy", self.yaw_lag_accuracy)?;
+        fraction("yaw_authority_fraction", self.yaw_authority_fraction)?;
+        positive("sample_time", self.sample_time)
+    }
+}
+
+/// An input of the rule outside its admissible set (the field is named as in `quadflat.design`'s
+/// options and [`VehicleAuthority`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DesignError {
+    pub field: &'static str,
+    pub value: f64,
+    pub expected: &'static str,
+}
+
+impl fmt::Display for DesignError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let DesignError {
+            field,
+            value,
+            expected,
+        } = self;
+        write!(f, "{field} = {value}: expected {expected}")
+    }
+}
+
+impl core::error::Error for DesignError {}
+
+fn check(
+    field: &'static str,
+    value: f64,
+    ok: bool,
+    expected: &'static str,
+) -> Result<(), DesignError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(DesignError {
+            field,
+            value,
+            expected,
+        })
+    }
+}
+
+fn positive(field: &'static str, value: f64) -> Result<(), DesignError> {
+    check(
+        field,
+        value,
+        value.is_finite() && value > 0.0,
+        "a finite value > 0",
+    )
+}
+
+fn fraction(field: &'static str, value: f64) -> Result<(), DesignError> {
+    positive(field, value)?;
+    check(field, value, value <= 1.0, "a value in (0, 1]")
+}
+
+/// The rule (module doc) for `vehicle`: nominal model = `vehicle.params`, no allocation, default
+/// guards. Every input is validated; the result passes [`ControllerConfig::validate`] (a
+/// non-finite or non-positive derived gain, e.g. from an overflow, is an error, never a NaN).
+pub fn design(
+    vehicle: &VehicleAuthority,
+    rule: &DesignRule,
+) -> Result<ControllerConfig, DesignError> {
+    rule.validate()?;
+    positive("mass", vehicle.params.mass)?;
+    positive("gravity", vehicle.params.gravity)?;
+    const INERTIA: [&str; 3] = ["inertia[0]", "inertia[1]", "inertia[2]"];
+    const TORQUE: [&str; 3] = ["torque[0]", "torque[1]", "torque[2]"];
+    for i in 0..3 {
+        positive(INERTIA[i], vehicle.params.inertia[i])?;
+        positive(TORQUE[i], vehicle.torque[i])?;
+    }
+    let tau = vehicle.motor_time_constant;
+    check(
+        "motor_time_constant",
+        tau,
+        tau.is_finite() && tau >= 0.0,
+        "a finite value >= 0",
+    )?;
+    let mut amplitude = rule.authority_fraction * vehicle.snap();
+    let mut yaw_amplitude = rule.yaw_authority_fraction * vehicle.angular_acceleration()[2];
+    if tau > 0.0 {
+        amplitude = amplitude.min(rule.lag_accuracy / libm::pow(tau, 4.0));
+        yaw_amplitude = yaw_amplitude.min(rule.yaw_lag_accuracy / (tau * tau));
+    }
+    positive("amplitude", amplitude)?;
+    positive("yaw_amplitude", yaw_amplitude)?;
+    let scale = libm::pow(amplitude / rule.normalized_gain, 0.25);
+    positive("time_scale", scale)?;
+    let gain = rule.normalized_gain;
+    let derivative_source = if rule.differentiator {
+        let lipschitz = 2.0 * amplitude + rule.snap_bound;
+        positive("differentiator_lipschitz", lipschitz)?;
+        DerivativeSource::Differentiator(DifferentiatorConfig {
+            lipschitz: [lipschitz, lipschitz, lipschitz, yaw_amplitude],
+            position_order: 3,
+            yaw_order: 1,
+        })
+    } else {
+        DerivativeSource::Model
+    };
+    Ok(ControllerConfig {
+        linearization: rule.linearization,
+        sample_time: rule.sample_time,
+        nominal: vehicle.params,
+        hosm: HosmConfig {
+            position_law: rule.position_law,
+            gains: [gain, gain, gain, yaw_amplitude],
+            time_scales: [scale, scale, scale, 1.0],
+            ..HosmConfig::PAPER
+        },
+        derivative_source,
+        allocation: None,
+        guards: GuardConfig::DEFAULT,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Controller;
+
+    /// α = [10, 5, 1] rad/s², snap authority g · min(α_x, α_y) = 10 · 5 = 50 m/s⁴.
+    fn vehicle(motor_time_constant: f64) -> VehicleAuthority {
+        VehicleAuthority {
+            params: Params {
+                mass: 0.5,
+                gravity: 10.0,
+                inertia: [0.002, 0.004, 0.01],
+            },
+            torque: [0.02, 0.02, 0.01],
+            motor_time_constant,
+        }
+    }
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() <= 1e-12 * b.abs()
+    }
+
+    fn lipschitz(c: &ControllerConfig) -> [f64; 4] {
+        match c.derivative_source {
+            DerivativeSource::Differentiator(d) => d.lipschitz,
+            DerivativeSource::Model => panic!("expected differentiators"),
+        }
+    }
+
+    #[test]
+    fn authority_limited() {
+        // τ_m = 10 ms: lag bounds 1.5e-3 / 1e-8 = 1.5e5 and 1e-2 / 1e-4 = 100 are far above
+        // A = 0.15 · 50 = 7.5 and γ_4 = 0.1 · 1 = 0.1.
+        let v = vehicle(0.01);
+        assert_eq!(v.angular_acceleration(), [10.0, 5.0, 1.0]);
+        assert_eq!(v.snap(), 50.0);
+        let c = design(&v, &DesignRule::DEFAULT).unwrap();
+        // λ = (7.5 / 50)^(1/4) = 0.15^(1/4) = 0.6223329772884784.
+        assert!(close(c.hosm.time_scales[0], 0.622_332_977_288_478_4));
+        assert_eq!(
+            c.hosm.time_scales[1..],
+            [c.hosm.time_scales[0], c.hosm.time_scales[0], 1.0]
+        );
+        assert_eq!(c.hosm.gains[..3], [50.0; 3]);
+        assert!(close(c.hosm.gains[3], 0.1));
+        let l = lipschitz(&c);
+        assert!(close(l[0], 2.0 * 7.5 + 20.0));
+        assert!(close(l[3], 0.1));
+        assert_eq!(c.hosm.position_law, PositionLaw::QuasiContinuous);
+        assert_eq!(c.sample_time, 1e-3);
+        assert_eq!(c.nominal, v.params);
+        assert!(Controller::new(c).is_ok());
+    }
+
+    #[test]
+    fn motor_lag_limited() {
+        // τ_m = 0.5 s: A = min(7.5, 1.5e-3 / 0.0625 = 0.024), γ_4 = min(0.1, 1e-2 / 0.25 = 0.04).
+        let c = design(&vehicle(0.5), &DesignRule::DEFAULT).unwrap();
+        // λ = (0.024 / 50)^(1/4) = √√4.8e-4 = 0.14801656089845705.
+        assert!(close(c.hosm.time_scales[0], 0.148_016_560_898_457_05));
+        assert!(close(c.hosm.gains[3], 0.04));
+        let l = lipschitz(&c);
+        assert!(close(l[0], 2.0 * 0.024 + 20.0));
+        assert!(close(l[3], 0.04));
+        // Without lag only the authority binds.
+        let free = design(&vehicle(0.0), &DesignRule::DEFAULT).unwrap();
+        assert!(close(free.hosm.time_scales[0], 0.622_332_977_288_478_4));
+    }
+
+    #[test]
+    fn model_derivatives_and_options() {
+        let rule = DesignRule {
+            differentiator: false,
+            position_law: PositionLaw::Nested,
+            linearization: Linearization::Feedforward,
+            sample_time: 2e-3,
+            ..DesignRule::DEFAULT
+        };
+        let c = design(&vehicle(0.01), &rule).unwrap();
+        assert_eq!(c.derivative_source, DerivativeSource::Model);
+        assert_eq!(c.hosm.position_law, PositionLaw::Nested);
+        assert_eq!(c.linearization, Linearization::Feedforward);
+        assert_eq!(c.sample_time, 2e-3);
+    }
+
+    #[test]
+    fn bad_inputs_are_typed_errors() {
+        let field = |v: &VehicleAuthority, r: &DesignRule| design(v, r).unwrap_err().field;
+        let d = DesignRule::DEFAULT;
+        let v = vehicle(0.01);
+        let rule = |f: fn(&mut DesignRule)| {
+            let mut r = d;
+            f(&mut r);
+            r
+        };
+        assert_eq!(
+            field(&v, &rule(|r| r.authority_fraction = 1.5)),
+            "authority_fraction"
+        );
+        assert_eq!(
+            field(&v, &rule(|r| r.normalized_gain = -1.0)),
+            "normalized_gain"
+        );
+        assert_eq!(field(&v, &rule(|r| r.snap_bound = f64::NAN)), "snap_bound");
+        assert_eq!(
+            field(&v, &rule(|r| r.yaw_authority_fraction = 0.0)),
+            "yaw_authority_fraction"
+        );
+        assert_eq!(
+            field(&v, &rule(|r| r.sample_time = f64::INFINITY)),
+            "sample_time"
+        );
+        assert_eq!(field(&vehicle(-1.0), &d), "motor_time_constant");
+        assert_eq!(field(&vehicle(f64::NAN), &d), "motor_time_constant");
+        let mut no_torque = v;
+        no_torque.torque[1] = 0.0;
+        assert_eq!(field(&no_torque, &d), "torque[1]");
+        let mut no_inertia = v;
+        no_inertia.params.inertia[2] = f64::NAN;
+        assert_eq!(field(&no_inertia, &d), "inertia[2]");
+        // A lag so long that τ_m⁴ overflows: the bound underflows to 0, an error, not λ = 0.
+        assert_eq!(field(&vehicle(1e100), &d), "amplitude");
+        let e = design(&v, &rule(|r| r.authority_fraction = 1.5)).unwrap_err();
+        assert_eq!(
+            std::format!("{e}"),
+            "authority_fraction = 1.5: expected a value in (0, 1]"
+        );
+    }
+}
