@@ -3,7 +3,7 @@ on the functions themselves (``help(quadflat.flat_to_state)``)."""
 
 import os
 from collections.abc import Mapping, Sequence
-from typing import Optional, Union
+from typing import Any, Optional, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -103,3 +103,30 @@ def campaign_shard(
 def campaign_merge(streams: Sequence[str]) -> str:
     """The ``campaign.json`` text of a campaign from its shards' streams, as ``quadsim merge``
     writes it. ValueError for streams of different campaigns, missing or repeated runs."""
+
+def authority_rates(
+    gravity: float, inertia: Sequence[float], torque: Sequence[float]
+) -> tuple[tuple[float, float, float], float]:
+    """``(α, snap)``: angular acceleration authority τ_i / I_i [rad/s^2] per body axis and the
+    snap authority g · min(α_x, α_y) [m/s^4] (``quad_controller::VehicleAuthority``)."""
+
+def design_config(
+    *,
+    mass: float,
+    gravity: float,
+    inertia: Sequence[float],
+    torque: Sequence[float],
+    motor_time_constant: float,
+    sample_time: float,
+    linearization: str,
+    derivative_source: str,
+    position_law: str,
+    authority_fraction: float,
+    yaw_authority_fraction: float,
+    lag_accuracy: float,
+    yaw_lag_accuracy: float,
+    normalized_gain: float,
+    snap_bound: float,
+) -> dict[str, Any]:
+    """The ``[controller]`` table of issue 8's design rule (``quad_controller::design``) for a
+    vehicle's hover torque authority and motor time constant. ValueError names a bad input."""

@@ -1,6 +1,12 @@
 """The design rule of issue 8: a working ``[controller]`` table for any RotorPy vehicle from its
 ``quad_params`` alone (docs/ROTORPY.md, "Default configuration rule").
 
+This module reads RotorPy's conventions (rotor positions, ``k_eta``, ``k_m``, rotor speed limits)
+into the hover torque authority; the numeric rule below (steps 1 to 5 after the torques) is
+``quad_controller::design`` in Rust, called through ``quadflat._native.design_config``, so the
+Rust controller, ``quadsim`` (``[controller] design = "authority"``) and Python share one
+implementation.
+
 The rule, in the controller's own terms (``quad-controller``: ``v_sm = -γ λ^ρ U(s, ṡ/λ, …)``,
 crate docs of ``hosm``; ``U ∈ [-1, 1]``):
 
@@ -41,10 +47,12 @@ from typing import Any
 
 import numpy as np
 
+from . import _native
+
 #: RotorPy's gravitational acceleration (``Multirotor.g``), m/s^2.
 GRAVITY = 9.81
 
-#: Defaults of the rule's options (see :func:`design_config`).
+#: Defaults of the rule's options (see :func:`design_config`; ``quad_controller::DesignRule::DEFAULT``).
 DEFAULTS: dict[str, Any] = {
     "sample_time": 1e-3,
     "linearization": "feedback",
@@ -58,6 +66,16 @@ DEFAULTS: dict[str, Any] = {
     "snap_bound": 20.0,
 }
 
+_NUMERIC = (
+    "sample_time",
+    "authority_fraction",
+    "yaw_authority_fraction",
+    "lag_accuracy",
+    "yaw_lag_accuracy",
+    "normalized_gain",
+    "snap_bound",
+)
+
 
 @dataclass(frozen=True)
 class Authority:
@@ -69,13 +87,17 @@ class Authority:
     snap: float
 
 
+def _inertia(quad_params: Mapping[str, Any]) -> tuple[float, float, float]:
+    ixx, iyy, izz = (float(quad_params[k]) for k in ("Ixx", "Iyy", "Izz"))
+    return (ixx, iyy, izz)
+
+
 def authority(quad_params: Mapping[str, Any], gravity: float = GRAVITY) -> Authority:
     """Rule step 1. Raises ValueError when the rotors cannot hover (F_h outside [F_min, F_max])."""
     from .rotorpy import RotorGeometry
 
     geometry = RotorGeometry(quad_params)
     mass = float(quad_params["mass"])
-    inertia = [float(quad_params[k]) for k in ("Ixx", "Iyy", "Izz")]
     hover = mass * gravity / 4
     margin = min(geometry.max_thrust - hover, hover - geometry.min_thrust)
     if not margin > 0:
@@ -83,23 +105,10 @@ def authority(quad_params: Mapping[str, Any], gravity: float = GRAVITY) -> Autho
             f"quad_params: hover thrust per rotor {hover:.4g} N is outside the rotor range "
             f"[{geometry.min_thrust:.4g}, {geometry.max_thrust:.4g}] N"
         )
-    torque = tuple(float(np.abs(geometry.f_to_tm[1 + i]).sum() * margin) for i in range(3))
-    alpha = tuple(t / i for t, i in zip(torque, inertia))
-    return Authority(torque=torque, angular_acceleration=alpha, snap=gravity * min(alpha[0], alpha[1]))
-
-
-def _positive(name: str, value: Any) -> float:
-    v = float(value)
-    if not (np.isfinite(v) and v > 0):
-        raise ValueError(f"{name} = {value!r}: expected a finite value > 0")
-    return v
-
-
-def yaw_fraction_of(o: Mapping[str, Any]) -> float:
-    f = _positive("yaw_authority_fraction", o["yaw_authority_fraction"])
-    if f > 1:
-        raise ValueError(f"yaw_authority_fraction = {f!r}: expected a value in (0, 1]")
-    return f
+    tx, ty, tz = (float(np.abs(geometry.f_to_tm[1 + i]).sum() * margin) for i in range(3))
+    alpha, snap = _native.authority_rates(gravity, _inertia(quad_params), (tx, ty, tz))
+    ax, ay, az = alpha
+    return Authority(torque=(tx, ty, tz), angular_acceleration=(ax, ay, az), snap=snap)
 
 
 def design_config(quad_params: Mapping[str, Any], **options: Any) -> dict[str, Any]:
@@ -108,39 +117,23 @@ def design_config(quad_params: Mapping[str, Any], **options: Any) -> dict[str, A
     Options (defaults in :data:`DEFAULTS`): ``sample_time`` [s]; ``linearization``
     ("feedback"/"feedforward"); ``derivative_source`` ("differentiator"/"model");
     ``position_law`` ("quasi_continuous"/"nested"); ``authority_fraction`` (0, 1];
+    ``yaw_authority_fraction`` (0, 1]; ``lag_accuracy`` [m], ``yaw_lag_accuracy`` [rad];
     ``normalized_gain`` γ (> 0); ``snap_bound`` [m/s^4], a bound of the reference's |x*⁗|.
-    Unknown options raise ValueError naming them.
+    Unknown options and values outside these sets raise ValueError naming them.
     """
     unknown = sorted(set(options) - set(DEFAULTS))
     if unknown:
         raise ValueError(f"unknown option(s) {unknown}; expected some of {sorted(DEFAULTS)}")
     o = {**DEFAULTS, **options}
-    fraction = _positive("authority_fraction", o["authority_fraction"])
-    if fraction > 1:
-        raise ValueError(f"authority_fraction = {fraction!r}: expected a value in (0, 1]")
-    gain = _positive("normalized_gain", o["normalized_gain"])
-    snap = _positive("snap_bound", o["snap_bound"])
     a = authority(quad_params)
-    tau = float(quad_params.get("tau_m", 0.0))
-    if not (np.isfinite(tau) and tau >= 0):
-        raise ValueError(f"quad_params: tau_m = {tau!r}: expected a finite value >= 0")
-    lag = _positive("lag_accuracy", o["lag_accuracy"])
-    yaw_lag = _positive("yaw_lag_accuracy", o["yaw_lag_accuracy"])
-    amplitude = fraction * a.snap
-    yaw_amplitude = yaw_fraction_of(o) * a.angular_acceleration[2]
-    if tau > 0:
-        amplitude = min(amplitude, lag / tau**4)
-        yaw_amplitude = min(yaw_amplitude, yaw_lag / tau**2)
-    scale = (amplitude / gain) ** 0.25
-    config: dict[str, Any] = {
-        "linearization": o["linearization"],
-        "sample_time": _positive("sample_time", o["sample_time"]),
-        "position_law": o["position_law"],
-        "gains": [gain, gain, gain, yaw_amplitude],
-        "time_scales": [scale, scale, scale, 1.0],
-        "derivative_source": o["derivative_source"],
-    }
-    if o["derivative_source"] == "differentiator":
-        lip = 2 * amplitude + snap
-        config["differentiator_lipschitz"] = [lip, lip, lip, yaw_amplitude]
-    return config
+    return _native.design_config(
+        mass=float(quad_params["mass"]),
+        gravity=GRAVITY,
+        inertia=_inertia(quad_params),
+        torque=a.torque,
+        motor_time_constant=float(quad_params.get("tau_m", 0.0)),
+        linearization=str(o["linearization"]),
+        derivative_source=str(o["derivative_source"]),
+        position_law=str(o["position_law"]),
+        **{k: float(o[k]) for k in _NUMERIC},
+    )

@@ -5,6 +5,7 @@
 //! - `controller`: `quad_controller::Controller` configured from a `[controller]` table
 //!   (`quadsim::scenario::controller_from_tables`, the scenario files' own parser), its commands,
 //!   and `ControlError`;
+//! - `design`: the design rule of issue 8 (`quad_controller::design`) for `quadflat.design`;
 //! - `campaign`: one shard of a `quadsim` campaign and the merge of shard streams (for
 //!   `quadflat.campaign.run_ray`).
 //!
@@ -13,6 +14,7 @@
 mod arrays;
 mod campaign;
 mod controller;
+mod design;
 mod maps;
 
 use pyo3::prelude::*;
@@ -21,6 +23,7 @@ use pyo3::prelude::*;
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     maps::register(m)?;
     controller::register(m)?;
+    design::register(m)?;
     campaign::register(m)?;
     Ok(())
 }

@@ -83,3 +83,59 @@ def test_default_flight_beats_the_plain_design():
     ours = worst(HosmController(hummingbird))
     plain = worst(HosmController(hummingbird, hosm_config(50.0, "feedback", "model")))
     assert ours < 0.4 < plain, (ours, plain)
+
+
+def _pre_port_rule(quad_params, gravity=9.81):
+    """The rule as design.py computed it in Python before it moved to Rust
+    (``quad_controller::design``), kept verbatim as an independent oracle: a port error (a
+    swapped axis, a lost branch, a different exponent) shows as a mismatch on a real vehicle."""
+    from quadflat.rotorpy import RotorGeometry
+
+    geometry = RotorGeometry(quad_params)
+    inertia = [float(quad_params[k]) for k in ("Ixx", "Iyy", "Izz")]
+    hover = float(quad_params["mass"]) * gravity / 4
+    margin = min(geometry.max_thrust - hover, hover - geometry.min_thrust)
+    torque = [float(np.abs(geometry.f_to_tm[1 + i]).sum() * margin) for i in range(3)]
+    alpha = [t / i for t, i in zip(torque, inertia)]
+    amplitude = 0.15 * gravity * min(alpha[0], alpha[1])
+    yaw_amplitude = 0.1 * alpha[2]
+    tau = float(quad_params.get("tau_m", 0.0))
+    if tau > 0:
+        amplitude = min(amplitude, 1.5e-3 / tau**4)
+        yaw_amplitude = min(yaw_amplitude, 1e-2 / tau**2)
+    scale = (amplitude / 50.0) ** 0.25
+    lip = 2 * amplitude + 20.0
+    return {
+        "linearization": "feedback",
+        "sample_time": 1e-3,
+        "position_law": "quasi_continuous",
+        "gains": [50.0, 50.0, 50.0, yaw_amplitude],
+        "time_scales": [scale, scale, scale, 1.0],
+        "derivative_source": "differentiator",
+        "differentiator_lipschitz": [lip, lip, lip, yaw_amplitude],
+    }
+
+
+@pytest.mark.parametrize("quad_params", [hummingbird, crazyflie], ids=["hummingbird", "crazyflie"])
+def test_rust_rule_equals_the_pre_port_python_rule(quad_params):
+    ours = design_config(quad_params)
+    oracle = _pre_port_rule(quad_params)
+    assert ours.keys() == oracle.keys()
+    for key, value in oracle.items():
+        if isinstance(value, list):
+            np.testing.assert_allclose(ours[key], value, rtol=1e-14, atol=0, err_msg=key)
+        else:
+            assert ours[key] == value, key
+
+
+@pytest.mark.parametrize(
+    "options, message",
+    [
+        ({"position_law": "sliding"}, "position_law"),
+        ({"lag_accuracy": 0.0}, "lag_accuracy"),
+        ({"yaw_authority_fraction": 2.0}, "yaw_authority_fraction"),
+    ],
+)
+def test_bad_rule_inputs_raise(options, message):
+    with pytest.raises(ValueError, match=message):
+        design_config(hummingbird, **options)

@@ -15,8 +15,8 @@ use crate::name::{NameError, ScenarioName};
 use crate::plant::PlantTerms;
 use crate::reference::{Helix, Hover, Reference, SmoothHelix, StepHelix};
 use quad_controller::{
-    AllocationConfig, ConfigError, ControllerConfig, DerivativeSource, DifferentiatorConfig,
-    Linearization, Params, PositionLaw,
+    design, AllocationConfig, ConfigError, ControllerConfig, DerivativeSource, DesignError,
+    DesignRule, DifferentiatorConfig, Linearization, Params, PositionLaw, VehicleAuthority,
 };
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -332,6 +332,9 @@ pub enum ScenarioError {
     /// The controller rejected its configuration.
     #[error(transparent)]
     Controller(#[from] ConfigError),
+    /// The design rule (`[controller] design = "authority"`) rejected the `[vehicle]` inputs.
+    #[error("invalid [vehicle] for controller.design = \"authority\": {0}")]
+    Design(#[from] DesignError),
     /// A `--set KEY=VALUE` that is not one dotted key and one TOML value.
     #[error("invalid --set {assignment}: {why}")]
     OverrideSyntax {
@@ -397,6 +400,7 @@ pub struct ScenarioFile {
     simulation: SimulationSection,
     #[serde(default)]
     controller: ControllerSection,
+    vehicle: Option<VehicleSection>,
     nominal: Option<ParamsSection>,
     #[serde(default)]
     plant: PlantSection,
@@ -439,30 +443,37 @@ enum DerivativeSourceName {
     Differentiator,
 }
 
-#[derive(Debug, Deserialize)]
+/// `[controller] design`: where the gains, time scales and Lipschitz constants come from.
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+enum DesignName {
+    /// `quad_controller::design` from the `[vehicle]` table and `[nominal]`.
+    Authority,
+}
+
+/// Unset keys take the paper's values, or with `design = "authority"` the rule's
+/// ([`DesignRule::DEFAULT`]).
+#[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 struct ControllerSection {
-    linearization: Linearization,
-    sample_time: f64,
+    design: Option<DesignName>,
+    linearization: Option<Linearization>,
+    sample_time: Option<f64>,
     position_law: Option<PositionLaw>,
     gains: Option<[f64; 4]>,
     time_scales: Option<[f64; 4]>,
-    derivative_source: DerivativeSourceName,
+    derivative_source: Option<DerivativeSourceName>,
     differentiator_lipschitz: Option<[f64; 4]>,
 }
 
-impl Default for ControllerSection {
-    fn default() -> Self {
-        ControllerSection {
-            linearization: Linearization::Feedback,
-            sample_time: 1e-4,
-            position_law: None,
-            gains: None,
-            time_scales: None,
-            derivative_source: DerivativeSourceName::Model,
-            differentiator_lipschitz: None,
-        }
-    }
+/// The authority inputs of the design rule ([`VehicleAuthority`]; m, g, I from `[nominal]`).
+#[derive(Debug, Deserialize, Clone, Copy)]
+#[serde(deny_unknown_fields)]
+struct VehicleSection {
+    /// Hover torque authority per body axis [N m].
+    torque: [f64; 3],
+    /// Motor time constant τ_m [s] (0: no lag bound).
+    motor_time_constant: f64,
 }
 
 #[derive(Debug, Deserialize, Clone, Copy)]
@@ -688,9 +699,10 @@ pub fn parse(text: &str, default_name: &str) -> Result<Scenario, ScenarioError> 
 }
 
 /// Keys whose value is a string: only these take a bare word (`--set name=hover2`).
-const STRING_KEYS: [&str; 8] = [
+const STRING_KEYS: [&str; 9] = [
     "name",
     "description",
+    "controller.design",
     "controller.linearization",
     "controller.position_law",
     "controller.derivative_source",
@@ -1111,15 +1123,82 @@ fn resolve_actuators(a: ActuatorSection) -> Result<AllocationConfig, ScenarioErr
     Ok(alloc)
 }
 
-/// The controller of a scenario from its `[controller]` section, the controller's model (the
-/// `[nominal]` section) and its actuator limits (the `[actuators]` section).
+/// The controller of a scenario from its `[controller]` section, the design rule's `[vehicle]`
+/// inputs (with `design = "authority"`), the controller's model (the `[nominal]` section) and its
+/// actuator limits (the `[actuators]` section).
 fn resolve_controller(
+    c: ControllerSection,
+    vehicle: Option<VehicleSection>,
+    nominal: Params,
+    allocation: Option<AllocationConfig>,
+) -> Result<ControllerConfig, ScenarioError> {
+    let mut config = match (c.design, vehicle) {
+        (None, None) => return resolve_explicit(c, nominal, allocation),
+        (None, Some(_)) => {
+            return Err(invalid(
+                "vehicle",
+                "a table",
+                "no [vehicle] table unless controller.design = \"authority\"",
+            ))
+        }
+        (Some(DesignName::Authority), None) => {
+            return Err(invalid(
+                "controller.design",
+                "\"authority\"",
+                "a [vehicle] table with torque and motor_time_constant",
+            ))
+        }
+        (Some(DesignName::Authority), Some(v)) => {
+            for (key, given) in [
+                ("controller.gains", c.gains.is_some()),
+                ("controller.time_scales", c.time_scales.is_some()),
+                (
+                    "controller.differentiator_lipschitz",
+                    c.differentiator_lipschitz.is_some(),
+                ),
+            ] {
+                if given {
+                    return Err(invalid(
+                        key,
+                        "a value",
+                        "no value with controller.design = \"authority\" (the rule sets it)",
+                    ));
+                }
+            }
+            let d = DesignRule::DEFAULT;
+            let rule = DesignRule {
+                sample_time: positive(
+                    "controller.sample_time",
+                    c.sample_time.unwrap_or(d.sample_time),
+                )?,
+                linearization: c.linearization.unwrap_or(d.linearization),
+                position_law: c.position_law.unwrap_or(d.position_law),
+                differentiator: c.derivative_source.map_or(d.differentiator, |s| {
+                    matches!(s, DerivativeSourceName::Differentiator)
+                }),
+                ..d
+            };
+            let authority = VehicleAuthority {
+                params: nominal,
+                torque: v.torque,
+                motor_time_constant: v.motor_time_constant,
+            };
+            design(&authority, &rule)?
+        }
+    };
+    config.allocation = allocation;
+    config.validate()?;
+    Ok(config)
+}
+
+/// The `[controller]` table without a design rule: each key or the paper's value.
+fn resolve_explicit(
     c: ControllerSection,
     nominal: Params,
     allocation: Option<AllocationConfig>,
 ) -> Result<ControllerConfig, ScenarioError> {
-    let mut config = ControllerConfig::paper(c.linearization);
-    config.sample_time = positive("controller.sample_time", c.sample_time)?;
+    let mut config = ControllerConfig::paper(c.linearization.unwrap_or(Linearization::Feedback));
+    config.sample_time = positive("controller.sample_time", c.sample_time.unwrap_or(1e-4))?;
     config.nominal = nominal;
     config.allocation = allocation;
     if let Some(law) = c.position_law {
@@ -1137,7 +1216,8 @@ fn resolve_controller(
         }
         config.hosm.time_scales = scales;
     }
-    config.derivative_source = match (c.derivative_source, c.differentiator_lipschitz) {
+    let source = c.derivative_source.unwrap_or(DerivativeSourceName::Model);
+    config.derivative_source = match (source, c.differentiator_lipschitz) {
         (DerivativeSourceName::Model, None) => DerivativeSource::Model,
         (DerivativeSourceName::Model, Some(l)) => {
             return Err(invalid(
@@ -1180,7 +1260,7 @@ pub fn controller_from_tables(
         .map(|table| from_table("actuators", table).and_then(resolve_actuators))
         .transpose()?;
     let nominal = checked_params("nominal", nominal)?;
-    resolve_controller(controller, nominal, allocation)
+    resolve_controller(controller, None, nominal, allocation)
 }
 
 /// One table of the schema deserialized from a value (unknown keys rejected as in a file).
@@ -1240,7 +1320,7 @@ fn resolve(file: ScenarioFile, default_name: &str) -> Result<Scenario, ScenarioE
         ErrorOn::Controller => (erroneous, given),
     };
     let allocation = file.actuators.map(resolve_actuators).transpose()?;
-    let controller = resolve_controller(file.controller, nominal, allocation)?;
+    let controller = resolve_controller(file.controller, file.vehicle, nominal, allocation)?;
     let reference = resolve_reference(file.reference)?;
     let initial_state = match file.initial_state {
         InitialStateSection::OnReference => InitialState::OnReference,

@@ -321,3 +321,79 @@ fn bare_words_are_strings_only_for_string_keys() {
     let e = with("plant.mass_factor=big").unwrap_err();
     assert!(matches!(e, ScenarioError::OverrideSyntax { .. }), "{e}");
 }
+
+/// `[controller] design = "authority"`: the rule of issue 8 from `[vehicle]` and `[nominal]`.
+/// The vehicle is the hand-computed one of `quad_controller::design`'s unit tests: α = τ / I =
+/// [10, 5, 1] rad/s², snap authority g · min(α_x, α_y) = 50 m/s⁴, so A = 0.15 · 50 = 7.5
+/// (τ_m = 10 ms: the lag bound 1.5e-3 / τ_m⁴ is far larger), λ = (7.5 / 50)^(1/4), γ_4 = 0.1,
+/// L = 2 A + 20 = 35; unset keys take the rule's defaults (1 ms, differentiator, quasi-continuous).
+#[test]
+fn authority_design_from_a_scenario_file() {
+    const VEHICLE: &str = "[nominal]\nmass = 0.5\ngravity = 10.0\ninertia = [0.002, 0.004, 0.01]\n\
+        [vehicle]\ntorque = [0.02, 0.02, 0.01]\nmotor_time_constant = 0.01\n";
+    let s = scenario::parse(
+        &format!("[controller]\ndesign = \"authority\"\n{VEHICLE}"),
+        "t",
+    )
+    .unwrap();
+    let c = s.controller();
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
+    assert!(
+        close(c.hosm.time_scales[0], 0.622_332_977_288_478_4),
+        "{c:?}"
+    );
+    assert_eq!(c.hosm.gains[..3], [50.0; 3]);
+    assert!(close(c.hosm.gains[3], 0.1));
+    let quad_controller::DerivativeSource::Differentiator(d) = c.derivative_source else {
+        panic!("expected differentiators: {c:?}");
+    };
+    assert!(close(d.lipschitz[0], 35.0) && close(d.lipschitz[3], 0.1));
+    assert_eq!(c.sample_time, 1e-3);
+    assert_eq!(
+        c.hosm.position_law,
+        quad_controller::PositionLaw::QuasiContinuous
+    );
+    assert_eq!(c.nominal.inertia, [0.002, 0.004, 0.01]);
+    // The [controller] keys the rule leaves to the user still apply.
+    let s = scenario::parse(
+        &format!(
+            "[controller]\ndesign = \"authority\"\nderivative_source = \"model\"\n\
+             sample_time = 2e-3\nlinearization = \"feedforward\"\n{VEHICLE}"
+        ),
+        "t",
+    )
+    .unwrap();
+    assert_eq!(
+        s.controller().derivative_source,
+        quad_controller::DerivativeSource::Model
+    );
+    assert_eq!(s.controller().sample_time, 2e-3);
+    assert_eq!(s.controller().linearization, Feedforward);
+
+    let rejected = |text: &str, needle: &str| {
+        let e = parse_err(text).to_string();
+        assert!(e.contains(needle), "{needle:?} not in {e:?}");
+    };
+    rejected(
+        "[controller]\ndesign = \"authority\"\n",
+        "controller.design",
+    );
+    rejected(
+        "[vehicle]\ntorque = [1.0, 1.0, 1.0]\nmotor_time_constant = 0.0\n",
+        "vehicle",
+    );
+    rejected(
+        &format!("[controller]\ndesign = \"authority\"\ngains = [1.0, 1.0, 1.0, 1.0]\n{VEHICLE}"),
+        "controller.gains",
+    );
+    rejected(
+        &format!("[controller]\ndesign = \"authority\"\n{VEHICLE}torqe = 1.0\n"),
+        "unknown field `torqe`",
+    );
+    rejected("[controller]\ndesign = \"guess\"\n", "guess");
+    rejected(
+        "[controller]\ndesign = \"authority\"\n[vehicle]\ntorque = [0.0, 1.0, 1.0]\n\
+         motor_time_constant = 0.0\n",
+        "torque[0] = 0: expected a finite value > 0",
+    );
+}
