@@ -14,7 +14,7 @@
 //!   ξ, ξ̇ advanced exactly over Ts for the held ξ̈; optional allocation to F1..F4
 //! ```
 //!
-//! Modules: [`config`] (configuration, paper defaults, validation), [`design`] (issue 8's
+//! Modules: [`config`] (configuration, paper defaults, validation), [`design`](mod@design) (issue 8's
 //! configuration rule from a vehicle's authority), [`hosm`] (Eq. 11 laws and the
 //! time scale λ), [`differentiator`] (discrete Levant differentiator), [`extension`] (ξ),
 //! [`allocation`] (u ↔ F1..F4 with clipping), [`guards`] (domain checks and [`ControlError`]),

@@ -43,6 +43,7 @@ fn scenario_kind(e: &ScenarioError) -> String {
             NameError::Reserved(_) => "name:reserved".into(),
         },
         ScenarioError::Controller(_) => "controller".into(),
+        ScenarioError::Design(_) => "design".into(),
         ScenarioError::OverrideSyntax { .. } => "set-syntax".into(),
         ScenarioError::Override { source, .. } => format!("set>{}", scenario_kind(source)),
         ScenarioError::DuplicateName(_) => "duplicate-name".into(),
