@@ -456,7 +456,6 @@ enum DesignName {
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 struct ControllerSection {
-    design: Option<DesignName>,
     linearization: Option<Linearization>,
     sample_time: Option<f64>,
     position_law: Option<PositionLaw>,
@@ -464,6 +463,7 @@ struct ControllerSection {
     time_scales: Option<[f64; 4]>,
     derivative_source: Option<DerivativeSourceName>,
     differentiator_lipschitz: Option<[f64; 4]>,
+    design: Option<DesignName>,
 }
 
 /// The authority inputs of the design rule ([`VehicleAuthority`]; m, g, I from `[nominal]`).
