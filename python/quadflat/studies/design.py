@@ -329,12 +329,23 @@ def figures(results: list[dict[str, Any]], out: str) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    # One colour and one legend position per controller across every panel: SE3Control in black,
+    # ours in the colour cycle by label.
+    labels = sorted({r["run"]["label"] for r in results if r["run"]["group"] == "goal"} - {"SE3"})
+
+    def style(label: str) -> tuple[int, str]:
+        if label == "SE3":
+            return (-1, "black")
+        return (labels.index(label), f"C{labels.index(label) % 10}")
+
+    goal = [r for r in results if r["run"]["group"] == "goal"]
+    ordered = sorted(goal, key=lambda r: style(r["run"]["label"])[0])
     for v in vehicles():
         fig, axes = plt.subplots(3, 2, figsize=(11, 8), sharex=True, squeeze=False)
         for i, traj in enumerate(("circle", "lissajous", "minsnap")):
             for j, w in enumerate(("none", "sinusoid")):
                 ax = axes[i][j]
-                for r in results:
+                for r in ordered:
                     run = r["run"]
                     if run["group"] != "goal" or (run["vehicle"], run["trajectory"], run["wind"]) != (
                         v,
@@ -349,7 +360,13 @@ def figures(results: list[dict[str, Any]], out: str) -> None:
                         label += f" (diverged {r['diverged_at']:.2f} s)"
                     if "trace" not in r:
                         continue
-                    ax.semilogy(r["trace"]["t"], np.maximum(r["trace"]["error"], 1e-5), label=label, lw=1)
+                    ax.semilogy(
+                        r["trace"]["t"],
+                        np.maximum(r["trace"]["error"], 1e-5),
+                        label=label,
+                        lw=1,
+                        color=style(run["label"])[1],
+                    )
                 ax.set_title(f"{v}, {traj}, wind: {w}", fontsize=9)
                 ax.set_ylabel("‖e‖ [m]")
                 ax.grid(True, which="both", lw=0.3)
