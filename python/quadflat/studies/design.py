@@ -33,6 +33,7 @@ from .rotorpy import (
     hosm_config,
     metrics,
     replace_block,
+    simple_table,
     trajectory,
     vehicles,
     wind,
@@ -250,26 +251,6 @@ def goal_runs(t_final: float, settle: float) -> list[Run]:
     return runs
 
 
-def table(results: list[dict[str, Any]], group: str) -> str:
-    lines = [
-        "| vehicle | run | RMS x, y, z [mm] | RMS ‖e‖ [mm] | max ‖e‖ [mm] | at limit | diverged |",
-        "|---|---|---|---|---|---|---|",
-    ]
-    for r in results:
-        run = r["run"]
-        if run["group"] != group:
-            continue
-        if r.get("diverged_at") is not None:
-            rms = norm = maxe = limit = "–"
-            div = f"{r['diverged_at']:.2f} s ({r['cause']})"
-        else:
-            rms = ", ".join(f"{1000 * v:.3g}" for v in r["rms"])
-            norm, maxe = f"{1000 * r['rms_norm']:.3g}", f"{1000 * r['max_norm']:.3g}"
-            limit, div = f"{100 * r['at_limit']:.1f} %", "no"
-        lines.append(f"| {run['vehicle']} | {run['label']} | {rms} | {norm} | {maxe} | {limit} | {div} |")
-    return "\n".join(lines)
-
-
 def goal_table(results: list[dict[str, Any]]) -> str:
     lines = [
         "| vehicle | trajectory | wind | ours | SE3 RMS ‖e‖ [mm] | ours RMS ‖e‖ [mm] | ratio "
@@ -327,6 +308,8 @@ def figures(results: list[dict[str, Any]], out: str) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
+    # SVG element ids from a fixed salt, not a random one: the same results, the same bytes.
+    matplotlib.rcParams["svg.hashsalt"] = "quadflat"
     import matplotlib.pyplot as plt
 
     # One colour and one legend position per controller across every panel: SE3Control in black,
@@ -474,7 +457,11 @@ def write_tables(out: str, doc: str) -> int:
     for g in ("causes", "remedies", "goal"):
         if any(r["run"]["group"] == g for r in results):
             text = replace_block(
-                text, f"design:{g}", goal_table(results) if g == "goal" else table(results, g)
+                text,
+                f"design:{g}",
+                goal_table(results)
+                if g == "goal"
+                else simple_table(results, g, lambda run: run["label"], with_rms_norm=True),
             )
     with open(doc, "w") as f:
         f.write(text)

@@ -411,22 +411,29 @@ def main_table(results: list[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
-def simple_table(results: list[dict[str, Any]], group: str, label: Callable[[dict[str, Any]], str]) -> str:
-    lines = [
-        "| vehicle | run | RMS x, y, z [mm] | max ‖e‖ [mm] | at limit | diverged |",
-        "|---|---|---|---|---|---|",
-    ]
+def simple_table(
+    results: list[dict[str, Any]],
+    group: str,
+    label: Callable[[dict[str, Any]], str],
+    with_rms_norm: bool = False,
+) -> str:
+    """The Markdown table of one group of flights: per-axis RMS, (optionally) RMS of ‖e‖, max ‖e‖,
+    time at a rotor limit and divergence."""
+    columns = ["vehicle", "run", "RMS x, y, z [mm]"]
+    columns += ["RMS ‖e‖ [mm]"] if with_rms_norm else []
+    columns += ["max ‖e‖ [mm]", "at limit", "diverged"]
+    lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
     for r in results:
         run = r["run"]
         if run["group"] != group:
             continue
         if r.get("diverged_at") is not None:
-            rms = maxe = limit = "–"
-            div = f"{r['diverged_at']:.2f} s ({r['cause']})"
+            cells = ["–"] * (len(columns) - 3) + [f"{r['diverged_at']:.2f} s ({r['cause']})"]
         else:
-            rms = ", ".join(f"{1000 * v:.3g}" for v in r["rms"])
-            maxe, limit, div = f"{1000 * r['max_norm']:.3g}", f"{100 * r['at_limit']:.1f} %", "no"
-        lines.append(f"| {run['vehicle']} | {label(run)} | {rms} | {maxe} | {limit} | {div} |")
+            cells = [", ".join(f"{1000 * v:.3g}" for v in r["rms"])]
+            cells += [f"{1000 * r['rms_norm']:.3g}"] if with_rms_norm else []
+            cells += [f"{1000 * r['max_norm']:.3g}", f"{100 * r['at_limit']:.1f} %", "no"]
+        lines.append("| " + " | ".join([run["vehicle"], label(run), *cells]) + " |")
     return "\n".join(lines)
 
 
