@@ -1,4 +1,8 @@
-"""The contract of the four flat maps: names, sizes, component names and docs.
+"""The contract of the flat maps: names, sizes, component names and docs.
+
+Eight maps: the paper's four (model (1)) and the same four for the model with linear rotor drag
+(Faessler, Franchi, Scaramuzza, RA-L 2018), which take the drag coefficients as one more input
+port, `drag`, after `params`.
 
 This is the single source of the metadata that goes into the IR (and from there into the Rust doc
 comments), the reference vectors and the C baselines. The math lives in `flatness.py` and
@@ -19,6 +23,7 @@ JET_SIZE = 3 * POSITION_CHAIN + YAW_CHAIN
 # The Brunovsky state z keeps one derivative less than the jet per chain.
 Z_SIZE = JET_SIZE - 4
 PARAMS_SIZE = 5
+DRAG_SIZE = 2
 CHI_SIZE = 12
 
 
@@ -35,6 +40,8 @@ Z_COMPONENTS = (
 )
 V_COMPONENTS = [f"{axis}_d{POSITION_CHAIN - 1}" for axis in POSITION_AXES] + [f"psi_d{YAW_CHAIN - 1}"]
 PARAMS_COMPONENTS = ["m", "g", "ixx", "iyy", "izz"]
+# Linear rotor drag D = diag(d_xy, d_xy, d_z) per unit mass, in the body frame.
+DRAG_COMPONENTS = ["d_xy", "d_z"]
 CHI_COMPONENTS = ["x", "y", "z", "phi", "theta", "psi", "x_d1", "y_d1", "z_d1", "p", "q", "r"]
 U2_COMPONENTS = ["u21", "u22", "u23"]
 
@@ -83,6 +90,12 @@ _PARAMS = Port(
     "Vehicle parameters [m g Ixx Iyy Izz] (kg, m/s^2, kg m^2)",
     tuple(PARAMS_COMPONENTS),
 )
+_DRAG = Port(
+    "drag",
+    "Linear rotor drag per unit mass [d_xy d_z] (1/s): the body-frame drag acceleration is "
+    "-diag(d_xy, d_xy, d_z) R^T q_dot (Faessler, Franchi, Scaramuzza, RA-L 2018)",
+    tuple(DRAG_COMPONENTS),
+)
 _CHI = Port(
     "chi",
     "Quadrotor state [x y z phi theta psi x_dot y_dot z_dot p q r]: position (m), ZXY Euler angles "
@@ -96,7 +109,7 @@ _Z = Port(
 )
 _U2 = Port("u2", "Body torques u2 = I omega_dot + omega x (I omega) (N m)", tuple(U2_COMPONENTS))
 
-SIGNATURES = (
+PAPER_SIGNATURES = (
     Signature(
         "flat_to_state",
         "Eq. (3)-(5)",
@@ -143,5 +156,36 @@ SIGNATURES = (
         ),
     ),
 )
+
+# The model with linear rotor drag: q_ddot = -g e3 + (u1/m) z_B - R D R^T q_dot. Its maps are the
+# paper's with alpha := q_ddot + g e3 + d_xy q_dot and u1 = m (|alpha| + (d_z - d_xy) z_B . q_dot)
+# (flatness.py); the rotational dynamics are model (1)'s (no drag torque).
+DRAG_PREFIX = "drag_"
+DRAG_REFERENCE = "Faessler, Franchi, Scaramuzza, RA-L 2018"
+_DRAG_THRUST = "u1 = m (|alpha| + (d_z - d_xy) z_B . q_dot), alpha = q_ddot + g e3 + d_xy q_dot"
+
+
+def _with_drag(signature):
+    """The drag variant of a paper map: name `drag_<name>`, the `drag` port after `params`."""
+    inputs = []
+    for port in signature.inputs:
+        inputs.append(port)
+        if port is _PARAMS:
+            inputs.append(_DRAG)
+    outputs = tuple(
+        Port(p.name, p.doc.replace("u1 = m |alpha|", _DRAG_THRUST), p.components)
+        for p in signature.outputs
+    )
+    return Signature(
+        DRAG_PREFIX + signature.name,
+        f"{signature.equations} with linear rotor drag ({DRAG_REFERENCE})",
+        signature.summary.rstrip(".") + ", for the model with linear rotor drag.",
+        tuple(inputs),
+        outputs,
+    )
+
+
+DRAG_SIGNATURES = tuple(_with_drag(s) for s in PAPER_SIGNATURES)
+SIGNATURES = PAPER_SIGNATURES + DRAG_SIGNATURES
 
 SIGNATURE_BY_NAME = {s.name: s for s in SIGNATURES}

@@ -64,16 +64,21 @@ def run(out_dir, report):
         "flat_maps.ir.json": tape.ir_text(functions_ir, ca.__version__, sha),
         "reference_vectors.json": reference.reference_text(cases, ca.__version__, sha),
     }
-    for name, text in baselines.baseline_sources(functions, literal_functions).items():
+    # The C baselines are the benchmark's, of the paper's maps only.
+    paper_functions = {name: functions[name] for name in literal_functions}
+    for name, text in baselines.baseline_sources(paper_functions, literal_functions).items():
         files["casadi_c/" + name] = text
     for name, text in sorted(files.items()):
         _write(os.path.join(out_dir, name), text)
 
     if report:
-        for f, lit in zip(functions_ir, (tape.function_ir(s, literal_functions[s.name]) for s in SIGNATURES)):
+        for sig, f in zip(SIGNATURES, functions_ir):
             n, t = tape.op_counts(f)
-            ln, lt = tape.op_counts(lit)
-            print(f"{f['name']}: {n} instructions, {t} transcendental (paper-literal: {ln}, {lt})")
+            if sig.name in literal_functions:
+                ln, lt = tape.op_counts(tape.function_ir(sig, literal_functions[sig.name]))
+                print(f"{f['name']}: {n} instructions, {t} transcendental (paper-literal: {ln}, {lt})")
+            else:
+                print(f"{f['name']}: {n} instructions, {t} transcendental")
         for check, err in errors.items():
             print(f"self-check {check}: max rel. error {err:.2e}")
 

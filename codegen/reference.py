@@ -10,7 +10,7 @@ import random
 
 import casadi as ca
 
-from contract import GENERATED_NOTICE, JET_SIZE, POSITION_AXES, POSITION_CHAIN, SIGNATURE_BY_NAME, YAW_CHAIN, Z_SIZE, jet_index, z_index
+from contract import DRAG_PREFIX, GENERATED_NOTICE, JET_SIZE, POSITION_AXES, POSITION_CHAIN, SIGNATURE_BY_NAME, YAW_CHAIN, Z_SIZE, jet_index, z_index
 
 SEED = 1622  # first page of the paper in the ECC 2021 proceedings
 CASES_PER_FUNCTION = 100
@@ -27,11 +27,17 @@ YAW_RATE_BOUNDS = (3.0, 10.0)
 BODY_RATE_BOUND = 3.0
 XI_RANGE = (0.5, 15.0)
 XI_DOT_BOUND = 20.0
+# Linear rotor drag [d_xy, d_z] (1/s) of the drag maps' points, each uniform in [0, MAX_DRAG]:
+# RotorPy's Hummingbird and Crazyflie have d_xy ~ 0.2-0.4 1/s (4 k_d omega_hover / m).
+MAX_DRAG = 1.0
 
 
-def paper_tilt(jet, g):
-    """(phi, theta, |alpha|) by Eq. (4) as printed."""
+def paper_tilt(jet, g, d_xy=None):
+    """(phi, theta, |alpha|) by Eq. (4) as printed; with `d_xy`, for alpha shifted by d_xy q_dot
+    (the model with linear rotor drag, flatness.py)."""
     a1, a2, a3 = jet[jet_index(0, 2)], jet[jet_index(1, 2)], jet[jet_index(2, 2)] + g
+    if d_xy is not None:
+        a1, a2, a3 = (a + d_xy * jet[jet_index(axis, 1)] for axis, a in enumerate((a1, a2, a3)))
     s, c = math.sin(jet[jet_index(3, 0)]), math.cos(jet[jet_index(3, 0)])
     phi = math.atan2(s * a1 - c * a2, a3)
     theta = math.atan2(s * a2 + c * a1, math.sqrt(a3 * a3 + (s * a1 - c * a2) ** 2))
@@ -47,12 +53,25 @@ def sample_params(rng):
     return [p * rng.uniform(1.0 - PARAM_SPREAD, 1.0 + PARAM_SPREAD) for p in PAPER_PARAMS]
 
 
-def sample_jet(rng, g):
-    """A jet with thrust |alpha| >= 0.3 g and |phi|, |theta| < 80 deg (rejection sampling)."""
+def sample_drag(rng):
+    """[d_xy, d_z] (1/s) of a drag map's point."""
+    return [rng.uniform(0.0, MAX_DRAG), rng.uniform(0.0, MAX_DRAG)]
+
+
+def sample_jet(rng, g, drag=None):
+    """A jet with thrust per mass >= 0.3 g and |phi|, |theta| < 80 deg (rejection sampling); with
+    `drag`, for the model with linear rotor drag (thrust per mass |alpha| + (d_z - d_xy) z_B . q_dot)."""
     while True:
         jet = [rng.uniform(-b, b) for _axis in POSITION_AXES for b in POSITION_BOUNDS]
         jet += [_yaw(rng)] + [rng.uniform(-b, b) for b in YAW_RATE_BOUNDS]
-        phi, theta, thrust = paper_tilt(jet, g)
+        if drag is None:
+            phi, theta, thrust = paper_tilt(jet, g)
+        else:
+            phi, theta, norm_alpha = paper_tilt(jet, g, drag[0])
+            alpha = [jet[jet_index(axis, 2)] + drag[0] * jet[jet_index(axis, 1)] for axis in range(3)]
+            alpha[2] += g
+            along = sum(a * jet[jet_index(axis, 1)] for axis, a in enumerate(alpha)) / norm_alpha
+            thrust = norm_alpha + (drag[1] - drag[0]) * along
         if thrust >= MIN_THRUST_OVER_G * g and abs(phi) < MAX_TILT and abs(theta) < MAX_TILT:
             return jet
 
@@ -92,12 +111,19 @@ def sample_state(rng):
 def sample_inputs(name, rng):
     """Input values (in contract order) of one random point for map `name`."""
     params = sample_params(rng)
+    if name.startswith(DRAG_PREFIX):
+        drag = sample_drag(rng)
+        name = name[len(DRAG_PREFIX):]
+        model = [params, drag]
+    else:
+        drag = None
+        model = [params]
     if name in ("flat_to_state", "flat_to_input"):
-        return [sample_jet(rng, params[1]), params]
+        return [sample_jet(rng, params[1], drag), *model]
     if name == "state_to_flat":
-        return [*sample_state(rng), params]
+        return [*sample_state(rng), *model]
     if name == "linearizing_law":
-        return [*split_jet(sample_jet(rng, params[1])), params]
+        return [*split_jet(sample_jet(rng, params[1], drag)), *model]
     raise KeyError(name)
 
 

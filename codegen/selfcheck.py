@@ -12,7 +12,7 @@ import math
 
 import casadi as ca
 
-from contract import POSITION_CHAIN, jet_index, z_index
+from contract import DRAG_PREFIX, PAPER_SIGNATURES, POSITION_CHAIN, jet_index, z_index
 from flatness import FlatAttitude
 from reference import evaluate, join_jet, paper_tilt, split_jet
 
@@ -95,31 +95,63 @@ def check_thrust_closed_form(functions, jets_and_params):
     return {"u1_ddot vs closed form": worst}
 
 
-def check_round_trip(functions, jets_and_params):
-    """state_to_flat(flat_to_state(jet), u1, u1_dot) = jet's first components, per derivative order."""
+def check_round_trip(functions, jets_and_models, prefix=""):
+    """state_to_flat(flat_to_state(jet), u1, u1_dot) = jet's first components, per derivative order
+    (`prefix`: the model variant; each point is (jet, params) or (jet, params, drag))."""
     worst = 0.0
-    for jet, params in jets_and_params:
-        chi, u1 = evaluate(functions["flat_to_state"], [jet, params])
-        _u1, u1_dot, _u1_ddot, _u2 = evaluate(functions["flat_to_input"], [jet, params])
-        (z,) = evaluate(functions["state_to_flat"], [chi, u1, u1_dot, params])
+    for jet, *model in jets_and_models:
+        chi, u1 = evaluate(functions[prefix + "flat_to_state"], [jet, *model])
+        _u1, u1_dot, _u1_ddot, _u2 = evaluate(functions[prefix + "flat_to_input"], [jet, *model])
+        (z,) = evaluate(functions[prefix + "state_to_flat"], [chi, u1, u1_dot, *model])
         expected_z, _v = split_jet(jet)
         for order in range(POSITION_CHAIN - 1):
             indices = [z_index(axis, order) for axis in range(3)]
             worst = max(worst, relative_error([z[i] for i in indices], [expected_z[i] for i in indices]))
         for order in range(2):
             worst = max(worst, relative_error(z[z_index(3, order)], expected_z[z_index(3, order)]))
-    return {"state_to_flat(flat_to_state(jet)) vs jet": worst}
+    return {f"{prefix}state_to_flat({prefix}flat_to_state(jet)) vs jet": worst}
 
 
-def check_law_matches_input_map(functions, zvs):
+def check_law_matches_input_map(functions, zvs, prefix=""):
     """linearizing_law(z, v) = (u1_ddot, u2) of flat_to_input on the matching jet."""
     worst = 0.0
-    for z, v, params in zvs:
+    for z, v, *model in zvs:
         jet = join_jet(z, v)
-        xi_ddot, u2_law = evaluate(functions["linearizing_law"], [z, v, params])
-        _u1, _u1_dot, u1_ddot, u2 = evaluate(functions["flat_to_input"], [jet, params])
+        xi_ddot, u2_law = evaluate(functions[prefix + "linearizing_law"], [z, v, *model])
+        _u1, _u1_dot, u1_ddot, u2 = evaluate(functions[prefix + "flat_to_input"], [jet, *model])
         worst = max(worst, relative_error(xi_ddot, u1_ddot), relative_error(u2_law, u2))
-    return {"linearizing_law vs flat_to_input": worst}
+    return {f"{prefix}linearizing_law vs {prefix}flat_to_input": worst}
+
+
+def check_drag_model(functions, jets_and_models):
+    """The drag maps invert the model with linear rotor drag, written here independently of
+    symbolic.py: at drag_flat_to_state's state and thrust, q_ddot = -g e3 + (u1/m) R e3 - R D R^T q_dot
+    (D = diag(d_xy, d_xy, d_z), R from the state's Euler angles) equals the jet's acceleration."""
+    worst = 0.0
+    for jet, params, drag in jets_and_models:
+        chi, u1 = evaluate(functions[DRAG_PREFIX + "flat_to_state"], [jet, params, drag])
+        rot = _euler_rotation_numeric(chi[3], chi[4], chi[5])
+        velocity = chi[6:9]
+        diagonal = [drag[0], drag[0], drag[1]]
+        body = [diagonal[j] * sum(rot[i][j] * velocity[i] for i in range(3)) for j in range(3)]
+        model = [
+            rot[i][2] * u1 / params[0] - sum(rot[i][j] * body[j] for j in range(3)) - (params[1] if i == 2 else 0.0)
+            for i in range(3)
+        ]
+        worst = max(worst, relative_error(model, _chain(jet, 2)))
+    return {"drag maps' q_ddot vs the drag model": worst}
+
+
+def check_zero_drag(functions, cases):
+    """The drag maps at drag = [0, 0] against the paper's maps on the paper's points, output by output."""
+    errors = {}
+    for name in (s.name for s in PAPER_SIGNATURES):
+        worst = 0.0
+        for inputs, outputs in cases[name]:
+            for paper, variant in zip(outputs, evaluate(functions[DRAG_PREFIX + name], [*inputs, [0.0, 0.0]])):
+                worst = max(worst, relative_error(variant, paper))
+        errors[f"{DRAG_PREFIX}{name} at zero drag vs {name}"] = worst
+    return errors
 
 
 def check_against_literal(functions, literal_functions, cases):
@@ -136,14 +168,23 @@ def check_against_literal(functions, literal_functions, cases):
 
 def run_all(functions, literal_functions, cases):
     """All checks; returns {check: max relative error}; raises SelfCheckError if any exceeds TOLERANCE."""
-    jets = [tuple(inputs) for inputs, _ in cases["flat_to_state"]] + [tuple(inputs) for inputs, _ in cases["flat_to_input"]]
-    zvs = [tuple(inputs) for inputs, _ in cases["linearizing_law"]]
+
+    def points(name):
+        return [tuple(inputs) for inputs, _ in cases[name]]
+
+    jets = points("flat_to_state") + points("flat_to_input")
+    zvs = points("linearizing_law")
+    drag_jets = points(DRAG_PREFIX + "flat_to_state") + points(DRAG_PREFIX + "flat_to_input")
     errors = {}
     errors.update(check_attitude(functions, jets))
     errors.update(check_thrust_closed_form(functions, jets))
     errors.update(check_round_trip(functions, jets))
     errors.update(check_law_matches_input_map(functions, zvs))
-    errors.update(check_against_literal(functions, literal_functions, cases))
+    errors.update(check_against_literal(functions, literal_functions, {n: cases[n] for n in literal_functions}))
+    errors.update(check_drag_model(functions, drag_jets))
+    errors.update(check_round_trip(functions, drag_jets, DRAG_PREFIX))
+    errors.update(check_law_matches_input_map(functions, points(DRAG_PREFIX + "linearizing_law"), DRAG_PREFIX))
+    errors.update(check_zero_drag(functions, cases))
     failed = {k: e for k, e in errors.items() if not e <= TOLERANCE}
     if failed:
         raise SelfCheckError(

@@ -1,6 +1,7 @@
 """Symbolic building blocks shared by the derived maps (`flatness.py`) and the paper-literal baseline
 (`literal.py`): the time-derivative operator along the flat-output jet, the jet built from (z, v),
-and the construction of a CasADi SX Function against a contract signature."""
+the construction of a CasADi SX Function against a contract signature, and the translational and
+rotational parts of model (1) (the translational one optionally with linear rotor drag)."""
 
 import casadi as ca
 
@@ -88,7 +89,14 @@ def euler_rotation(phi, theta, psi):
     return ca.mtimes([rz, rx, ry])
 
 
-def model_acceleration(rotation_thrust_axis, thrust, params):
-    """q_ddot = -g e3 + R e3 u1 / m, model (1)."""
+def model_acceleration(rotation_thrust_axis, thrust, params, drag=None, velocity=None):
+    """q_ddot = -g e3 + R e3 u1 / m, model (1); with `drag` = [d_xy, d_z] (1/s) also the linear
+    rotor drag -R D R^T q_dot, D = diag(d_xy, d_xy, d_z), written as
+    -(d_xy q_dot + (d_z - d_xy) (z_B . q_dot) z_B) with z_B = R e3 (Faessler et al., RA-L 2018)."""
     m, g = params[0], params[1]
-    return ca.vertcat(0, 0, -g) + rotation_thrust_axis * thrust / m
+    acceleration = ca.vertcat(0, 0, -g) + rotation_thrust_axis * thrust / m
+    if drag is None:
+        return acceleration
+    d_xy, d_z = drag[0], drag[1]
+    along_thrust = (d_z - d_xy) * ca.dot(rotation_thrust_axis, velocity)
+    return acceleration - (d_xy * velocity + along_thrust * rotation_thrust_axis)
