@@ -12,6 +12,16 @@
 //! Additive disturbances du1, du2 of Eq. (1) are the caller's business: pass `u1 + du1` and
 //! `u2 + du2`.
 //!
+//! Optionally with linear rotor drag (Faessler, Franchi, Scaramuzza, RA-L 2018), the model the
+//! `drag_*` maps invert and a term of the simulator's plant:
+//!
+//! ```text
+//! m q̈ = −m g e3 + R u1 e3 − m R D Rᵀ q̇      D = diag(dx, dy, dz) [1/s]
+//! ```
+//!
+//! ([`rotor_drag_acceleration`], [`state_derivative_with_drag`]); the rotational part is
+//! unchanged (no drag torque). The maps need dx = dy ([`RotorDrag`]); the plant allows dx ≠ dy.
+//!
 //! Domain: the Euler-rate relation is singular at cos φ = 0 (roll ±90°); there `state_derivative`
 //! returns non-finite angle rates. Callers (the simulator's divergence detection) guard.
 
@@ -53,6 +63,32 @@ impl Params {
             gravity: self.gravity,
             inertia: [ixx * factor, iyy * factor, izz * factor],
         }
+    }
+}
+
+/// Linear rotor drag with equal horizontal coefficients, D = diag(d_xy, d_xy, d_z) per unit mass
+/// (1/s): the input `drag = [d_xy, d_z]` of the `drag_*` maps (layout `quadflat::maps::layout::drag`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RotorDrag {
+    /// d_xy \[1/s\]: along the body x and y axes.
+    pub horizontal: f64,
+    /// d_z \[1/s\]: along the body z axis (the thrust axis).
+    pub vertical: f64,
+}
+
+impl RotorDrag {
+    /// The vector `drag = [d_xy, d_z]` the `drag_*` maps take.
+    pub fn to_array(&self) -> [f64; crate::maps::layout::drag::LEN] {
+        use crate::maps::layout::drag;
+        let mut array = [0.0; drag::LEN];
+        array[drag::D_XY] = self.horizontal;
+        array[drag::D_Z] = self.vertical;
+        array
+    }
+
+    /// The diagonal (dx, dy, dz) = (d_xy, d_xy, d_z) of D.
+    pub fn diagonal(&self) -> [f64; 3] {
+        [self.horizontal, self.horizontal, self.vertical]
     }
 }
 
@@ -206,6 +242,42 @@ pub fn state_derivative_at(
     rate
 }
 
+/// The acceleration of linear rotor drag, `−R D Rᵀ v` with `D = diag(diagonal)` \[1/s\] at the
+/// attitude `attitude` and world-frame velocity `velocity` (m/s): the body-frame velocity damped
+/// axis by axis (Faessler, Franchi, Scaramuzza, RA-L 2018; RotorPy's rotor drag `−ω_i K v` per
+/// rotor, summed at hover speed, is `diagonal = 4 ω_hover [k_d, k_d, k_z] / m`).
+#[inline]
+pub fn rotor_drag_acceleration(
+    attitude: &Attitude,
+    velocity: &[f64; 3],
+    diagonal: &[f64; 3],
+) -> [f64; 3] {
+    let r = attitude.rotation();
+    let v = velocity;
+    let body: [f64; 3] =
+        core::array::from_fn(|j| diagonal[j] * (r[0][j] * v[0] + r[1][j] * v[1] + r[2][j] * v[2]));
+    core::array::from_fn(|i| -(r[i][0] * body[0] + r[i][1] * body[1] + r[i][2] * body[2]))
+}
+
+/// χ̇ under model (1) with linear rotor drag `D = diag(diagonal)` \[1/s\] (module doc):
+/// [`state_derivative`] plus [`rotor_drag_acceleration`] on the velocity's derivative.
+pub fn state_derivative_with_drag(
+    chi: &[f64; 12],
+    u1: f64,
+    u2: &[f64; 3],
+    params: &Params,
+    diagonal: &[f64; 3],
+) -> [f64; 12] {
+    let attitude = Attitude::of_state(chi);
+    let mut rate = state_derivative_at(chi, &attitude, u1, u2, params);
+    let velocity = [chi[chi::X_D1], chi[chi::Y_D1], chi[chi::Z_D1]];
+    let drag = rotor_drag_acceleration(&attitude, &velocity, diagonal);
+    for (axis, a) in [chi::X_D1, chi::Y_D1, chi::Z_D1].into_iter().zip(drag) {
+        rate[axis] += a;
+    }
+    rate
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -301,5 +373,35 @@ mod tests {
             Params::PAPER.to_array(),
             [0.5, 9.81, 1.5e-3, 1.5e-3, 2.8e-3]
         );
+    }
+
+    /// Hand-computed drag: level (R = I), v = (1, −2, 3): −D v. Rolled by φ = 90° (R e2 = e3,
+    /// R e3 = −e2), the body y axis is the world z axis, so a world-z velocity is damped by dy
+    /// and a world-y velocity by dz.
+    #[test]
+    fn rotor_drag_opposes_the_body_frame_velocity_axis_by_axis() {
+        let d = [0.5, 0.25, 2.0];
+        let level = Attitude::new(0.0, 0.0, 0.0);
+        let a = rotor_drag_acceleration(&level, &[1.0, -2.0, 3.0], &d);
+        assert_eq!(a, [-0.5, 0.5, -6.0]);
+        let rolled = Attitude::new(core::f64::consts::FRAC_PI_2, 0.0, 0.0);
+        let a = rotor_drag_acceleration(&rolled, &[0.0, 1.0, 1.0], &d);
+        assert_relative_eq!(a[0], 0.0, epsilon = 1e-15);
+        assert_relative_eq!(a[1], -2.0, epsilon = 1e-15);
+        assert_relative_eq!(a[2], -0.25, epsilon = 1e-15);
+        let drag = RotorDrag {
+            horizontal: 0.3,
+            vertical: 0.1,
+        };
+        assert_eq!(drag.diagonal(), [0.3, 0.3, 0.1]);
+        assert_eq!(drag.to_array(), [0.3, 0.1]);
+        let mut chi = [0.0; chi::LEN];
+        [chi[chi::X_D1], chi[chi::Z_D1]] = [2.0, -1.0];
+        let params = Params::PAPER;
+        let with = state_derivative_with_drag(&chi, 5.0, &[0.0; 3], &params, &drag.diagonal());
+        let without = state_derivative(&chi, 5.0, &[0.0; 3], &params);
+        assert_eq!(with[chi::X_D1], without[chi::X_D1] - 0.6);
+        assert_eq!(with[chi::Z_D1], without[chi::Z_D1] + 0.1);
+        assert_eq!(with[..chi::X_D1], without[..chi::X_D1]);
     }
 }

@@ -13,51 +13,10 @@ mod support;
 use quadflat::maps::layout::{chi, jet, params as p};
 use quadflat::maps::{flat_to_input, flat_to_state, linearizing_law, split_jet, state_to_flat};
 use quadflat::model::{state_derivative, Params};
-use support::{
-    central_difference, max_relative_error, sample_times, trajectories, Trajectory, PARAMS,
-};
+use support::{along_trajectories, central_difference, trajectories, PARAMS};
 
 const H: f64 = 1e-3;
 const TOL: f64 = 1e-8;
-
-/// Asserts normwise-relative agreement (see `max_relative_error`); `floor` is the quantity's unit.
-/// Returns the error so that each test can print its worst case.
-fn assert_close(
-    what: &str,
-    traj: &str,
-    t: f64,
-    got: &[f64],
-    expected: &[f64],
-    tol: f64,
-    floor: f64,
-) -> f64 {
-    let (err, at) = max_relative_error(got, expected, floor);
-    assert!(
-        err <= tol,
-        "{what} along {traj} at t = {t}: component {at}: got {} expected {} (relative error {err:e} > {tol:e})",
-        got[at],
-        expected[at]
-    );
-    err
-}
-
-/// One comparison at one point: what, computed, expected, tolerance, floor (the unit).
-type Comparison = (&'static str, Vec<f64>, Vec<f64>, f64, f64);
-
-/// Asserts every comparison `compare` makes at every sample time of every trajectory, and
-/// prints the worst error of the test (quoted in the closing notes; visible with --nocapture).
-fn along_trajectories(test: &str, compare: impl Fn(&dyn Trajectory, f64) -> Vec<Comparison>) {
-    let mut worst = 0.0f64;
-    for traj in trajectories() {
-        for t in sample_times() {
-            for (what, got, expected, tol, floor) in compare(traj.as_ref(), t) {
-                let error = assert_close(what, &traj.name(), t, &got, &expected, tol, floor);
-                worst = worst.max(error);
-            }
-        }
-    }
-    println!("{test}: worst error {worst:e}");
-}
 
 fn params() -> Params {
     Params {

@@ -5,15 +5,17 @@
 use crate::attitude::StageAttitude;
 use crate::disturbance::{DisturbanceEvaluator, WorldDisturbance};
 use quadflat::maps::layout::chi;
-use quadflat::model::{state_derivative_at, Attitude, Params};
+use quadflat::model::{rotor_drag_acceleration, state_derivative_at, Attitude, Params};
 
 /// Terms of the plant outside model (1), off by default (issue 8: the effects RotorPy's
 /// vehicles have and the paper's model has not, reproducible without Python).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlantTerms {
     /// Linear rotor drag `D = diag(dx, dy, dz)` [1/s] (Faessler, Franchi, Scaramuzza, RA-L 2018):
-    /// the acceleration gains `−R D Rᵀ v`, i.e. a drag force `−m R D Rᵀ v` opposing the
-    /// body-frame velocity axis by axis. RotorPy's rotor drag `H = −ω k_d v` per rotor gives
+    /// the acceleration gains `−R D Rᵀ v` ([`quadflat::model::rotor_drag_acceleration`]), i.e. a
+    /// drag force `−m R D Rᵀ v` opposing the body-frame velocity axis by axis. dx ≠ dy is
+    /// allowed here; the controller's drag model (`quad_controller::ControllerConfig::rotor_drag`)
+    /// has dx = dy. RotorPy's rotor drag `H = −ω k_d v` per rotor gives
     /// `dx = dy ≈ 4 ω_hover k_d / m`.
     pub rotor_drag: [f64; 3],
     /// Time constant τ \[s\] of a first-order lag from the commanded (u1, u2) to the applied one,
@@ -76,14 +78,11 @@ impl Plant {
             }
         };
         if self.terms.has_drag() {
-            // −R D Rᵀ v on the velocity's derivative (χ̇[6..9]).
-            let r = attitude.rotation();
-            let v = [chi[6], chi[7], chi[8]];
-            let body: [f64; 3] = core::array::from_fn(|j| {
-                self.terms.rotor_drag[j] * (r[0][j] * v[0] + r[1][j] * v[1] + r[2][j] * v[2])
-            });
-            for i in 0..3 {
-                derivative[6 + i] -= r[i][0] * body[0] + r[i][1] * body[1] + r[i][2] * body[2];
+            // −R D Rᵀ v on the velocity's derivative (x + (−s) is x − s, bit for bit).
+            let velocity = [chi[chi::X_D1], chi[chi::Y_D1], chi[chi::Z_D1]];
+            let drag = rotor_drag_acceleration(attitude, &velocity, &self.terms.rotor_drag);
+            for (axis, a) in [chi::X_D1, chi::Y_D1, chi::Z_D1].into_iter().zip(drag) {
+                derivative[axis] += a;
             }
         }
         derivative

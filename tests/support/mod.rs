@@ -122,3 +122,42 @@ pub fn trajectories() -> Vec<Box<dyn Trajectory>> {
 pub fn sample_times() -> impl Iterator<Item = f64> {
     (0..=15).map(|k| 0.1 * k as f64)
 }
+
+/// Asserts normwise-relative agreement (see `max_relative_error`); `floor` is the quantity's unit.
+/// Returns the error so that each test can print its worst case.
+pub fn assert_close(
+    what: &str,
+    traj: &str,
+    t: f64,
+    got: &[f64],
+    expected: &[f64],
+    tol: f64,
+    floor: f64,
+) -> f64 {
+    let (err, at) = max_relative_error(got, expected, floor);
+    assert!(
+        err <= tol,
+        "{what} along {traj} at t = {t}: component {at}: got {} expected {} (relative error {err:e} > {tol:e})",
+        got[at],
+        expected[at]
+    );
+    err
+}
+
+/// One comparison at one point: what, computed, expected, tolerance, floor (the unit).
+pub type Comparison = (&'static str, Vec<f64>, Vec<f64>, f64, f64);
+
+/// Asserts every comparison `compare` makes at every sample time of every trajectory, and
+/// prints the worst error of the test (quoted in the closing notes; visible with --nocapture).
+pub fn along_trajectories(test: &str, compare: impl Fn(&dyn Trajectory, f64) -> Vec<Comparison>) {
+    let mut worst = 0.0f64;
+    for traj in trajectories() {
+        for t in sample_times() {
+            for (what, got, expected, tol, floor) in compare(traj.as_ref(), t) {
+                let error = assert_close(what, &traj.name(), t, &got, &expected, tol, floor);
+                worst = worst.max(error);
+            }
+        }
+    }
+    println!("{test}: worst error {worst:e}");
+}
