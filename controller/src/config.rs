@@ -2,7 +2,7 @@
 use core::fmt;
 
 use crate::differentiator::MAX_ORDER;
-pub use quadflat::model::Params;
+pub use quadflat::model::{Params, RotorDrag};
 
 /// Which state the linearizing law (7) is evaluated on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -141,6 +141,11 @@ pub struct ControllerConfig {
     pub sample_time: f64,
     /// The controller's model (may differ from the plant's).
     pub nominal: Params,
+    /// Linear rotor drag of the controller's model, D = diag(d_xy, d_xy, d_z) \[1/s\]
+    /// (Faessler, Franchi, Scaramuzza, RA-L 2018): with it, reset and step evaluate quadflat's
+    /// `drag_*` maps instead of the paper's (the rotational dynamics are model (1)'s); `None`:
+    /// model (1), the paper's maps.
+    pub nominal_drag: Option<RotorDrag>,
     pub hosm: HosmConfig,
     pub derivative_source: DerivativeSource,
     pub allocation: Option<AllocationConfig>,
@@ -155,6 +160,7 @@ impl ControllerConfig {
             linearization,
             sample_time: 1e-4,
             nominal: Params::PAPER,
+            nominal_drag: None,
             hosm: HosmConfig::PAPER,
             derivative_source: DerivativeSource::Model,
             allocation: None,
@@ -174,6 +180,10 @@ impl ControllerConfig {
         ];
         for (name, &value) in INERTIA.iter().zip(&self.nominal.inertia) {
             positive(name, value)?;
+        }
+        if let Some(drag) = &self.nominal_drag {
+            non_negative("nominal_drag.horizontal", drag.horizontal)?;
+            non_negative("nominal_drag.vertical", drag.vertical)?;
         }
         const GAINS: [&str; 4] = [
             "hosm.gains[0]",
@@ -275,6 +285,14 @@ fn positive(field: &'static str, value: f64) -> Result<(), ConfigError> {
     }
 }
 
+fn non_negative(field: &'static str, value: f64) -> Result<(), ConfigError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(field, value, "a finite value >= 0"))
+    }
+}
+
 fn order(
     field: &'static str,
     value: usize,
@@ -347,6 +365,11 @@ mod tests {
             let mut c = ControllerConfig::paper(lin);
             assert_eq!(c.validate(), Ok(()));
             c.derivative_source = DerivativeSource::Differentiator(DifferentiatorConfig::PAPER);
+            // Zero drag is the paper's model and allowed, as is any finite drag >= 0.
+            c.nominal_drag = Some(RotorDrag {
+                horizontal: 0.0,
+                vertical: 0.7,
+            });
             c.allocation = Some(AllocationConfig {
                 arm_length: 8.84e-2,
                 yaw_moment_coefficient: 0.016,
@@ -483,6 +506,24 @@ mod tests {
             rejected(|c| c.allocation.as_mut().map_or((), |a| a.arm_length = 0.0)),
             ConfigError::InvalidValue {
                 field: "allocation.arm_length",
+                ..
+            }
+        ));
+        let drag = |horizontal, vertical| {
+            Some(RotorDrag {
+                horizontal,
+                vertical,
+            })
+        };
+        let e = rejected(|c| c.nominal_drag = drag(-0.1, 0.2));
+        assert_eq!(
+            e.to_string(),
+            "invalid controller configuration: nominal_drag.horizontal = -0.1, expected a finite value >= 0"
+        );
+        assert!(matches!(
+            rejected(|c| c.nominal_drag = drag(0.1, f64::NAN)),
+            ConfigError::InvalidValue {
+                field: "nominal_drag.vertical",
                 ..
             }
         ));

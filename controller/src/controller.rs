@@ -1,11 +1,16 @@
 //! One controller sample: sliding variables (Eq. 9), HOSM virtual input (Eq. 10–11), linearizing
 //! law (Eq. 7) on the feedback (Fig. 2) or feedforward (Fig. 3) state, dynamic extension,
 //! optional allocation.
+//!
+//! The controller's model is model (1) (the paper's maps) or model (1) with linear rotor drag
+//! (quadflat's `drag_*` maps, [`ControllerConfig::nominal_drag`]): `reset` and `step` dispatch
+//! once per call on it ([`FlatModel`]), so each model has its own straight-line step and the
+//! paper's costs nothing more than before.
 use quadflat::maps;
-use quadflat::maps::layout::{chi, jet, z};
+use quadflat::maps::layout::{chi, drag, jet, params, v, z};
 
 use crate::allocation::allocate;
-use crate::config::{ControllerConfig, DerivativeSource, Linearization, PositionLaw};
+use crate::config::{ControllerConfig, DerivativeSource, Linearization, PositionLaw, RotorDrag};
 use crate::differentiator::{Differentiator, MAX_ORDER};
 use crate::extension::Extension;
 use crate::guards::{finite, ControlError, Guards};
@@ -62,6 +67,102 @@ struct Memory {
     estimators: Option<Estimators>,
 }
 
+/// The maps of the controller's model, and its reference guard.
+trait FlatModel {
+    /// (u1, u̇1) of the reference jet (Eq. 5).
+    fn thrust_and_rate(&self, jet: &[f64; jet::LEN], params: &[f64; params::LEN]) -> (f64, f64);
+    /// The inverse map: z from χ and the dynamic extension (ξ, ξ̇).
+    fn flat_state(
+        &self,
+        chi: &[f64; chi::LEN],
+        xi: f64,
+        xi_dot: f64,
+        params: &[f64; params::LEN],
+    ) -> [f64; z::LEN];
+    /// (ξ̈, u2) of the linearizing law, Eq. (7).
+    fn law(
+        &self,
+        z: &[f64; z::LEN],
+        v: &[f64; v::LEN],
+        params: &[f64; params::LEN],
+    ) -> (f64, [f64; 3]);
+    /// The guard of the reference jet (its thrust and attitude).
+    fn guard_reference(&self, guards: &Guards, jet: &[f64; jet::LEN]) -> Result<(), ControlError>;
+}
+
+/// Model (1): the paper's maps.
+struct Paper;
+
+impl FlatModel for Paper {
+    #[inline(always)]
+    fn thrust_and_rate(&self, jet: &[f64; jet::LEN], params: &[f64; params::LEN]) -> (f64, f64) {
+        let input = maps::flat_to_input(jet, params);
+        (input.u1, input.u1_dot)
+    }
+    #[inline(always)]
+    fn flat_state(
+        &self,
+        chi: &[f64; chi::LEN],
+        xi: f64,
+        xi_dot: f64,
+        params: &[f64; params::LEN],
+    ) -> [f64; z::LEN] {
+        maps::state_to_flat(chi, xi, xi_dot, params).z
+    }
+    #[inline(always)]
+    fn law(
+        &self,
+        z: &[f64; z::LEN],
+        v: &[f64; v::LEN],
+        params: &[f64; params::LEN],
+    ) -> (f64, [f64; 3]) {
+        let law = maps::linearizing_law(z, v, params);
+        (law.xi_ddot, law.u2)
+    }
+    #[inline(always)]
+    fn guard_reference(&self, guards: &Guards, jet: &[f64; jet::LEN]) -> Result<(), ControlError> {
+        guards.reference(jet)
+    }
+}
+
+/// Model (1) with linear rotor drag: the `drag_*` maps with `drag = [d_xy, d_z]`.
+struct WithDrag {
+    drag: RotorDrag,
+    array: [f64; drag::LEN],
+}
+
+impl FlatModel for WithDrag {
+    #[inline(always)]
+    fn thrust_and_rate(&self, jet: &[f64; jet::LEN], params: &[f64; params::LEN]) -> (f64, f64) {
+        let input = maps::drag_flat_to_input(jet, params, &self.array);
+        (input.u1, input.u1_dot)
+    }
+    #[inline(always)]
+    fn flat_state(
+        &self,
+        chi: &[f64; chi::LEN],
+        xi: f64,
+        xi_dot: f64,
+        params: &[f64; params::LEN],
+    ) -> [f64; z::LEN] {
+        maps::drag_state_to_flat(chi, xi, xi_dot, params, &self.array).z
+    }
+    #[inline(always)]
+    fn law(
+        &self,
+        z: &[f64; z::LEN],
+        v: &[f64; v::LEN],
+        params: &[f64; params::LEN],
+    ) -> (f64, [f64; 3]) {
+        let law = maps::drag_linearizing_law(z, v, params, &self.array);
+        (law.xi_ddot, law.u2)
+    }
+    #[inline(always)]
+    fn guard_reference(&self, guards: &Guards, jet: &[f64; jet::LEN]) -> Result<(), ControlError> {
+        guards.reference_with_drag(jet, &self.drag)
+    }
+}
+
 /// The flatness-based HOSM controller (see the crate documentation).
 #[derive(Clone, Debug)]
 pub struct Controller {
@@ -70,6 +171,15 @@ pub struct Controller {
     laws: [SlidingLaw; 4],
     guards: Guards,
     memory: Option<Memory>,
+}
+
+/// The drag model of `drag`, its map input built once per call.
+#[inline(always)]
+fn with_drag(drag: RotorDrag) -> WithDrag {
+    WithDrag {
+        drag,
+        array: drag.to_array(),
+    }
 }
 
 /// Wrap an angle to (−π, π].
@@ -158,21 +268,31 @@ impl Controller {
         chi: &[f64; 12],
         reference: &[f64; 18],
     ) -> Result<(), ControlError> {
+        match self.config.nominal_drag {
+            None => self.reset_with(&Paper, t, chi, reference),
+            Some(drag) => self.reset_with(&with_drag(drag), t, chi, reference),
+        }
+    }
+
+    fn reset_with(
+        &mut self,
+        model: &impl FlatModel,
+        t: f64,
+        chi: &[f64; 12],
+        reference: &[f64; 18],
+    ) -> Result<(), ControlError> {
         finite("t", &[t])?;
         finite("state", chi)?;
         finite("reference", reference)?;
-        self.guards.reference(reference)?;
-        let input = maps::flat_to_input(reference, &self.params);
-        let extension = Extension {
-            xi: input.u1,
-            xi_dot: input.u1_dot,
-        };
+        model.guard_reference(&self.guards, reference)?;
+        let (xi, xi_dot) = model.thrust_and_rate(reference, &self.params);
+        let extension = Extension { xi, xi_dot };
         finite("initial estimate", &[extension.xi, extension.xi_dot])?;
         self.guards.state(chi, extension.xi)?;
         let estimators = match &self.config.derivative_source {
             DerivativeSource::Model => None,
             DerivativeSource::Differentiator(d) => {
-                let flat = maps::state_to_flat(chi, extension.xi, extension.xi_dot, &self.params).z;
+                let flat = model.flat_state(chi, extension.xi, extension.xi_dot, &self.params);
                 finite("initial estimate", &flat)?;
                 let ts = self.config.sample_time;
                 let (_, v_star) = maps::split_jet(reference);
@@ -227,11 +347,27 @@ impl Controller {
         reference: &[f64; 18],
         command: &mut Command,
     ) -> Result<(), ControlError> {
+        match self.config.nominal_drag {
+            None => self.step_with(&Paper, t, chi, reference, command),
+            Some(drag) => self.step_with(&with_drag(drag), t, chi, reference, command),
+        }
+    }
+
+    /// [`Controller::step_into`] for the controller's model `model`.
+    #[inline(always)]
+    fn step_with(
+        &mut self,
+        model: &impl FlatModel,
+        t: f64,
+        chi: &[f64; 12],
+        reference: &[f64; 18],
+        command: &mut Command,
+    ) -> Result<(), ControlError> {
         let memory = self.memory.as_ref().ok_or(ControlError::NotReset)?;
         finite("t", &[t])?;
         finite("state", chi)?;
         finite("reference", reference)?;
-        self.guards.reference(reference)?;
+        model.guard_reference(&self.guards, reference)?;
         let ext = memory.extension;
         self.guards.state(chi, ext.xi)?;
 
@@ -243,7 +379,7 @@ impl Controller {
         d.xi_dot = ext.xi_dot;
         // z_meas, needed by the feedback law and by model-based sliding variables.
         if feedback || memory.estimators.is_none() {
-            d.z = maps::state_to_flat(chi, ext.xi, ext.xi_dot, &self.params).z;
+            d.z = model.flat_state(chi, ext.xi, ext.xi_dot, &self.params);
             finite("flat state", &d.z)?;
         }
         d.sliding = match &memory.estimators {
@@ -265,11 +401,11 @@ impl Controller {
         for i in 0..4 {
             d.v[i] = v_star[i] + self.laws[i].control(&d.sliding[i]);
         }
-        let law = maps::linearizing_law(&d.z, &d.v, &self.params);
-        d.xi_ddot = law.xi_ddot;
-        let (u1, u2) = (ext.xi, law.u2);
+        let (xi_ddot, u2) = model.law(&d.z, &d.v, &self.params);
+        d.xi_ddot = xi_ddot;
+        let u1 = ext.xi;
         // ξ too: advanced by a huge but finite ξ̈, it may have overflowed.
-        finite("command", &[u1, law.xi_ddot, u2[0], u2[1], u2[2]])?;
+        finite("command", &[u1, xi_ddot, u2[0], u2[1], u2[2]])?;
         (
             command.u1,
             command.u2,
@@ -291,7 +427,7 @@ impl Controller {
         // Commit (nothing failed): advance the extension exactly over Ts, feed the differentiators.
         let ts = self.config.sample_time;
         if let Some(memory) = &mut self.memory {
-            memory.extension = ext.advanced(law.xi_ddot, ts);
+            memory.extension = ext.advanced(xi_ddot, ts);
             if let Some(est) = &mut memory.estimators {
                 for (channel, index) in est.channels.iter_mut().zip(POSITION) {
                     channel.update(chi[index]);

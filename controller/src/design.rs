@@ -206,6 +206,7 @@ pub fn design(
         linearization: rule.linearization,
         sample_time: rule.sample_time,
         nominal: vehicle.params,
+        nominal_drag: None,
         hosm: HosmConfig {
             position_law: rule.position_law,
             gains: [gain, gain, gain, yaw_amplitude],

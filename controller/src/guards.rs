@@ -3,7 +3,7 @@
 //! typed [`ControlError`].
 use core::fmt;
 
-use crate::config::{GuardConfig, Params};
+use crate::config::{GuardConfig, Params, RotorDrag};
 use quadflat::maps::layout::{chi, jet};
 
 /// What a domain error is about.
@@ -30,7 +30,8 @@ pub enum ControlError {
     /// [`crate::Controller::step`] before a successful [`crate::Controller::reset`].
     NotReset,
     /// A non-finite input (`"t"`, `"state"`, `"reference"`) or result (`"command"`,
-    /// `"initial estimate"`, `"flat state"`, `"sliding variable"`).
+    /// `"initial estimate"`, `"flat state"`, `"sliding variable"`; with a drag model also
+    /// `"reference thrust"`, undefined at α* = 0 or beyond overflow).
     NonFinite { what: &'static str },
     /// Thrust at or below `guards.min_thrust` \[N\].
     ThrustNotPositive {
@@ -158,10 +159,52 @@ impl Guards {
             jet[jet::Y_D2],
             jet[jet::Z_D2] + self.gravity,
         ];
+        self.reference_thrust_axis(jet, alpha, |norm| Ok(self.mass * norm))
+    }
+
+    /// [`Guards::reference`] for the model with linear rotor drag `drag` (quadflat's `drag_*`
+    /// maps): α* = [ẍ*, ÿ*, z̈* + g] + d_xy q̇* and the thrust m (|α*| + (d_z − d_xy) α*·q̇*/|α*|).
+    #[inline]
+    pub fn reference_with_drag(
+        &self,
+        jet: &[f64; 18],
+        drag: &RotorDrag,
+    ) -> Result<(), ControlError> {
+        let velocity = [jet[jet::X_D1], jet[jet::Y_D1], jet[jet::Z_D1]];
+        let d_xy = drag.horizontal;
+        let alpha = [
+            jet[jet::X_D2] + d_xy * velocity[0],
+            jet[jet::Y_D2] + d_xy * velocity[1],
+            jet[jet::Z_D2] + self.gravity + d_xy * velocity[2],
+        ];
+        let along = alpha[0] * velocity[0] + alpha[1] * velocity[1] + alpha[2] * velocity[2];
+        let extra = drag.vertical - d_xy;
+        self.reference_thrust_axis(jet, alpha, |norm| {
+            // 0/0 at α* = 0 (no thrust direction) or ∞/∞ past overflow: no thrust to report.
+            let thrust = self.mass * (norm + extra * along / norm);
+            if thrust.is_nan() {
+                Err(ControlError::NonFinite {
+                    what: "reference thrust",
+                })
+            } else {
+                Ok(thrust)
+            }
+        })
+    }
+
+    /// The checks of [`Guards::reference`] on the thrust axis α (any model) with the thrust
+    /// `thrust(|α|)` (an error if the model has none there).
+    #[inline(always)]
+    fn reference_thrust_axis(
+        &self,
+        jet: &[f64; 18],
+        alpha: [f64; 3],
+        thrust: impl Fn(f64) -> Result<f64, ControlError>,
+    ) -> Result<(), ControlError> {
         let horizontal = alpha[0] * alpha[0] + alpha[1] * alpha[1];
         let vertical_squared = alpha[2] * alpha[2];
         let norm = libm::sqrt(horizontal + vertical_squared);
-        self.thrust_above(Subject::Reference, self.mass * norm)?;
+        self.thrust_above(Subject::Reference, thrust(norm)?)?;
         if alpha[2] > 0.0 && horizontal < self.tan_max_tilt_squared * vertical_squared {
             return Ok(());
         }
@@ -276,5 +319,42 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// With a drag model the reference's thrust is the drag map's: descending at 5 m/s with
+    /// d_z = 2 1/s at zero acceleration, the drag alone (10 m/s²) exceeds g, so
+    /// u1 = m (g − 2 · 5) < 0: refused, with the drag map's u1, where model (1) (u1 = m g) accepts.
+    /// The same state at rest is accepted by both; α* = 0 has no thrust to report.
+    #[test]
+    fn the_drag_models_reference_thrust_is_the_drag_maps() {
+        use quadflat::maps::drag_flat_to_input;
+        let params = Params::PAPER;
+        let guards = Guards::new(GuardConfig::DEFAULT, &params);
+        let drag = RotorDrag {
+            horizontal: 0.0,
+            vertical: 2.0,
+        };
+        let mut jet = [0.0; 18];
+        jet[jet::Z_D1] = -5.0;
+        assert_eq!(guards.reference(&jet), Ok(()));
+        let u1 = drag_flat_to_input(&jet, &params.to_array(), &drag.to_array()).u1;
+        assert_eq!(
+            guards.reference_with_drag(&jet, &drag),
+            Err(ControlError::ThrustNotPositive {
+                subject: Subject::Reference,
+                thrust: u1,
+                min: GuardConfig::DEFAULT.min_thrust,
+            })
+        );
+        assert!(u1 < 0.0);
+        jet[jet::Z_D1] = 0.0;
+        assert_eq!(guards.reference_with_drag(&jet, &drag), Ok(()));
+        jet[jet::Z_D2] = -params.gravity;
+        assert_eq!(
+            guards.reference_with_drag(&jet, &drag),
+            Err(ControlError::NonFinite {
+                what: "reference thrust"
+            })
+        );
     }
 }

@@ -15,7 +15,7 @@
 //! reproduced by `QUAD_STEP_PROPERTY_SEED=<seed>` alone.
 use quad_controller::{
     AllocationConfig, Command, ControlError, Controller, ControllerConfig, DerivativeSource,
-    DifferentiatorConfig, Linearization, PositionLaw,
+    DifferentiatorConfig, Linearization, PositionLaw, RotorDrag,
 };
 use quadflat::maps::{self, layout::chi};
 use quadflat::testing::XorShift;
@@ -129,6 +129,13 @@ impl Draw {
             });
         }
         config.sample_time = [1e-4, 1e-3, 1e-2][self.below(3) as usize];
+        if self.below(2) == 0 {
+            // The drag maps' path (model with linear rotor drag), RotorPy-sized coefficients.
+            config.nominal_drag = Some(RotorDrag {
+                horizontal: 0.45,
+                vertical: 0.1,
+            });
+        }
         config
     }
 }
@@ -240,7 +247,8 @@ fn check_error(seed: u64, call: &str, error: &ControlError) {
                 "command",
                 "initial estimate",
                 "flat state",
-                "sliding variable"
+                "sliding variable",
+                "reference thrust"
             ]
             .contains(&what),
             "seed {seed}: {call}: {what}"

@@ -16,7 +16,8 @@ use crate::plant::PlantTerms;
 use crate::reference::{Helix, Hover, Reference, SmoothHelix, StepHelix};
 use quad_controller::{
     design, AllocationConfig, ConfigError, ControllerConfig, DerivativeSource, DesignError,
-    DesignRule, DifferentiatorConfig, Linearization, Params, PositionLaw, VehicleAuthority,
+    DesignRule, DifferentiatorConfig, Linearization, Params, PositionLaw, RotorDrag,
+    VehicleAuthority,
 };
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -211,14 +212,22 @@ impl Scenario {
         Ok(())
     }
 
-    /// [`Condition::Nominal`] when the plant equals the controller's model and there is no
-    /// disturbance or noise, [`Condition::Perturbed`] otherwise.
+    /// [`Condition::Nominal`] when the plant equals the controller's model (parameters, rotor
+    /// drag, no motor lag) and there is no disturbance or noise, [`Condition::Perturbed`]
+    /// otherwise.
     pub fn condition(&self) -> Condition {
         let disturbed = self
             .disturbance
             .is_some_and(|d| d.force_amplitude != 0.0 || d.moment_amplitude != 0.0);
+        // The controller's model is exact when its drag (none: zero) is the plant's and the
+        // plant has no lag.
+        let model_drag = self
+            .controller
+            .nominal_drag
+            .map_or([0.0; 3], |d| d.diagonal());
         if self.plant != self.controller.nominal
-            || self.plant_terms != PlantTerms::NONE
+            || self.plant_terms.rotor_drag != model_drag
+            || self.plant_terms.motor_time_constant != 0.0
             || disturbed
             || self.noise.is_some()
         {
@@ -464,6 +473,9 @@ struct ControllerSection {
     derivative_source: Option<DerivativeSourceName>,
     differentiator_lipschitz: Option<[f64; 4]>,
     design: Option<DesignName>,
+    /// The controller's model's linear rotor drag [d_xy, d_z] [1/s]
+    /// ([`ControllerConfig::nominal_drag`]); absent: model (1).
+    rotor_drag: Option<[f64; 2]>,
 }
 
 /// The authority inputs of the design rule ([`VehicleAuthority`]; m, g, I from `[nominal]`).
@@ -1132,8 +1144,16 @@ fn resolve_controller(
     nominal: Params,
     allocation: Option<AllocationConfig>,
 ) -> Result<ControllerConfig, ScenarioError> {
+    let nominal_drag = c
+        .rotor_drag
+        .map(|d| non_negative_array("controller.rotor_drag", d))
+        .transpose()?
+        .map(|[horizontal, vertical]| RotorDrag {
+            horizontal,
+            vertical,
+        });
     let mut config = match (c.design, vehicle) {
-        (None, None) => return resolve_explicit(c, nominal, allocation),
+        (None, None) => return resolve_explicit(c, nominal, nominal_drag, allocation),
         (None, Some(_)) => {
             return Err(invalid(
                 "vehicle",
@@ -1186,6 +1206,7 @@ fn resolve_controller(
             design(&authority, &rule)?
         }
     };
+    config.nominal_drag = nominal_drag;
     config.allocation = allocation;
     config.validate()?;
     Ok(config)
@@ -1195,11 +1216,13 @@ fn resolve_controller(
 fn resolve_explicit(
     c: ControllerSection,
     nominal: Params,
+    nominal_drag: Option<RotorDrag>,
     allocation: Option<AllocationConfig>,
 ) -> Result<ControllerConfig, ScenarioError> {
     let mut config = ControllerConfig::paper(c.linearization.unwrap_or(Linearization::Feedback));
     config.sample_time = positive("controller.sample_time", c.sample_time.unwrap_or(1e-4))?;
     config.nominal = nominal;
+    config.nominal_drag = nominal_drag;
     config.allocation = allocation;
     if let Some(law) = c.position_law {
         config.hosm.position_law = law;

@@ -1,6 +1,9 @@
 //! Short closed-loop runs: tracking on a hover, divergence reported with its cause (the
 //! campaign's determinism is tested in `campaign.rs`).
 
+use quad_controller::Controller;
+use quadflat::maps::layout::{chi, jet};
+use quadsim::plant::{Plant, PlantTerms};
 use quadsim::run::{simulate, DivergenceCause};
 use quadsim::scenario;
 
@@ -10,6 +13,12 @@ use quadsim::scenario;
 /// the error is metres; with Levant's differentiator on the measured positions the same gains
 /// track to micrometres (measured: 1.39 m vs 1.3e-5 m RMS in x; 1e-9 m without drag and lag).
 fn drag_and_lag_scenario(derivatives: &str) -> scenario::Scenario {
+    drag_scenario(derivatives, 0.005)
+}
+
+/// [`drag_and_lag_scenario`] with the motor time constant `lag` [s] (0: drag only) and the
+/// `[controller]` lines `derivatives`.
+fn drag_scenario(derivatives: &str, lag: f64) -> scenario::Scenario {
     scenario::parse(
         &format!(
             r#"
@@ -28,7 +37,7 @@ fn drag_and_lag_scenario(derivatives: &str) -> scenario::Scenario {
             radius = 5.0
             [plant]
             rotor_drag = [0.45, 0.45, 0.0]
-            motor_time_constant = 0.005
+            motor_time_constant = {lag}
             [metrics]
             skip = 10.0
             "#
@@ -54,6 +63,98 @@ fn with_rotor_drag_and_motor_lag_the_differentiator_converges_where_the_model_do
     if let Some(p) = plain.metrics {
         assert!(p.max_abs.x > 0.2 && p.max_abs.y > 0.2, "{:?}", p.max_abs);
     }
+}
+
+/// The controller's model given the plant's drag (`[controller] rotor_drag = [0.45, 0.0]`, the
+/// plant's dx = dy = 0.45 1/s, dz = 0): the model-based sliding variables are exact again but
+/// for the 5 ms motor lag, and the plain design's 1.3 m become 9e-7 m (measured max |error| in
+/// x over the last 5 s; 2e-7 m RMS). Bound 1e-5 m: the lag's residual with a 10× margin, while
+/// the drag left out (1.3 m) or half of it would exceed it by orders of magnitude.
+#[test]
+fn with_the_plants_drag_in_the_model_the_model_based_design_converges_despite_the_lag() {
+    let modelled = simulate(&drag_and_lag_scenario("rotor_drag = [0.45, 0.0]")).unwrap();
+    assert!(modelled.divergence.is_none(), "{:?}", modelled.divergence);
+    let m = modelled.metrics.expect("completed");
+    for (axis, e) in [("x", m.max_abs.x), ("y", m.max_abs.y), ("z", m.max_abs.z)] {
+        assert!(e < 1e-5, "drag model, {axis}: max error {e} m");
+    }
+}
+
+/// Drag only (no lag): with the plant's drag in the model the loop is exact, and the error is
+/// the sampling floor of the nominal loop (measured max 5.7e-9 m in x, as model (1) without
+/// drag at the same Ts and gains). The same controller on a plant whose drag has the opposite
+/// sign — what a sign error in the drag term of the maps would fly — misses by more than 0.1 m
+/// (measured: it does not even complete; the helix's 5 m/s with the drag pushing instead of
+/// damping take the loop out of the maps' domain).
+#[test]
+fn on_a_drag_only_plant_the_drag_model_tracks_at_the_sampling_floor_and_a_flipped_sign_fails() {
+    let scenario = drag_scenario("rotor_drag = [0.45, 0.0]", 0.0);
+    let exact = simulate(&scenario).unwrap();
+    assert!(exact.divergence.is_none(), "{:?}", exact.divergence);
+    let m = exact.metrics.expect("completed");
+    for (axis, e) in [("x", m.max_abs.x), ("y", m.max_abs.y), ("z", m.max_abs.z)] {
+        assert!(
+            e < 1e-7,
+            "drag model on its own plant, {axis}: max error {e} m"
+        );
+    }
+    let flipped = PlantTerms {
+        rotor_drag: scenario.plant_terms().rotor_drag.map(|d| -d),
+        ..*scenario.plant_terms()
+    };
+    let worst = |terms: PlantTerms| max_position_error_after(&scenario, terms, 10.0);
+    let same_sign = worst(*scenario.plant_terms());
+    let opposite_sign = worst(flipped);
+    println!("drag model: same sign {same_sign:e} m, opposite sign {opposite_sign:e} m");
+    // The loop below is `simulate`'s (same plant step, same controller calls).
+    assert!(same_sign < 1e-7, "{same_sign}");
+    assert!(
+        opposite_sign > 1e-1,
+        "flipped drag sign: only {opposite_sign} m"
+    );
+}
+
+/// The controller of `scenario` flying the scenario's plant with the terms `terms` (which may
+/// be ones a scenario file refuses, e.g. a negative drag) from its initial state; the largest
+/// |position error| on any axis from `skip` seconds on (infinite if the controller refuses).
+fn max_position_error_after(scenario: &scenario::Scenario, terms: PlantTerms, skip: f64) -> f64 {
+    let ts = scenario.controller().sample_time;
+    let plant = Plant {
+        params: *scenario.plant(),
+        disturbance: None,
+        terms,
+    };
+    let mut controller = Controller::new(*scenario.controller()).unwrap();
+    let mut chi = quadsim::run::initial_state(scenario);
+    controller
+        .reset(0.0, &chi, &scenario.reference().jet(0.0))
+        .unwrap();
+    let steps = (scenario.end_time() / ts).round() as u64;
+    let mut worst = 0.0f64;
+    for k in 0..steps {
+        let t = k as f64 * ts;
+        let jet = scenario.reference().jet(t);
+        if t >= skip {
+            for (state, reference) in [(chi::X, jet::X), (chi::Y, jet::Y), (chi::Z, jet::Z)] {
+                worst = worst.max((chi[state] - jet[reference]).abs());
+            }
+        }
+        let Ok(command) = controller.step(t, &chi, &jet) else {
+            return f64::INFINITY;
+        };
+        plant.advance(
+            t,
+            &mut chi,
+            command.u1,
+            &command.u2,
+            ts,
+            scenario.substeps(),
+        );
+        if !chi.iter().all(|x| x.is_finite()) {
+            return f64::INFINITY;
+        }
+    }
+    worst
 }
 
 #[test]
