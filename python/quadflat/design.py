@@ -37,6 +37,15 @@ crate docs of ``hosm``; ``U ∈ [-1, 1]``):
    s = ṡ = s̈ = s⃛ = 0, so the motor lag does not turn it into the A τ_m^4 chattering of the
    sign-based nested law (``position_law = "nested"``, Eq. 11: about 1 cm on the Crazyflie in
    the study, against 1 mm with this law); the SOSM of Eq. (11) on ψ.
+
+Option ``model = "rotor_drag"`` (default ``"rigid_body"``, model (1)) gives the controller's model
+RotorPy's rotor drag, linearized at hover: RotorPy applies ``H_i = -ω_i K v_i`` at each rotor
+(``K = diag(k_d, k_d, k_z)``, ``v_i`` the rotor hub's body-frame airspeed; ``Multirotor.compute_body_wrench``),
+so with every rotor at the hover speed ``ω_h = sqrt(m g / (4 k_eta))`` and the hubs' ``ω × r``
+terms summing to zero, the drag per unit mass is ``-diag(d_xy, d_xy, d_z) Rᵀ v`` with
+``d_xy = 4 k_d ω_h / m`` and ``d_z = 4 k_z ω_h / m`` — the model of the ``drag_*`` flat maps
+(``[controller] rotor_drag``). RotorPy's parasitic drag (``c_D``, quadratic) and translational
+lift (``k_h``) stay unmodelled.
 """
 
 from __future__ import annotations
@@ -64,7 +73,11 @@ DEFAULTS: dict[str, Any] = {
     "yaw_lag_accuracy": 1e-2,
     "normalized_gain": 50.0,
     "snap_bound": 20.0,
+    "model": "rigid_body",
 }
+
+#: The controller's model (option ``model``): model (1), or model (1) with RotorPy's rotor drag.
+MODELS = ("rigid_body", "rotor_drag")
 
 _NUMERIC = (
     "sample_time",
@@ -111,6 +124,15 @@ def authority(quad_params: Mapping[str, Any], gravity: float = GRAVITY) -> Autho
     return Authority(torque=(tx, ty, tz), angular_acceleration=(ax, ay, az), snap=snap)
 
 
+def rotor_drag(quad_params: Mapping[str, Any], gravity: float = GRAVITY) -> tuple[float, float]:
+    """``(d_xy, d_z)`` [1/s]: RotorPy's rotor drag per unit mass at the hover rotor speed
+    ``ω_h = sqrt(m g / (4 k_eta))`` (module doc), ``4 k_d ω_h / m`` and ``4 k_z ω_h / m``."""
+    mass, k_eta = float(quad_params["mass"]), float(quad_params["k_eta"])
+    hover_speed = float(np.sqrt(mass * gravity / (4 * k_eta)))
+    k_d, k_z = (float(quad_params.get(k, 0.0)) for k in ("k_d", "k_z"))
+    return (4 * k_d * hover_speed / mass, 4 * k_z * hover_speed / mass)
+
+
 def design_config(quad_params: Mapping[str, Any], **options: Any) -> dict[str, Any]:
     """The ``[controller]`` table of the rule (module doc) for a RotorPy vehicle.
 
@@ -118,15 +140,19 @@ def design_config(quad_params: Mapping[str, Any], **options: Any) -> dict[str, A
     ("feedback"/"feedforward"); ``derivative_source`` ("differentiator"/"model");
     ``position_law`` ("quasi_continuous"/"nested"); ``authority_fraction`` (0, 1];
     ``yaw_authority_fraction`` (0, 1]; ``lag_accuracy`` [m], ``yaw_lag_accuracy`` [rad];
-    ``normalized_gain`` γ (> 0); ``snap_bound`` [m/s^4], a bound of the reference's |x*⁗|.
+    ``normalized_gain`` γ (> 0); ``snap_bound`` [m/s^4], a bound of the reference's |x*⁗|;
+    ``model`` ("rigid_body"/"rotor_drag": the controller's model with :func:`rotor_drag`, key
+    ``rotor_drag`` of the table).
     Unknown options and values outside these sets raise ValueError naming them.
     """
     unknown = sorted(set(options) - set(DEFAULTS))
     if unknown:
         raise ValueError(f"unknown option(s) {unknown}; expected some of {sorted(DEFAULTS)}")
     o = {**DEFAULTS, **options}
+    if o["model"] not in MODELS:
+        raise ValueError(f"model = {o['model']!r}; expected one of {list(MODELS)}")
     a = authority(quad_params)
-    return _native.design_config(
+    config = _native.design_config(
         mass=float(quad_params["mass"]),
         gravity=GRAVITY,
         inertia=_inertia(quad_params),
@@ -137,3 +163,6 @@ def design_config(quad_params: Mapping[str, Any], **options: Any) -> dict[str, A
         position_law=str(o["position_law"]),
         **{k: float(o[k]) for k in _NUMERIC},
     )
+    if o["model"] == "rotor_drag":
+        config["rotor_drag"] = list(rotor_drag(quad_params))
+    return config

@@ -139,3 +139,48 @@ def test_rust_rule_equals_the_pre_port_python_rule(quad_params):
 def test_bad_rule_inputs_raise(options, message):
     with pytest.raises(ValueError, match=message):
         design_config(hummingbird, **options)
+
+
+@pytest.mark.parametrize("quad_params", [hummingbird, crazyflie], ids=["hummingbird", "crazyflie"])
+def test_rotor_drag_is_rotorpys_rotor_drag_at_hover(quad_params):
+    """d_xy, d_z against RotorPy's own wrench: with every rotor at the hover speed and the body
+    moving (no rotation) at v, RotorPy's aero wrench minus its drag-free one is the summed rotor
+    drag H plus the parasitic drag D = -|v| c_D v (known, subtracted) and the translational lift
+    along z (k_h, zero for both vehicles), so the per-mass drag is -diag(d_xy, d_xy, d_z) v."""
+    from rotorpy.vehicles.multirotor import Multirotor
+
+    from quadflat.design import rotor_drag
+    from quadflat.studies.rotorpy import initial_state, trajectory
+
+    assert quad_params.get("k_h", 0.0) == 0.0
+    mass = quad_params["mass"]
+    hover_speed = np.sqrt(mass * 9.81 / (4 * quad_params["k_eta"]))
+    start = initial_state(quad_params, trajectory("circle").update(0.0))
+    aero = Multirotor(quad_params, start, aero=True)
+    plain = Multirotor(quad_params, start, aero=False)
+    v = np.array([1.5, -0.7, 0.4])
+    speeds = np.full(4, hover_speed)
+    force = aero.compute_body_wrench(np.zeros(3), speeds, v)[0] - plain.compute_body_wrench(np.zeros(3), speeds, v)[0]
+    c_d = np.array([quad_params.get(k, 0.0) for k in ("c_Dx", "c_Dy", "c_Dz")])
+    rotor_force = force + np.linalg.norm(v) * c_d * v
+    d_xy, d_z = rotor_drag(quad_params)
+    np.testing.assert_allclose(rotor_force / mass, -np.array([d_xy, d_xy, d_z]) * v, rtol=1e-12, atol=0)
+    config = design_config(quad_params, model="rotor_drag")
+    assert config["rotor_drag"] == [d_xy, d_z]
+    assert "rotor_drag" not in design_config(quad_params)
+    with pytest.raises(ValueError, match="model"):
+        design_config(quad_params, model="quadratic")
+
+
+def test_rotor_drag_model_flies():
+    """HosmController(quad_params, model="rotor_drag") on the Hummingbird with aero, 2 m circle,
+    1 kHz, 2 s from the drag-free flat state: it flies (no divergence, no refused sample) and
+    stays within 0.2 m (measured: see docs/ROTORPY_DESIGN.md; the start is off the drag
+    equilibrium, so both this and the default controller have a transient of centimetres)."""
+    from quadflat.studies.rotorpy import fly, trajectory, wind
+
+    controller = HosmController(hummingbird, model="rotor_drag")
+    flight = fly(hummingbird, controller, trajectory("circle"), wind("none"), 2.0)
+    assert flight.diverged_at is None, flight.cause
+    worst = float(np.linalg.norm(flight.position - flight.reference, axis=1).max())
+    assert worst < 0.2, worst
