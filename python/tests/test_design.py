@@ -152,7 +152,6 @@ def test_rotor_drag_is_rotorpys_rotor_drag_at_hover(quad_params):
     from quadflat.design import rotor_drag
     from quadflat.studies.rotorpy import initial_state, trajectory
 
-    assert quad_params.get("k_h", 0.0) == 0.0
     mass = quad_params["mass"]
     hover_speed = np.sqrt(mass * 9.81 / (4 * quad_params["k_eta"]))
     start = initial_state(quad_params, trajectory("circle").update(0.0))
@@ -162,7 +161,8 @@ def test_rotor_drag_is_rotorpys_rotor_drag_at_hover(quad_params):
     speeds = np.full(4, hover_speed)
     force = aero.compute_body_wrench(np.zeros(3), speeds, v)[0] - plain.compute_body_wrench(np.zeros(3), speeds, v)[0]
     c_d = np.array([quad_params.get(k, 0.0) for k in ("c_Dx", "c_Dy", "c_Dz")])
-    rotor_force = force + np.linalg.norm(v) * c_d * v
+    lift = np.array([0.0, 0.0, 4 * quad_params.get("k_h", 0.0) * (v[0] ** 2 + v[1] ** 2)])
+    rotor_force = force + np.linalg.norm(v) * c_d * v - lift
     d_xy, d_z = rotor_drag(quad_params)
     np.testing.assert_allclose(rotor_force / mass, -np.array([d_xy, d_xy, d_z]) * v, rtol=1e-12, atol=0)
     config = design_config(quad_params, model="rotor_drag")

@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from ..design import design_config
+from ..design import design_config, rotor_drag
 from ..rotorpy import HosmController
 from .rotorpy import (
     fly,
@@ -194,6 +194,17 @@ def remedy_runs() -> list[Run]:
             ),
             Run(label="rule + differentiator, nested", options=options(position_law="nested"), **c),
             Run(label="rule + differentiator + quasi-continuous (the default)", options=options(), **c),
+            Run(
+                label="+ rotor-drag model (drag_* maps)",
+                options=options(config=dict(PLAIN["config"], rotor_drag=list(rotor_drag(vehicles()[v])))),
+                **c,
+            ),
+            Run(
+                label="rule, model derivatives + rotor-drag model",
+                options=options(derivative_source="model", model="rotor_drag"),
+                **c,
+            ),
+            Run(label="the default + rotor-drag model", options=options(model="rotor_drag"), **c),
         ]
     return runs
 
@@ -207,6 +218,7 @@ def goal_runs(t_final: float, settle: float) -> list[Run]:
                 runs.append(Run(label="SE3", options=None, **base))
                 runs.append(Run(label="default (rule + quasi-continuous)", options=options(), **base))
                 runs.append(Run(label="rule + nested", options=options(position_law="nested"), **base))
+                runs.append(Run(label="default + rotor-drag model", options=options(model="rotor_drag"), **base))
     # 500 Hz (RotorPy's step and the controller's sample time 2 ms), circle, no wind.
     for v in vehicles():
         base = dict(
