@@ -1,5 +1,6 @@
-//! Writes the docstrings of the four maps from the IR (`generated/flat_maps.ir.json`, the
-//! committed review copy of what `quadflat` compiles; CI keeps the two equal), so that
+//! Writes the docstrings of the maps from the IR (`generated/flat_maps.ir.json`, the committed
+//! review copy of what `quadflat` compiles; CI keeps the two equal; one file per map of the IR,
+//! of which `src/maps.rs` includes the four paper maps it exposes), so that
 //! `help(quadflat.flat_to_state)` reads like the generated Rust doc header: one text file per map
 //! in `$OUT_DIR/docs/`, included by `src/maps.rs`.
 

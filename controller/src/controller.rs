@@ -4,8 +4,8 @@
 //!
 //! The controller's model is model (1) (the paper's maps) or model (1) with linear rotor drag
 //! (quadflat's `drag_*` maps, [`ControllerConfig::nominal_drag`]): `reset` and `step` dispatch
-//! once per call on it ([`FlatModel`]), so each model has its own straight-line step and the
-//! paper's costs nothing more than before.
+//! once per call on it (the private trait `FlatModel`), so each model has its own straight-line
+//! step and the paper's costs one branch more than before.
 use quadflat::maps;
 use quadflat::maps::layout::{chi, drag, jet, params, v, z};
 

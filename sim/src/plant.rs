@@ -14,7 +14,7 @@ pub struct PlantTerms {
     /// Linear rotor drag `D = diag(dx, dy, dz)` [1/s] (Faessler, Franchi, Scaramuzza, RA-L 2018):
     /// the acceleration gains `−R D Rᵀ v` ([`quadflat::model::rotor_drag_acceleration`]), i.e. a
     /// drag force `−m R D Rᵀ v` opposing the body-frame velocity axis by axis. dx ≠ dy is
-    /// allowed here; the controller's drag model (`quad_controller::ControllerConfig::rotor_drag`)
+    /// allowed here; the controller's drag model (`quad_controller::ControllerConfig::nominal_drag`)
     /// has dx = dy. RotorPy's rotor drag `H = −ω k_d v` per rotor gives
     /// `dx = dy ≈ 4 ω_hover k_d / m`.
     pub rotor_drag: [f64; 3],
