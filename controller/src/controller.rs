@@ -5,7 +5,8 @@
 //! The controller's model is model (1) (the paper's maps) or model (1) with linear rotor drag
 //! (quadflat's `drag_*` maps, [`ControllerConfig::nominal_drag`]): `reset` and `step` dispatch
 //! once per call on it (the private trait `FlatModel`), so each model has its own straight-line
-//! step and the paper's costs one branch more than before.
+//! step and the paper's costs one test more than before (callgrind, `fb_nominal`: 1,797
+//! instructions per `step_into` against 1,795; BENCHMARKS.md).
 use quadflat::maps;
 use quadflat::maps::layout::{chi, drag, jet, params, v, z};
 
@@ -79,13 +80,13 @@ trait FlatModel {
         xi_dot: f64,
         params: &[f64; params::LEN],
     ) -> [f64; z::LEN];
-    /// (ξ̈, u2) of the linearizing law, Eq. (7).
+    /// (ξ̈, u2) of the linearizing law, Eq. (7), as the paper map's output struct.
     fn law(
         &self,
         z: &[f64; z::LEN],
         v: &[f64; v::LEN],
         params: &[f64; params::LEN],
-    ) -> (f64, [f64; 3]);
+    ) -> maps::LinearizingLaw;
     /// The guard of the reference jet (its thrust and attitude).
     fn guard_reference(&self, guards: &Guards, jet: &[f64; jet::LEN]) -> Result<(), ControlError>;
 }
@@ -115,9 +116,8 @@ impl FlatModel for Paper {
         z: &[f64; z::LEN],
         v: &[f64; v::LEN],
         params: &[f64; params::LEN],
-    ) -> (f64, [f64; 3]) {
-        let law = maps::linearizing_law(z, v, params);
-        (law.xi_ddot, law.u2)
+    ) -> maps::LinearizingLaw {
+        maps::linearizing_law(z, v, params)
     }
     #[inline(always)]
     fn guard_reference(&self, guards: &Guards, jet: &[f64; jet::LEN]) -> Result<(), ControlError> {
@@ -153,9 +153,12 @@ impl FlatModel for WithDrag {
         z: &[f64; z::LEN],
         v: &[f64; v::LEN],
         params: &[f64; params::LEN],
-    ) -> (f64, [f64; 3]) {
+    ) -> maps::LinearizingLaw {
         let law = maps::drag_linearizing_law(z, v, params, &self.array);
-        (law.xi_ddot, law.u2)
+        maps::LinearizingLaw {
+            xi_ddot: law.xi_ddot,
+            u2: law.u2,
+        }
     }
     #[inline(always)]
     fn guard_reference(&self, guards: &Guards, jet: &[f64; jet::LEN]) -> Result<(), ControlError> {
@@ -347,10 +350,25 @@ impl Controller {
         reference: &[f64; 18],
         command: &mut Command,
     ) -> Result<(), ControlError> {
+        // The drag model's step is a function of its own, so that this one compiles to the
+        // paper's step plus one test (measured: the same instructions per sample as before).
         match self.config.nominal_drag {
             None => self.step_with(&Paper, t, chi, reference, command),
-            Some(drag) => self.step_with(&with_drag(drag), t, chi, reference, command),
+            Some(drag) => self.step_with_drag(drag, t, chi, reference, command),
         }
+    }
+
+    /// [`Controller::step_into`] for the model with linear rotor drag `drag`.
+    #[inline(never)]
+    fn step_with_drag(
+        &mut self,
+        drag: RotorDrag,
+        t: f64,
+        chi: &[f64; 12],
+        reference: &[f64; 18],
+        command: &mut Command,
+    ) -> Result<(), ControlError> {
+        self.step_with(&with_drag(drag), t, chi, reference, command)
     }
 
     /// [`Controller::step_into`] for the controller's model `model`.
@@ -401,11 +419,11 @@ impl Controller {
         for i in 0..4 {
             d.v[i] = v_star[i] + self.laws[i].control(&d.sliding[i]);
         }
-        let (xi_ddot, u2) = model.law(&d.z, &d.v, &self.params);
-        d.xi_ddot = xi_ddot;
-        let u1 = ext.xi;
+        let law = model.law(&d.z, &d.v, &self.params);
+        d.xi_ddot = law.xi_ddot;
+        let (u1, u2) = (ext.xi, law.u2);
         // ξ too: advanced by a huge but finite ξ̈, it may have overflowed.
-        finite("command", &[u1, xi_ddot, u2[0], u2[1], u2[2]])?;
+        finite("command", &[u1, law.xi_ddot, u2[0], u2[1], u2[2]])?;
         (
             command.u1,
             command.u2,
@@ -427,7 +445,7 @@ impl Controller {
         // Commit (nothing failed): advance the extension exactly over Ts, feed the differentiators.
         let ts = self.config.sample_time;
         if let Some(memory) = &mut self.memory {
-            memory.extension = ext.advanced(xi_ddot, ts);
+            memory.extension = ext.advanced(law.xi_ddot, ts);
             if let Some(est) = &mut memory.estimators {
                 for (channel, index) in est.channels.iter_mut().zip(POSITION) {
                     channel.update(chi[index]);

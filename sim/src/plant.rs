@@ -81,8 +81,8 @@ impl Plant {
             // −R D Rᵀ v on the velocity's derivative (x + (−s) is x − s, bit for bit).
             let velocity = [chi[chi::X_D1], chi[chi::Y_D1], chi[chi::Z_D1]];
             let drag = rotor_drag_acceleration(attitude, &velocity, &self.terms.rotor_drag);
-            for (axis, a) in [chi::X_D1, chi::Y_D1, chi::Z_D1].into_iter().zip(drag) {
-                derivative[axis] += a;
+            for (i, a) in drag.iter().enumerate() {
+                derivative[chi::X_D1 + i] += a;
             }
         }
         derivative
