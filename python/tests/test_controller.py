@@ -115,8 +115,14 @@ def test_configuration_errors_are_the_scenario_files():
             "invalid `controller.gains[3]` = -4: expected a finite number > 0",
         ),
         ({"gains": [1.0, 2.0, 3.0]}, "[controller]: invalid length 3, expected an array of length 4"),
-        ({"rotor_drag": [0.4, -0.1]}, "invalid `controller.rotor_drag` = [0.4, -0.1]: expected finite numbers >= 0"),
-        ({"rotor_drag": 0.4}, "[controller]: invalid type: floating point `0.4`, expected an array of length 2"),
+        (
+            {"rotor_drag": [0.4, -0.1]},
+            "invalid `controller.rotor_drag` = [0.4, -0.1]: expected finite numbers >= 0",
+        ),
+        (
+            {"rotor_drag": 0.4},
+            "[controller]: invalid type: floating point `0.4`, expected an array of length 2",
+        ),
         ({"linearization": "fb"}, "unknown variant `fb`, expected `feedback` or `feedforward`"),
         ({"sample_time": "fast"}, 'invalid type: string "fast", expected f64'),
         ({"differentiator_lipschitz": [1.0] * 4}, 'no value unless derivative_source = "differentiator"'),

@@ -145,8 +145,8 @@ def test_bad_rule_inputs_raise(options, message):
 def test_rotor_drag_is_rotorpys_rotor_drag_at_hover(quad_params):
     """d_xy, d_z against RotorPy's own wrench: with every rotor at the hover speed and the body
     moving (no rotation) at v, RotorPy's aero wrench minus its drag-free one is the summed rotor
-    drag H plus the parasitic drag D = -|v| c_D v (known, subtracted) and the translational lift
-    along z (k_h, zero for both vehicles), so the per-mass drag is -diag(d_xy, d_xy, d_z) v."""
+    drag H plus the parasitic drag D = -|v| c_D v and the translational lift 4 k_h (v_x^2 + v_y^2)
+    along z (both known, subtracted), so the per-mass rotor drag is -diag(d_xy, d_xy, d_z) v."""
     from rotorpy.vehicles.multirotor import Multirotor
 
     from quadflat.design import rotor_drag
@@ -159,7 +159,10 @@ def test_rotor_drag_is_rotorpys_rotor_drag_at_hover(quad_params):
     plain = Multirotor(quad_params, start, aero=False)
     v = np.array([1.5, -0.7, 0.4])
     speeds = np.full(4, hover_speed)
-    force = aero.compute_body_wrench(np.zeros(3), speeds, v)[0] - plain.compute_body_wrench(np.zeros(3), speeds, v)[0]
+    force = (
+        aero.compute_body_wrench(np.zeros(3), speeds, v)[0]
+        - plain.compute_body_wrench(np.zeros(3), speeds, v)[0]
+    )
     c_d = np.array([quad_params.get(k, 0.0) for k in ("c_Dx", "c_Dy", "c_Dz")])
     lift = np.array([0.0, 0.0, 4 * quad_params.get("k_h", 0.0) * (v[0] ** 2 + v[1] ** 2)])
     rotor_force = force + np.linalg.norm(v) * c_d * v - lift

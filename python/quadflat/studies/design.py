@@ -218,7 +218,9 @@ def goal_runs(t_final: float, settle: float) -> list[Run]:
                 runs.append(Run(label="SE3", options=None, **base))
                 runs.append(Run(label="default (rule + quasi-continuous)", options=options(), **base))
                 runs.append(Run(label="rule + nested", options=options(position_law="nested"), **base))
-                runs.append(Run(label="default + rotor-drag model", options=options(model="rotor_drag"), **base))
+                runs.append(
+                    Run(label="default + rotor-drag model", options=options(model="rotor_drag"), **base)
+                )
     # 500 Hz (RotorPy's step and the controller's sample time 2 ms), circle, no wind.
     for v in vehicles():
         base = dict(
