@@ -44,8 +44,8 @@ RotorPy's rotor drag, linearized at hover: RotorPy applies ``H_i = -ω_i K v_i``
 ``Multirotor.compute_body_wrench``), so with every rotor at the hover speed
 ``ω_h = sqrt(m g / (4 k_eta))`` and the hubs' ``ω × r_i`` terms summing to zero (Σ r_i = 0), the
 drag per unit mass is ``-diag(d_xy, d_xy, d_z) Rᵀ v`` with ``d_xy = 4 k_d ω_h / m`` and
-``d_z = 4 k_z ω_h / m`` — the model of the ``drag_*`` flat maps (``[controller] rotor_drag``). RotorPy's parasitic drag (``c_D``, quadratic) and translational
-lift (``k_h``) stay unmodelled.
+``d_z = 4 k_z ω_h / m`` — the model of the ``drag_*`` flat maps (``[controller] rotor_drag``).
+RotorPy's parasitic drag (``c_D``, quadratic) and translational lift (``k_h``) stay unmodelled.
 """
 
 from __future__ import annotations
