@@ -15,7 +15,8 @@
 //! duplicate key, an unknown function, a missing, extra, mistyped or wrong-length input, a
 //! non-finite input, an input outside the maps' documented domain (`quadflat::maps`: m, g,
 //! Ixx, Iyy, Izz > 0; thrust ξ > 0 and |φ|, |θ| < 90° for `state_to_flat`; a reference
-//! acceleration with z̈ + g > 0 for the maps of the jet and of z), or a non-finite output. Text
+//! acceleration with z̈ + g > 0 for the maps of the jet and of z; for the `drag_*` maps d_xy,
+//! d_z ≥ 0, z̈ + g + d_xy ż > 0 and a positive drag-model thrust), or a non-finite output. Text
 //! from the request quoted in an error is cut to [`MAX_ECHO`] characters.
 //!
 //! Exit status 0 at the end of input, 1 if stdin cannot be read or stdout cannot be written
@@ -263,24 +264,63 @@ fn check_domain(map: Map, inputs: &[f64]) -> Result<(), String> {
         }
     }
     let gravity = params[layout::params::G];
-    // Thrust direction α = [ẍ, ÿ, z̈ + g]: |φ| < 90° exactly when its vertical part is positive
-    // (Eq. 4: φ = atan2(h1, z̈ + g), and |θ| < 90° follows).
-    let vertical = |acceleration: f64, what: &str| {
-        if acceleration + gravity > 0.0 {
-            Ok(())
-        } else {
+    // The drag maps' coefficients (none: the paper's maps, d = 0).
+    let with_drag = input(map, inputs, "drag").is_some();
+    let drag = match input(map, inputs, "drag") {
+        Some(drag) => {
+            for (index, name) in layout::drag::NAMES.iter().enumerate() {
+                if drag[index] < 0.0 {
+                    return Err(format!(
+                        "drag `{name}` = {} is outside the domain (must be >= 0)",
+                        drag[index]
+                    ));
+                }
+            }
+            [drag[layout::drag::D_XY], drag[layout::drag::D_Z]]
+        }
+        None => [0.0, 0.0],
+    };
+    // Thrust direction α = [ẍ, ÿ, z̈ + g] (+ d_xy q̇ with drag): |φ| < 90° exactly when its
+    // vertical part is positive (Eq. 4: φ = atan2(h1, α3), and |θ| < 90° follows); with drag the
+    // thrust m (|α| + (d_z − d_xy) α·q̇/|α|) must be positive too.
+    let thrust_axis = |acceleration: [f64; 3], velocity: [f64; 3], what: &str| {
+        let [d_xy, d_z] = drag;
+        let alpha: [f64; 3] = core::array::from_fn(|i| {
+            acceleration[i] + d_xy * velocity[i] + if i == 2 { gravity } else { 0.0 }
+        });
+        let norm = alpha.iter().map(|a| a * a).sum::<f64>().sqrt();
+        let along = alpha.iter().zip(&velocity).map(|(a, v)| a * v).sum::<f64>();
+        if !(alpha[2] > 0.0) {
+            let vertical = if with_drag {
+                "z'' + g + d_xy z'"
+            } else {
+                "z'' + g"
+            };
             Err(format!(
-                "{what}: z'' + g = {} is outside the domain (must be > 0: positive thrust, \
+                "{what}: {vertical} = {} is outside the domain (must be > 0: positive thrust, \
                  |phi|, |theta| < 90 deg)",
-                acceleration + gravity
+                alpha[2]
             ))
+        } else if !(norm + (d_z - d_xy) * along / norm > 0.0) {
+            Err(format!(
+                "{what}: the drag model's thrust per mass |alpha| + (d_z - d_xy) z_B.q' = {} is \
+                 outside the domain (must be > 0)",
+                norm + (d_z - d_xy) * along / norm
+            ))
+        } else {
+            Ok(())
         }
     };
+    let chain = |values: &[f64], start: [usize; 3], order: usize| -> [f64; 3] {
+        core::array::from_fn(|axis| values[start[axis] + order])
+    };
     if let Some(jet) = input(map, inputs, "jet") {
-        vertical(jet[layout::jet::Z_D2], "jet")?;
+        let start = [0, 1, 2].map(|axis| layout::jet::CHAIN_START[axis]);
+        thrust_axis(chain(jet, start, 2), chain(jet, start, 1), "jet")?;
     }
     if let Some(z) = input(map, inputs, "z") {
-        vertical(z[layout::z::Z_D2], "z")?;
+        let start = [0, 1, 2].map(|axis| layout::z::CHAIN_START[axis]);
+        thrust_axis(chain(z, start, 2), chain(z, start, 1), "z")?;
     }
     if let Some(chi) = input(map, inputs, "chi") {
         let right = core::f64::consts::FRAC_PI_2;
@@ -469,6 +509,11 @@ mod tests {
         let flat = |jet: &str, params: &str| {
             format!(r#"{{"function":"flat_to_input","jet":{jet},"params":{params}}}"#)
         };
+        let drag_flat = |jet: &str, drag: &str| {
+            format!(
+                r#"{{"function":"drag_flat_to_input","jet":{jet},"params":{PARAMS},"drag":{drag}}}"#
+            )
+        };
         let law = |z: &str| {
             format!(r#"{{"function":"linearizing_law","z":{z},"v":[0,0,0,0],"params":{PARAMS}}}"#)
         };
@@ -506,6 +551,17 @@ mod tests {
             (
                 state(chi(0.1, 0.2), 4.9, "[0.5,9.81,0.0015,0.0015,0]"),
                 "params `izz` = 0",
+            ),
+            (drag_flat(HOVER_JET, "[-0.1,0.2]"), "drag `d_xy` = -0.1"),
+            // Falling at 20 m/s with d_xy = 0.5: α3 = g − 10 < 0 (the paper's z'' + g > 0).
+            (
+                drag_flat("[0,0,0,0,0, 0,0,0,0,0, 0,-20,0,0,0, 0,0,0]", "[0.5,0.5]"),
+                "z'' + g + d_xy z' = -0.18",
+            ),
+            // Falling at 5 m/s with d_z = 2: the drag alone exceeds g, u1 < 0 with α3 = g > 0.
+            (
+                drag_flat("[0,0,0,0,0, 0,0,0,0,0, 0,-5,0,0,0, 0,0,0]", "[0,2]"),
+                "the drag model's thrust per mass",
             ),
         ];
         for (line, expected) in cases {

@@ -6,7 +6,8 @@ Rust functions generated from the CasADi derivation (crate ``quadflat``), the co
 Rust crate ``quad-controller``; this package calls them through the extension ``quadflat._native``.
 
 - :func:`flat_to_state`, :func:`flat_to_input`, :func:`state_to_flat`, :func:`linearizing_law`:
-  the maps, on one point or a batch (numpy arrays).
+  the maps, on one point or a batch (numpy arrays); ``drag_flat_to_state`` and the three other
+  ``drag_*``: the same for the model with linear rotor drag (one more input, ``drag``).
 - :class:`Controller`, :class:`Command`, :class:`Diagnostics`, :class:`ControlError`: the controller.
 - :mod:`quadflat.rotorpy`: a RotorPy controller (``pip install ./python[rotorpy]``).
 - :mod:`quadflat.campaign`: ``quadsim`` Monte Carlo campaigns on Ray, one task per shard
@@ -23,6 +24,10 @@ from ._native import (
     ControlError,
     Controller,
     Diagnostics,
+    drag_flat_to_input,
+    drag_flat_to_state,
+    drag_linearizing_law,
+    drag_state_to_flat,
     flat_to_input,
     flat_to_state,
     linearizing_law,
@@ -34,6 +39,10 @@ __all__ = [
     "ControlError",
     "Controller",
     "Diagnostics",
+    "drag_flat_to_input",
+    "drag_flat_to_state",
+    "drag_linearizing_law",
+    "drag_state_to_flat",
     "flat_to_input",
     "flat_to_state",
     "linearizing_law",

@@ -28,6 +28,22 @@ def state_to_flat(
 def linearizing_law(z: ArrayLike, v: ArrayLike, params: ArrayLike) -> dict[str, FloatArray]:
     """Eq. (7): ``{"xi_ddot": () | (N,), "u2": (3,) | (N, 3)}`` from ``z`` (14) and ``v`` (4)."""
 
+def drag_flat_to_state(jet: ArrayLike, params: ArrayLike, drag: ArrayLike) -> dict[str, FloatArray]:
+    """:func:`flat_to_state` of the model with linear rotor drag, ``drag`` = [d_xy d_z] (1/s)."""
+
+def drag_flat_to_input(jet: ArrayLike, params: ArrayLike, drag: ArrayLike) -> dict[str, FloatArray]:
+    """:func:`flat_to_input` of the model with linear rotor drag, ``drag`` = [d_xy d_z] (1/s)."""
+
+def drag_state_to_flat(
+    chi: ArrayLike, xi: ArrayLike, xi_dot: ArrayLike, params: ArrayLike, drag: ArrayLike
+) -> dict[str, FloatArray]:
+    """:func:`state_to_flat` of the model with linear rotor drag, ``drag`` = [d_xy d_z] (1/s)."""
+
+def drag_linearizing_law(
+    z: ArrayLike, v: ArrayLike, params: ArrayLike, drag: ArrayLike
+) -> dict[str, FloatArray]:
+    """:func:`linearizing_law` of the model with linear rotor drag, ``drag`` = [d_xy d_z] (1/s)."""
+
 ConfigValue: TypeAlias = Union[bool, int, float, str, Sequence[ConfigValue], Mapping[str, ConfigValue]]
 
 class ControlError(RuntimeError):

@@ -1,5 +1,6 @@
-//! The four generated maps of `quadflat::maps` on numpy arrays: one point or a batch, the batch
-//! loop in Rust without the GIL. Docstrings come from the IR (`build.rs`).
+//! The generated maps of `quadflat::maps` on numpy arrays — the paper's four and their variants
+//! for the model with linear rotor drag (`drag_*`) — one point or a batch, the batch loop in Rust
+//! without the GIL. Docstrings come from the IR (`build.rs`).
 
 use numpy::ndarray::IxDyn;
 use numpy::{PyArray1, PyArrayMethods};
@@ -10,8 +11,8 @@ use quadflat::maps;
 
 use crate::arrays::Rows;
 
-/// The largest number of inputs and of output values per point over the four maps.
-const MAX_INPUTS: usize = 4;
+/// The largest number of inputs and of output values per point over the maps.
+const MAX_INPUTS: usize = 5;
 const MAX_OUTPUT_VALUES: usize = 16;
 
 /// A map's ports (name, size) in the contract's order, and its evaluation on one point:
@@ -24,6 +25,7 @@ struct Map {
 }
 
 const PARAMS: (&str, usize) = ("params", 5);
+const DRAG: (&str, usize) = ("drag", 2);
 
 /// The first `N` values of a point, by reference (its shape was checked on extraction; a short
 /// slice, which cannot occur, reads as NaN and is reported as a non-finite result).
@@ -82,6 +84,51 @@ const LINEARIZING_LAW: Map = Map {
     },
 };
 
+/// One point of the generated map `map` through its by-name dispatch `maps::Map::evaluate` (the
+/// drag maps: their ports are the paper maps' plus `drag`, so no hand-written call is needed):
+/// the inputs concatenated in port order, the outputs NaN unless written (a short input, which
+/// cannot occur, is reported as a non-finite result).
+fn dispatch(map: maps::Map, x: &[&[f64]; MAX_INPUTS], out: &mut [f64; MAX_OUTPUT_VALUES]) {
+    let mut inputs = [f64::NAN; maps::Map::MAX_INPUT_LEN];
+    let mut len = 0;
+    for (port, values) in map.inputs().iter().zip(x) {
+        if let Some(values) = values.get(..port.len) {
+            inputs[len..len + port.len].copy_from_slice(values);
+        }
+        len += port.len;
+    }
+    out.fill(f64::NAN);
+    let _ = map.evaluate(&inputs[..len], &mut out[..map.output_len()]);
+}
+
+const DRAG_FLAT_TO_STATE: Map = Map {
+    name: "drag_flat_to_state",
+    inputs: &[("jet", 18), PARAMS, DRAG],
+    outputs: FLAT_TO_STATE.outputs,
+    eval: |x, out| dispatch(maps::Map::DragFlatToState, x, out),
+};
+
+const DRAG_FLAT_TO_INPUT: Map = Map {
+    name: "drag_flat_to_input",
+    inputs: &[("jet", 18), PARAMS, DRAG],
+    outputs: FLAT_TO_INPUT.outputs,
+    eval: |x, out| dispatch(maps::Map::DragFlatToInput, x, out),
+};
+
+const DRAG_STATE_TO_FLAT: Map = Map {
+    name: "drag_state_to_flat",
+    inputs: &[("chi", 12), ("xi", 1), ("xi_dot", 1), PARAMS, DRAG],
+    outputs: STATE_TO_FLAT.outputs,
+    eval: |x, out| dispatch(maps::Map::DragStateToFlat, x, out),
+};
+
+const DRAG_LINEARIZING_LAW: Map = Map {
+    name: "drag_linearizing_law",
+    inputs: &[("z", 14), ("v", 4), PARAMS, DRAG],
+    outputs: LINEARIZING_LAW.outputs,
+    eval: |x, out| dispatch(maps::Map::DragLinearizingLaw, x, out),
+};
+
 /// Checks, evaluates and packs one call of `map` on `args` (in the contract's input order).
 fn call<'py>(
     py: Python<'py>,
@@ -113,6 +160,9 @@ fn call<'py>(
     }
     if let Some(params) = inputs.iter().find(|input| input.name == PARAMS.0) {
         check_params(params)?;
+    }
+    if let Some(drag) = inputs.iter().find(|input| input.name == DRAG.0) {
+        check_drag(drag)?;
     }
     let n = batch.map_or(1, |(n, _)| n);
     let width: usize = map.outputs.iter().map(|&(_, size)| size).sum();
@@ -186,6 +236,18 @@ fn check_params(params: &Rows<'_>) -> PyResult<()> {
     }
 }
 
+/// d_xy, d_z >= 0 on every row (the controller's rule; finiteness is checked already).
+fn check_drag(drag: &Rows<'_>) -> PyResult<()> {
+    match drag.data().iter().position(|&v| v < 0.0) {
+        None => Ok(()),
+        Some(k) => Err(PyValueError::new_err(format!(
+            "drag: {} = {} is negative (d_xy, d_z must be >= 0)",
+            drag.index_text(k),
+            drag.data()[k]
+        ))),
+    }
+}
+
 #[doc = include_str!(concat!(env!("OUT_DIR"), "/docs/flat_to_state.txt"))]
 #[pyfunction]
 #[pyo3(signature = (jet, params))]
@@ -233,10 +295,65 @@ fn linearizing_law<'py>(
     call(py, &LINEARIZING_LAW, &[z, v, params])
 }
 
+#[doc = include_str!(concat!(env!("OUT_DIR"), "/docs/drag_flat_to_state.txt"))]
+#[pyfunction]
+#[pyo3(signature = (jet, params, drag))]
+fn drag_flat_to_state<'py>(
+    py: Python<'py>,
+    jet: &Bound<'py, PyAny>,
+    params: &Bound<'py, PyAny>,
+    drag: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyDict>> {
+    call(py, &DRAG_FLAT_TO_STATE, &[jet, params, drag])
+}
+
+#[doc = include_str!(concat!(env!("OUT_DIR"), "/docs/drag_flat_to_input.txt"))]
+#[pyfunction]
+#[pyo3(signature = (jet, params, drag))]
+fn drag_flat_to_input<'py>(
+    py: Python<'py>,
+    jet: &Bound<'py, PyAny>,
+    params: &Bound<'py, PyAny>,
+    drag: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyDict>> {
+    call(py, &DRAG_FLAT_TO_INPUT, &[jet, params, drag])
+}
+
+#[doc = include_str!(concat!(env!("OUT_DIR"), "/docs/drag_state_to_flat.txt"))]
+#[pyfunction]
+#[pyo3(signature = (chi, xi, xi_dot, params, drag))]
+fn drag_state_to_flat<'py>(
+    py: Python<'py>,
+    chi: &Bound<'py, PyAny>,
+    xi: &Bound<'py, PyAny>,
+    xi_dot: &Bound<'py, PyAny>,
+    params: &Bound<'py, PyAny>,
+    drag: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyDict>> {
+    call(py, &DRAG_STATE_TO_FLAT, &[chi, xi, xi_dot, params, drag])
+}
+
+#[doc = include_str!(concat!(env!("OUT_DIR"), "/docs/drag_linearizing_law.txt"))]
+#[pyfunction]
+#[pyo3(signature = (z, v, params, drag))]
+fn drag_linearizing_law<'py>(
+    py: Python<'py>,
+    z: &Bound<'py, PyAny>,
+    v: &Bound<'py, PyAny>,
+    params: &Bound<'py, PyAny>,
+    drag: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyDict>> {
+    call(py, &DRAG_LINEARIZING_LAW, &[z, v, params, drag])
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(flat_to_state, m)?)?;
     m.add_function(wrap_pyfunction!(flat_to_input, m)?)?;
     m.add_function(wrap_pyfunction!(state_to_flat, m)?)?;
     m.add_function(wrap_pyfunction!(linearizing_law, m)?)?;
+    m.add_function(wrap_pyfunction!(drag_flat_to_state, m)?)?;
+    m.add_function(wrap_pyfunction!(drag_flat_to_input, m)?)?;
+    m.add_function(wrap_pyfunction!(drag_state_to_flat, m)?)?;
+    m.add_function(wrap_pyfunction!(drag_linearizing_law, m)?)?;
     Ok(())
 }

@@ -26,6 +26,13 @@ MAPS = {
     ),
     "linearizing_law": (quadflat.linearizing_law, {"z": 14, "v": 4, "params": 5}, {"xi_ddot": 1, "u2": 3}),
 }
+# The variants for the model with linear rotor drag: the same ports plus `drag` = [d_xy, d_z].
+MAPS.update(
+    {
+        "drag_" + name: (getattr(quadflat, "drag_" + name), {**inputs, "drag": 2}, outputs)
+        for name, (_, inputs, outputs) in list(MAPS.items())
+    }
+)
 
 
 def bits(a) -> np.ndarray:
@@ -50,6 +57,8 @@ def random_cases(name: str, n: int, seed: int) -> list[dict]:
         for port, size in inputs.items():
             if port == "params":
                 value = [rng.uniform(0.3, 1.0), 9.81, *rng.uniform(1e-3, 4e-3, 3)]
+            elif port == "drag":
+                value = rng.uniform(0.0, 1.0, size)
             elif port == "xi":
                 value = rng.uniform(2.0, 10.0)
             elif size == 1:
@@ -141,6 +150,14 @@ def test_empty_batch():
             "params: params[1, 0] = -1 is outside the physical domain",
         ),
         (lambda: quadflat.flat_to_state("jet", PAPER_PARAMS), "jet: expected an array of numbers"),
+        (
+            lambda: quadflat.drag_flat_to_state(np.zeros(18), PAPER_PARAMS, [0.4, -0.1]),
+            "drag: drag[1] = -0.1 is negative",
+        ),
+        (
+            lambda: quadflat.drag_linearizing_law(np.zeros(14), np.zeros(4), PAPER_PARAMS, [0.4]),
+            "drag: expected shape (2,)",
+        ),
         (
             lambda: quadflat.state_to_flat(np.zeros(12), np.zeros((2, 1)), 0.0, PAPER_PARAMS),
             "xi: expected shape () or (N,)",
