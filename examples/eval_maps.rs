@@ -290,7 +290,16 @@ fn check_domain(map: Map, inputs: &[f64]) -> Result<(), String> {
         });
         let norm = alpha.iter().map(|a| a * a).sum::<f64>().sqrt();
         let along = alpha.iter().zip(&velocity).map(|(a, v)| a * v).sum::<f64>();
-        if !(alpha[2] > 0.0) {
+        // The inputs are finite, so with α3 > 0 (|α| > 0) the thrust is a number.
+        let thrust = norm + (d_z - d_xy) * along / norm;
+        if alpha[2] > 0.0 && thrust > 0.0 {
+            Ok(())
+        } else if alpha[2] > 0.0 {
+            Err(format!(
+                "{what}: the drag model's thrust per mass |alpha| + (d_z - d_xy) z_B.q' = \
+                 {thrust} is outside the domain (must be > 0)"
+            ))
+        } else {
             let vertical = if with_drag {
                 "z'' + g + d_xy z'"
             } else {
@@ -301,14 +310,6 @@ fn check_domain(map: Map, inputs: &[f64]) -> Result<(), String> {
                  |phi|, |theta| < 90 deg)",
                 alpha[2]
             ))
-        } else if !(norm + (d_z - d_xy) * along / norm > 0.0) {
-            Err(format!(
-                "{what}: the drag model's thrust per mass |alpha| + (d_z - d_xy) z_B.q' = {} is \
-                 outside the domain (must be > 0)",
-                norm + (d_z - d_xy) * along / norm
-            ))
-        } else {
-            Ok(())
         }
     };
     let chain = |values: &[f64], start: [usize; 3], order: usize| -> [f64; 3] {
