@@ -4,8 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from rotorpy.controllers.quadrotor_control import SE3Control
 from rotorpy.vehicles.crazyflie_params import quad_params as crazyflie
+from rotorpy.vehicles.crazyfliebrushless_params import quad_params as crazyflie_brushless
 from rotorpy.vehicles.hummingbird_params import quad_params as hummingbird
+from rotorpy.vehicles.px4_sihsim_quadx_params import quad_params as px4_sihsim
 
 from quadflat.design import authority, design_config
 from quadflat.rotorpy import HosmController
@@ -116,7 +119,11 @@ def _pre_port_rule(quad_params, gravity=9.81):
     }
 
 
-@pytest.mark.parametrize("quad_params", [hummingbird, crazyflie], ids=["hummingbird", "crazyflie"])
+@pytest.mark.parametrize(
+    "quad_params",
+    [hummingbird, crazyflie, crazyflie_brushless, px4_sihsim],
+    ids=["hummingbird", "crazyflie", "crazyflie_brushless", "px4_sihsim"],
+)
 def test_rust_rule_equals_the_pre_port_python_rule(quad_params):
     ours = design_config(quad_params)
     oracle = _pre_port_rule(quad_params)
@@ -139,3 +146,66 @@ def test_rust_rule_equals_the_pre_port_python_rule(quad_params):
 def test_bad_rule_inputs_raise(options, message):
     with pytest.raises(ValueError, match=message):
         design_config(hummingbird, **options)
+
+
+def test_held_out_vehicles_authority_by_hand():
+    """RotorPy's two vehicles the rule's constants were not chosen on. PX4 SIH quad-x: arms at
+    (+-0.17, +-0.17) m, F_h = 1.0 * 9.81 / 4 N, F_max = 5e-6 * 1000^2 = 5 N > 2 F_h, F_min = 0,
+    so dF = F_h; roll torque 4 * 0.17 * F_h, yaw 4 (1e-7 / 5e-6) F_h; Ixx = Iyy = 0.025.
+    Crazyflie Brushless: arms 0.043 / sqrt(2), F_h = 0.044 * 9.81 / 4 N < F_max = 0.389 N,
+    dF = F_h; Iyy = 3.6e-5 > Ixx binds the snap."""
+    hover = 9.81 / 4
+    a = authority(px4_sihsim)
+    assert a.torque[0] == pytest.approx(4 * 0.17 * hover, rel=1e-12)
+    assert a.torque[2] == pytest.approx(4 * 0.02 * hover, rel=1e-12)
+    assert a.snap == pytest.approx(9.81 * 4 * 0.17 * hover / 0.025, rel=1e-12)
+    hover = 0.044 * 9.81 / 4
+    a = authority(crazyflie_brushless)
+    assert a.torque[1] == pytest.approx(4 * 0.043 / np.sqrt(2) * hover, rel=1e-9)
+    assert a.snap == pytest.approx(9.81 * a.torque[1] / 3.6e-5, rel=1e-12)
+
+
+def test_held_out_vehicles_design_config_is_valid_and_takes_both_branches():
+    """The rule's table for the held-out vehicles: finite positive gains, time scales and
+    differentiator bounds, and between them both branches of step 2 on each channel. PX4 SIH
+    (tau_m = 50 ms, weak: snap authority 654 m/s^4, yaw 6.5 rad/s^2): 0.15 * 654 = 98 m/s^4 <
+    1.5e-3 / 0.05^4 = 240, so its amplitude is authority-bound, and yaw 0.1 * 6.5 < 1e-2 /
+    0.05^2 = 4 too. Crazyflie Brushless (tau_m = 50 ms, 3576 m/s^4, 141 rad/s^2): 536 > 240 and
+    14 > 4, both lag-bound."""
+    px4 = design_config(px4_sihsim)
+    brushless = design_config(crazyflie_brushless)
+    for quad_params, c in ((px4_sihsim, px4), (crazyflie_brushless, brushless)):
+        for key in ("gains", "time_scales", "differentiator_lipschitz"):
+            values = np.asarray(c[key], float)
+            assert values.shape == (4,) and np.all(np.isfinite(values)) and np.all(values > 0), key
+        assert c["position_law"] == "quasi_continuous" and c["derivative_source"] == "differentiator"
+        amplitude = c["gains"][0] * c["time_scales"][0] ** 4
+        assert c["differentiator_lipschitz"][0] == pytest.approx(2 * amplitude + 20, rel=1e-12)
+        HosmController(quad_params, c)  # the controller accepts the table
+    assert px4["gains"][0] * px4["time_scales"][0] ** 4 == pytest.approx(0.15 * authority(px4_sihsim).snap)
+    assert px4["gains"][3] == pytest.approx(0.1 * authority(px4_sihsim).angular_acceleration[2])
+    assert brushless["gains"][0] * brushless["time_scales"][0] ** 4 == pytest.approx(1.5e-3 / 0.05**4)
+    assert brushless["gains"][3] == pytest.approx(1e-2 / 0.05**2)
+
+
+@pytest.mark.parametrize("quad_params", [crazyflie_brushless, px4_sihsim], ids=["brushless", "px4_sihsim"])
+def test_se3control_reads_the_held_out_vehicles(quad_params):
+    """SE3Control(quad_params) works as shipped: every key it reads is there (PX4 SIH has no
+    kp_att / kd_att, so it takes its defaults 310 / 57), and at hover on the reference it asks
+    for m g of thrust."""
+    controller = SE3Control(quad_params)
+    state = {"x": np.zeros(3), "v": np.zeros(3), "q": np.array([0.0, 0.0, 0.0, 1.0]), "w": np.zeros(3)}
+    flat = {
+        "x": np.zeros(3),
+        "x_dot": np.zeros(3),
+        "x_ddot": np.zeros(3),
+        "x_dddot": np.zeros(3),
+        "x_ddddot": np.zeros(3),
+        "yaw": 0.0,
+        "yaw_dot": 0.0,
+        "yaw_ddot": 0.0,
+    }
+    out = controller.update(0.0, state, flat)
+    assert out["cmd_thrust"] == pytest.approx(quad_params["mass"] * 9.81, rel=1e-12)
+    if "kp_att" not in quad_params:
+        assert (controller.kp_att, controller.kd_att) == (310, 57.0)

@@ -30,7 +30,7 @@ from quadflat.rotorpy import (
     quaternion_from_euler_zxy,
     rotation_from_quaternion,
 )
-from quadflat.studies.rotorpy import fly, initial_state
+from quadflat.studies.rotorpy import SeededMocap, fly, initial_state
 
 
 def rz(a):
@@ -193,3 +193,95 @@ def test_short_flight_converges_to_hover():
     error = np.linalg.norm(flight.position - target, axis=1)
     assert error[0] == pytest.approx(math.sqrt(3) * 0.1)
     assert error[-250:].max() < error[0] / 10, error[-250:].max()
+
+
+class Recorder:
+    """A controller that hands on to another and keeps the states it was given."""
+
+    def __init__(self, controller):
+        self.controller, self.states = controller, []
+
+    def update(self, t, state, flat_output):
+        self.states.append({k: np.array(state[k], float) for k in ("x", "v", "q", "w")})
+        return self.controller.update(t, state, flat_output)
+
+
+def test_noisy_flight_is_seeded_deterministic_and_leaves_numpys_generator_alone():
+    """Same seed, same bits, whatever numpy's global generator holds; and the mocap draws
+    nothing from it (RotorPy's Multirotor.step does, for its motor noise: the same amount with
+    and without the mocap)."""
+    traj = ThreeDCircularTraj(radius=np.array([2.0, 2.0, 0.0]), freq=np.array([0.2, 0.2, 0.0]))
+
+    def flight(seed, global_seed):
+        np.random.seed(global_seed)
+        out = fly(hummingbird, HosmController(hummingbird), traj, NoWind(), 0.3, mocap_seed=seed)
+        return out.position, np.random.get_state()[1].copy()
+
+    first, after = flight(8, 0)
+    np.testing.assert_array_equal(first, flight(8, 1)[0])  # same seed, same bits
+    assert not np.array_equal(first, flight(9, 0)[0])  # the noise reaches the controller
+    np.random.seed(0)
+    true_state = fly(hummingbird, HosmController(hummingbird), traj, NoWind(), 0.3).position
+    np.testing.assert_array_equal(np.random.get_state()[1], after)
+    assert not np.array_equal(first, true_state)
+
+
+def test_mocap_noise_has_rotorpys_default_std():
+    """RotorPy's MotionCapture defaults: noise densities 0.0005 m, 0.005 m/s, 0.0005 rad and
+    0.0005 rad/s per sqrt(Hz), times its rate_scale sqrt(rate / 2), per sample and axis.
+
+    Bound: for n independent normal samples the sample std s has a relative standard error of
+    1/sqrt(2n) and the mean a standard error of sigma/sqrt(n); 5 of those (n = 3000 per
+    quantity: 9 %, and 0.09 sigma) is not reached by chance (seeded anyway), while a noise
+    scaled by sqrt(2) (a wrong rate_scale) or a missing quantity is far outside."""
+    rate = 1000.0
+    mocap = SeededMocap(rate, seed=3)
+    scale = math.sqrt(rate / 2)
+    expected = {"x": 0.0005 * scale, "v": 0.005 * scale, "q": 0.0005 * scale, "w": 0.0005 * scale}
+    for key, value in mocap.noise_std.items():
+        np.testing.assert_allclose(value, np.full(3, expected[key]), rtol=1e-15)
+    true = {
+        "x": np.array([1.0, -2.0, 0.5]),
+        "v": np.array([0.3, 2.0, -0.1]),
+        "q": quaternion_from_euler_zxy(0.2, -0.3, 2.5),
+        "w": np.array([0.5, -1.0, 3.0]),
+    }
+    n = 1000
+    samples = [mocap.measurement(true) for _ in range(n)]
+    r_true = Rotation.from_quat(true["q"])
+    errors = {
+        "x": np.array([m["x"] - true["x"] for m in samples]),
+        "v": np.array([m["v"] - true["v"] for m in samples]),
+        # q_m = q * exp(delta): delta in the body frame
+        "q": np.array([(r_true.inv() * Rotation.from_quat(m["q"])).as_rotvec() for m in samples]),
+        "w": np.array([m["w"] - true["w"] for m in samples]),
+    }
+    count = 3 * n
+    for key, e in errors.items():
+        sigma = expected[key]
+        assert abs(e.std() / sigma - 1) < 5 / math.sqrt(2 * count), (key, e.std(), sigma)
+        assert abs(e.mean()) < 5 * sigma / math.sqrt(count), (key, e.mean())
+        corr = np.corrcoef(e.T)
+        assert np.abs(corr - np.eye(3)).max() < 5 / math.sqrt(n), key  # axes independent
+
+
+def test_controller_sees_the_mocap_and_the_metrics_the_true_state():
+    """In a flight the controller's x is the true x (recorded) plus the mocap's noise; with
+    mocap_quantities only the listed quantities are measured."""
+    hover = HoverTraj(x0=np.array([0.0, 0.0, 1.0]))
+    recorder = Recorder(SE3Control(hummingbird))
+    flight = fly(hummingbird, recorder, hover, NoWind(), 1.0, mocap_seed=5)
+    assert flight.diverged_at is None, flight.cause
+    seen = np.array([s["x"] for s in recorder.states])
+    assert seen.shape == flight.position.shape
+    e = seen - flight.position
+    sigma = 0.0005 * math.sqrt(500)
+    assert abs(e.std() / sigma - 1) < 5 / math.sqrt(2 * e.size), e.std()
+    # position only: the controller's v is the true one; at hover under SE3 it stays small,
+    # far below the mocap's 0.11 m/s noise.
+    recorder = Recorder(SE3Control(hummingbird))
+    fly(hummingbird, recorder, hover, NoWind(), 0.2, mocap_seed=5, mocap_quantities=("x",))
+    v = np.array([s["v"] for s in recorder.states])
+    assert np.abs(v).max() < 0.01, np.abs(v).max()
+    with pytest.raises(ValueError, match="mocap_quantities: unknown"):
+        fly(hummingbird, recorder, hover, NoWind(), 0.1, mocap_seed=5, mocap_quantities=("p",))

@@ -9,6 +9,11 @@ The flight loop, trajectories, winds and metrics are the comparison study's
 (:mod:`quadflat.studies.rotorpy`); a cause is isolated by changing one thing of the *plant's
 parameters* for that flight only (``aero`` off, ``k_d = 0``, ``tau_m``), never in the rows that
 compare against SE3, where the plant is RotorPy's as shipped.
+
+Besides issue 7's two vehicles (on which the rule's constants were chosen), the goal flights fly
+RotorPy's two other vehicles, held out (:func:`held_out_vehicles`), with the rule unchanged; and
+the two with RotorPy's motion-capture noise fed to both controllers (``fly(..., mocap_seed)``),
+each noise alone in the ``noise`` group.
 """
 
 from __future__ import annotations
@@ -39,6 +44,24 @@ from .rotorpy import (
     wind,
 )
 
+#: The seed of every noisy flight: ours and SE3Control see the same noise sequence.
+MOCAP_SEED = 8
+MOCAP_QUANTITIES = ("x", "v", "q", "w")
+
+
+def held_out_vehicles() -> dict[str, dict[str, Any]]:
+    """RotorPy's vehicles the rule's constants were *not* chosen on (issue 8's real test)."""
+    from rotorpy.vehicles.crazyfliebrushless_params import quad_params as crazyflie_brushless
+    from rotorpy.vehicles.px4_sihsim_quadx_params import quad_params as px4_sihsim_quadx
+
+    return {"crazyflie_brushless": crazyflie_brushless, "px4_sihsim_quadx": px4_sihsim_quadx}
+
+
+def design_vehicles() -> dict[str, dict[str, Any]]:
+    """Issue 7's vehicles, then the held-out ones (the order of the tables and figures)."""
+    return {**vehicles(), **held_out_vehicles()}
+
+
 #: The issue's "new user" configuration (issue 7): FB, model derivatives, γ = 50, γ4 = 10.
 PLAIN = {"config": hosm_config(50.0, "feedback", "model")}
 
@@ -59,6 +82,8 @@ class Run:
     rate: float = 1000.0
     t_final: float = 6.0
     settle: float = 2.0
+    mocap_seed: int | None = None  # the controllers see RotorPy's mocap, seeded (else the state)
+    mocap_quantities: tuple = MOCAP_QUANTITIES  # the measured ones; the others true
 
 
 def options(**kw: Any) -> tuple:
@@ -66,7 +91,7 @@ def options(**kw: Any) -> tuple:
 
 
 def execute(run: Run) -> dict[str, Any]:
-    quad_params = dict(vehicles()[run.vehicle])
+    quad_params = dict(design_vehicles()[run.vehicle])
     plant = dict(quad_params, **dict(run.plant))
     if run.options is None:
         from rotorpy.controllers.quadrotor_control import SE3Control
@@ -83,6 +108,8 @@ def execute(run: Run) -> dict[str, Any]:
         run.t_final,
         rate=run.rate,
         aero=run.aero,
+        mocap_seed=run.mocap_seed,
+        mocap_quantities=run.mocap_quantities,
     )
     result = {"run": {**run.__dict__, "options": dict(run.options or ()), "plant": dict(run.plant)}}
     result.update(metrics(flight, plant, run.settle))
@@ -248,6 +275,43 @@ def goal_runs(t_final: float, settle: float) -> list[Run]:
                     runs.append(
                         Run(label="rule + nested, 10 s", options=options(position_law="nested"), **base)
                     )
+    # The same 10-s grid with RotorPy's mocap noise fed to both controllers, and on the held-out
+    # vehicles (no noise, the rule unchanged).
+    for vehicle_set, condition, extra in (
+        (vehicles(), "mocap noise", {"mocap_seed": MOCAP_SEED}),
+        (held_out_vehicles(), "held-out", {}),
+    ):
+        for v in vehicle_set:
+            for traj in ("circle", "lissajous", "minsnap"):
+                for w in ("none", "sinusoid"):
+                    base = dict(
+                        group="goal", vehicle=v, trajectory=traj, wind=w, t_final=10.0, settle=3.0, **extra
+                    )
+                    runs.append(Run(label=f"SE3, {condition}, 10 s", options=None, **base))
+                    runs.append(
+                        Run(
+                            label=f"default (rule + quasi-continuous), {condition}, 10 s",
+                            options=options(),
+                            **base,
+                        )
+                    )
+    return runs
+
+
+def noise_runs() -> list[Run]:
+    """The default under mocap noise on one measured quantity at a time (the others true), on
+    the circle without wind, 10 s: which noise costs what."""
+    names = {"x": "position", "v": "velocity", "q": "attitude", "w": "body rates"}
+    runs = []
+    for v in vehicles():
+        base = dict(
+            group="noise", vehicle=v, options=options(), t_final=10.0, settle=3.0, mocap_seed=MOCAP_SEED
+        )
+        runs.append(Run(label="default, mocap noise on x, v, q, w", **base))
+        for quantity, name in names.items():
+            runs.append(
+                Run(label=f"default, mocap noise on {name} only", mocap_quantities=(quantity,), **base)
+            )
     return runs
 
 
@@ -257,25 +321,26 @@ def goal_table(results: list[dict[str, Any]]) -> str:
         "| ours at limit | goal (≤ 0.2, ≤ 1 %) |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
+
+    def conditions(run: dict[str, Any]) -> tuple:
+        """What an SE3 flight must share with ours to be its reference."""
+        keys = ("vehicle", "trajectory", "wind", "rate", "t_final")
+        return tuple(run[k] for k in keys) + (run.get("mocap_seed"),)
+
     se3 = {
-        (
-            r["run"]["vehicle"],
-            r["run"]["trajectory"],
-            r["run"]["wind"],
-            r["run"]["rate"],
-            r["run"]["t_final"],
-        ): r
+        conditions(r["run"]): r
         for r in results
         if r["run"]["group"] == "goal" and r["run"]["label"].startswith("SE3")
     }
     trajectories, winds = ("circle", "lissajous", "minsnap"), ("none", "sinusoid")
-    order = list(vehicles())
+    order = list(design_vehicles())
 
     def key(r: dict[str, Any]) -> tuple:
         run = r["run"]
         return (
             run["t_final"],
             run["rate"] != 1000.0,
+            run.get("mocap_seed") is not None,
             order.index(run["vehicle"]),
             trajectories.index(run["trajectory"]),
             winds.index(run["wind"]),
@@ -286,7 +351,7 @@ def goal_table(results: list[dict[str, Any]]) -> str:
         run = r["run"]
         if run["group"] != "goal" or run["label"].startswith("SE3"):
             continue
-        ref = se3.get((run["vehicle"], run["trajectory"], run["wind"], run["rate"], run["t_final"]))
+        ref = se3.get(conditions(run))
         if ref is None:
             continue  # its SE3 flight is not stored (yet)
         theirs = "–" if ref.get("diverged_at") is not None else f"{1000 * ref['rms_norm']:.3g}"
@@ -305,6 +370,9 @@ def goal_table(results: list[dict[str, Any]]) -> str:
 
 
 def figures(results: list[dict[str, Any]], out: str) -> None:
+    """``errors_<vehicle>.png``/``.svg`` per vehicle with goal flights: ‖e‖ of its noise-free
+    1-kHz flights of the shortest duration flown on it (5 s for issue 7's two, 10 s for the
+    held-out ones), SE3Control and ours, one panel per trajectory and wind."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -312,37 +380,45 @@ def figures(results: list[dict[str, Any]], out: str) -> None:
     matplotlib.rcParams["svg.hashsalt"] = "quadflat"
     import matplotlib.pyplot as plt
 
-    # One colour and one legend position per controller across every panel: SE3Control in black,
-    # ours in the colour cycle by label.
-    labels = sorted({r["run"]["label"] for r in results if r["run"]["group"] == "goal"} - {"SE3"})
+    def family(label: str) -> str:
+        """The controller of a label, without the flight's conditions (", 10 s", ...)."""
+        return label.split(", ")[0]
+
+    drawn = [
+        r
+        for r in results
+        if r["run"]["group"] == "goal"
+        and r["run"]["rate"] == 1000.0
+        and r["run"].get("mocap_seed") is None
+        and "trace" in r
+    ]
+    # One colour and one legend position per controller across every panel and vehicle:
+    # SE3Control in black, ours in the colour cycle by controller.
+    families = sorted({family(r["run"]["label"]) for r in drawn} - {"SE3"})
 
     def style(label: str) -> tuple[int, str]:
-        if label == "SE3":
+        if family(label) == "SE3":
             return (-1, "black")
-        return (labels.index(label), f"C{labels.index(label) % 10}")
+        i = families.index(family(label))
+        return (i, f"C{i % 10}")
 
-    goal = [r for r in results if r["run"]["group"] == "goal"]
-    ordered = sorted(goal, key=lambda r: style(r["run"]["label"])[0])
-    for v in vehicles():
+    ordered = sorted(drawn, key=lambda r: style(r["run"]["label"])[0])
+    for v in design_vehicles():
+        mine = [r for r in ordered if r["run"]["vehicle"] == v]
+        if not mine:
+            continue
+        duration = min(r["run"]["t_final"] for r in mine)
         fig, axes = plt.subplots(3, 2, figsize=(11, 8), sharex=True, squeeze=False)
         for i, traj in enumerate(("circle", "lissajous", "minsnap")):
             for j, w in enumerate(("none", "sinusoid")):
                 ax = axes[i][j]
-                for r in ordered:
+                for r in mine:
                     run = r["run"]
-                    if run["group"] != "goal" or (run["vehicle"], run["trajectory"], run["wind"]) != (
-                        v,
-                        traj,
-                        w,
-                    ):
+                    if (run["trajectory"], run["wind"], run["t_final"]) != (traj, w, duration):
                         continue
-                    if run["rate"] != 1000.0 or run["label"].endswith(", 10 s"):
-                        continue
-                    label = "SE3Control" if run["label"] == "SE3" else f"ours ({run['label']})"
+                    label = "SE3Control" if family(run["label"]) == "SE3" else f"ours ({run['label']})"
                     if r.get("diverged_at") is not None:
                         label += f" (diverged {r['diverged_at']:.2f} s)"
-                    if "trace" not in r:
-                        continue
                     ax.semilogy(
                         r["trace"]["t"],
                         np.maximum(r["trace"]["error"], 1e-5),
@@ -374,7 +450,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--doc", default="docs/ROTORPY.md", help="document whose marked tables are rewritten ('' to skip)"
     )
-    parser.add_argument("--groups", default="causes,remedies,goal")
+    parser.add_argument("--groups", default="causes,remedies,noise,goal")
     parser.add_argument("--duration", type=float, default=10.0, help="goal flights' time [s]")
     parser.add_argument("--settle", type=float, default=3.0)
     parser.add_argument("--jobs", type=int, default=2)
@@ -403,6 +479,8 @@ def main(argv: list[str] | None = None) -> int:
         runs += [r for r in cause_runs() if r.label.startswith("yaw gain γ4 = 1")]
     if "remedies" in groups:
         runs += remedy_runs()
+    if "noise" in groups:
+        runs += noise_runs()
     if "goal" in groups:
         runs += [r for r in goal_runs(args.duration, args.settle) if r.wind in args.winds.split(",")]
     runs = [r for r in runs if any(part in r.label for part in args.only.split("|"))]
@@ -448,13 +526,13 @@ def write_tables(out: str, doc: str) -> int:
     """Rewrites the marked tables of ``doc`` from every ``results_*.json`` in ``out`` (sorted by
     name; a later file's flight replaces an earlier one with the same group and label), and
     draws the goal flights' error traces (``errors_<vehicle>.png``/``.svg``)."""
-    order = list(vehicles())
+    order = list(design_vehicles())
     results = sorted(stored_results(out), key=lambda r: order.index(r["run"]["vehicle"]))
     if any(r["run"]["group"] == "goal" for r in results):
         figures(results, out)
     with open(doc) as f:
         text = f.read()
-    for g in ("causes", "remedies", "goal"):
+    for g in ("causes", "remedies", "noise", "goal"):
         if any(r["run"]["group"] == g for r in results):
             text = replace_block(
                 text,

@@ -11,6 +11,10 @@ integrates over one step with the command held, then the trajectory and the cont
 evaluated at the new time on the new state. ``python/tests`` checks that it gives RotorPy's
 ``simulate`` states bit for bit. Unlike ``simulate`` it records a controller error as a divergence
 instead of losing the flight.
+
+With ``mocap_seed`` the controller sees what RotorPy's ``simulate`` gives it with
+``use_mocap=True``: RotorPy's ``MotionCapture`` with its own default noise (:class:`SeededMocap`),
+measured on the state after each step; the metrics stay on the true state.
 """
 
 from __future__ import annotations
@@ -111,6 +115,46 @@ def initial_state(quad_params: Mapping[str, Any], flat_output: Mapping[str, Any]
     }
 
 
+class SeededMocap:
+    """RotorPy's motion capture (``rotorpy.sensors.external_mocap.MotionCapture``, its default
+    ``mocap_params``, no artifacts, sampled at ``rate``) with its own seeded random stream.
+
+    ``MotionCapture`` draws from numpy's global generator, which RotorPy's ``Multirotor.step``
+    draws from too (its motor noise, 0 for RotorPy's vehicles); so each measurement runs on this
+    object's own generator state, swapped in for the call, and the global state is left as it was.
+    The same seed gives the same noise sequence, whoever else uses numpy's global generator.
+
+    White noise per sample of standard deviation ``density * sqrt(rate / 2)`` (RotorPy's
+    ``rate_scale``) on the position, the velocity, the body rates and, as the rotation vector of
+    a right-multiplied perturbation (``q * exp(δφ)``), the attitude: :attr:`noise_std`.
+    """
+
+    def __init__(self, rate: float, seed: int):
+        from rotorpy.sensors.external_mocap import MotionCapture
+
+        self.mocap = MotionCapture(sampling_rate=rate)
+        self._random_state = np.random.RandomState(seed).get_state()
+
+    @property
+    def noise_std(self) -> dict[str, np.ndarray]:
+        """Per-sample standard deviation of the noise, per axis: ``x`` [m], ``v`` [m/s], ``q``
+        (attitude, rad) and ``w`` [rad/s]."""
+        m = self.mocap
+        densities = {"x": m.pos_density, "v": m.vel_density, "q": m.att_density, "w": m.rate_density}
+        return {k: m.rate_scale * np.abs(np.asarray(d, float)) for k, d in densities.items()}
+
+    def measurement(self, state: Mapping[str, Any]) -> dict[str, np.ndarray]:
+        """RotorPy's noisy ``x``, ``v``, ``q``, ``w`` of ``state`` (the keys its controllers read)."""
+        outer = np.random.get_state()
+        np.random.set_state(self._random_state)
+        try:
+            measured = self.mocap.measurement(state, with_noise=True, with_artifacts=False)
+            self._random_state = np.random.get_state()
+        finally:
+            np.random.set_state(outer)
+        return measured
+
+
 @dataclass
 class Flight:
     """Time series of one flight (one row per RotorPy step, from t = 0)."""
@@ -135,9 +179,16 @@ def fly(
     rate: float = 1000.0,
     aero: bool = True,
     start_offset: Optional[np.ndarray] = None,
+    mocap_seed: Optional[int] = None,
+    mocap_quantities: tuple[str, ...] = ("x", "v", "q", "w"),
 ) -> Flight:
     """RotorPy's simulate loop (see the module doc), ``cmd_ctbm``, until t_final or divergence;
-    the vehicle starts on the reference, displaced by ``start_offset`` [m] if given."""
+    the vehicle starts on the reference, displaced by ``start_offset`` [m] if given.
+
+    The controller sees the true state, or with ``mocap_seed`` RotorPy's motion capture of it
+    (:class:`SeededMocap` at ``rate``, seeded with it) in the ``mocap_quantities`` (some of
+    ``x``, ``v``, ``q``, ``w``; the others true, to isolate one noise's effect); the recorded
+    positions are the true ones."""
     from rotorpy.vehicles.multirotor import Multirotor
 
     dt = 1.0 / rate
@@ -147,6 +198,10 @@ def fly(
         state["x"] = state["x"] + start_offset
     vehicle = Multirotor(quad_params, initial_state=state, control_abstraction="cmd_ctbm", aero=aero)
     geometry = RotorGeometry(quad_params)
+    sensor = None if mocap_seed is None else SeededMocap(rate, mocap_seed)
+    unknown = set(mocap_quantities) - {"x", "v", "q", "w"}
+    if unknown:
+        raise ValueError(f"mocap_quantities: unknown {sorted(unknown)}; expected some of x, v, q, w")
     steps = int(round(t_final * rate))
     rows: list[tuple] = []
     diverged_at, cause = None, None
@@ -155,7 +210,11 @@ def fly(
     state["wind"] = wind_profile.update(0.0, state["x"])
     for k in range(steps + 1):
         try:
-            control = controller.update(t, state, flat)
+            measured = state
+            if sensor is not None:
+                noisy = sensor.measurement(state)
+                measured = {**state, **{k: noisy[k] for k in mocap_quantities}}
+            control = controller.update(t, measured, flat)
         except ControlError as e:
             diverged_at, cause = t, f"controller: {e}"
             break
