@@ -299,8 +299,9 @@ def goal_runs(t_final: float, settle: float) -> list[Run]:
 
 
 def noise_runs() -> list[Run]:
-    """The default under mocap noise on one measured quantity at a time (the others true), on
-    the circle without wind, 10 s: which noise costs what."""
+    """The default under mocap noise on one measured quantity at a time (the others true), and
+    the rule with model-based derivatives with and without the noise, on the circle without wind,
+    10 s: which noise costs what, and through what."""
     names = {"x": "position", "v": "velocity", "q": "attitude", "w": "body rates"}
     runs = []
     for v in vehicles():
@@ -312,6 +313,11 @@ def noise_runs() -> list[Run]:
             runs.append(
                 Run(label=f"default, mocap noise on {name} only", mocap_quantities=(quantity,), **base)
             )
+        # Without the differentiator (model-based sliding variables, drag-biased): is the
+        # differentiator on the noisy positions what the noise breaks?
+        model = dict(base, options=options(derivative_source="model"))
+        runs.append(Run(label="rule + model derivatives, mocap noise on x, v, q, w", **model))
+        runs.append(Run(label="rule + model derivatives, no noise", **dict(model, mocap_seed=None)))
     return runs
 
 
