@@ -283,5 +283,9 @@ def test_controller_sees_the_mocap_and_the_metrics_the_true_state():
     fly(hummingbird, recorder, hover, NoWind(), 0.2, mocap_seed=5, mocap_quantities=("x",))
     v = np.array([s["v"] for s in recorder.states])
     assert np.abs(v).max() < 0.01, np.abs(v).max()
-    with pytest.raises(ValueError, match="mocap_quantities: unknown"):
+    with pytest.raises(ValueError, match="expected some of"):
         fly(hummingbird, recorder, hover, NoWind(), 0.1, mocap_seed=5, mocap_quantities=("p",))
+    with pytest.raises(ValueError, match="expected some of"):
+        fly(hummingbird, recorder, hover, NoWind(), 0.1, mocap_seed=5, mocap_quantities=())
+    with pytest.raises(ValueError, match="needs mocap_seed"):
+        fly(hummingbird, recorder, hover, NoWind(), 0.1, mocap_quantities=("x",))

@@ -34,6 +34,7 @@ import numpy as np
 from ..design import design_config
 from ..rotorpy import HosmController
 from .rotorpy import (
+    MOCAP_QUANTITIES,
     fly,
     hosm_config,
     metrics,
@@ -46,7 +47,6 @@ from .rotorpy import (
 
 #: The seed of every noisy flight: ours and SE3Control see the same noise sequence.
 MOCAP_SEED = 8
-MOCAP_QUANTITIES = ("x", "v", "q", "w")
 
 
 def held_out_vehicles() -> dict[str, dict[str, Any]]:

@@ -115,6 +115,10 @@ def initial_state(quad_params: Mapping[str, Any], flat_output: Mapping[str, Any]
     }
 
 
+#: What RotorPy's motion capture measures (the state keys its controllers read).
+MOCAP_QUANTITIES = ("x", "v", "q", "w")
+
+
 class SeededMocap:
     """RotorPy's motion capture (``rotorpy.sensors.external_mocap.MotionCapture``, its default
     ``mocap_params``, no artifacts, sampled at ``rate``) with its own seeded random stream.
@@ -180,7 +184,7 @@ def fly(
     aero: bool = True,
     start_offset: Optional[np.ndarray] = None,
     mocap_seed: Optional[int] = None,
-    mocap_quantities: tuple[str, ...] = ("x", "v", "q", "w"),
+    mocap_quantities: tuple[str, ...] = MOCAP_QUANTITIES,
 ) -> Flight:
     """RotorPy's simulate loop (see the module doc), ``cmd_ctbm``, until t_final or divergence;
     the vehicle starts on the reference, displaced by ``start_offset`` [m] if given.
@@ -191,6 +195,11 @@ def fly(
     positions are the true ones."""
     from rotorpy.vehicles.multirotor import Multirotor
 
+    unknown = set(mocap_quantities) - set(MOCAP_QUANTITIES)
+    if unknown or not mocap_quantities:
+        raise ValueError(f"mocap_quantities {mocap_quantities!r}: expected some of {MOCAP_QUANTITIES}")
+    if mocap_seed is None and tuple(mocap_quantities) != MOCAP_QUANTITIES:
+        raise ValueError("mocap_quantities needs mocap_seed (without it the controller sees the true state)")
     dt = 1.0 / rate
     flat = trajectory.update(0.0)
     state = initial_state(quad_params, flat)
@@ -199,9 +208,6 @@ def fly(
     vehicle = Multirotor(quad_params, initial_state=state, control_abstraction="cmd_ctbm", aero=aero)
     geometry = RotorGeometry(quad_params)
     sensor = None if mocap_seed is None else SeededMocap(rate, mocap_seed)
-    unknown = set(mocap_quantities) - {"x", "v", "q", "w"}
-    if unknown:
-        raise ValueError(f"mocap_quantities: unknown {sorted(unknown)}; expected some of x, v, q, w")
     steps = int(round(t_final * rate))
     rows: list[tuple] = []
     diverged_at, cause = None, None
@@ -213,7 +219,7 @@ def fly(
             measured = state
             if sensor is not None:
                 noisy = sensor.measurement(state)
-                measured = {**state, **{k: noisy[k] for k in mocap_quantities}}
+                measured = {**state, **{key: noisy[key] for key in mocap_quantities}}
             control = controller.update(t, measured, flat)
         except ControlError as e:
             diverged_at, cause = t, f"controller: {e}"
