@@ -209,3 +209,24 @@ def test_se3control_reads_the_held_out_vehicles(quad_params):
     assert out["cmd_thrust"] == pytest.approx(quad_params["mass"] * 9.81, rel=1e-12)
     if "kp_att" not in quad_params:
         assert (controller.kp_att, controller.kd_att) == (310, 57.0)
+
+
+def test_snap_zero_after_end_changes_only_the_snap_after_the_path():
+    """The cause isolation of the MinSnap end: RotorPy's reference unchanged up to the last
+    keyframe, after it the same values with x⁗ = 0 (RotorPy reports the end segment's nonzero
+    snap there while x, ẋ, ẍ, x⃛ are at their end constraints)."""
+    from quadflat.studies.design import SnapZeroAfterEnd
+    from quadflat.studies.rotorpy import trajectory
+
+    shipped, held = trajectory("minsnap"), SnapZeroAfterEnd(trajectory("minsnap"))
+    end = held.t_end
+    assert end == pytest.approx(4 * np.sqrt(2.5), rel=1e-12)  # 4 segments of sqrt(2.5) m at 1 m/s
+    for t in (0.0, 1.0, end - 1e-3, end, end + 0.5, 9.0):
+        a, b = shipped.update(t), held.update(t)
+        assert a.keys() == b.keys()
+        for key in a:
+            if key == "x_ddddot" and t >= end:
+                np.testing.assert_array_equal(b[key], np.zeros(3))
+            else:
+                np.testing.assert_array_equal(a[key], b[key], err_msg=f"{key} at {t}")
+    assert np.abs(shipped.update(9.0)["x_ddddot"]).max() > 10  # the shipped end snap is not 0

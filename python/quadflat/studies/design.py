@@ -84,10 +84,25 @@ class Run:
     settle: float = 2.0
     mocap_seed: int | None = None  # the controllers see RotorPy's mocap, seeded (else the state)
     mocap_quantities: tuple = MOCAP_QUANTITIES  # the measured ones; the others true
+    snap_zero_after_end: bool = False  # the MinSnap reference's snap set to 0 after its end
 
 
 def options(**kw: Any) -> tuple:
     return tuple(sorted(kw.items()))
+
+
+class SnapZeroAfterEnd:
+    """A RotorPy ``MinSnap`` whose snap is 0 after its last keyframe, where RotorPy reports the
+    last segment's end snap (x, ẋ, ẍ, x⃛ = 0 there, snap unconstrained) forever: a cause
+    isolation of the reference's end (``minsnap_end`` group), not a trajectory of the study."""
+
+    def __init__(self, minsnap: Any):
+        self.minsnap = minsnap
+        self.t_end = float(minsnap.t_keyframes[-1])
+
+    def update(self, t: float) -> dict[str, Any]:
+        flat = self.minsnap.update(t)
+        return dict(flat, x_ddddot=np.zeros(3)) if t >= self.t_end else flat
 
 
 def execute(run: Run) -> dict[str, Any]:
@@ -100,10 +115,15 @@ def execute(run: Run) -> dict[str, Any]:
     else:
         # The controller is built from the vehicle as shipped: it never sees the overrides.
         controller = HosmController(quad_params, **dict(run.options))
+    reference = trajectory(run.trajectory)
+    if run.snap_zero_after_end:
+        if run.trajectory != "minsnap":
+            raise ValueError(f"snap_zero_after_end is for the minsnap trajectory, not {run.trajectory!r}")
+        reference = SnapZeroAfterEnd(reference)
     flight = fly(
         plant,
         controller,
-        trajectory(run.trajectory),
+        reference,
         wind(run.wind),
         run.t_final,
         rate=run.rate,
@@ -321,6 +341,26 @@ def noise_runs() -> list[Run]:
     return runs
 
 
+def minsnap_end_runs() -> list[Run]:
+    """The minimum-snap goal flights that miss, once more with the reference's snap 0 after the
+    path's end (one thing changed: the reference's x*⁗ for t ≥ 6.32 s), SE3 and ours."""
+    runs = []
+    for v in ("crazyflie", "px4_sihsim_quadx"):
+        for w in ("none", "sinusoid"):
+            base = dict(
+                group="minsnap_end",
+                vehicle=v,
+                trajectory="minsnap",
+                wind=w,
+                t_final=10.0,
+                settle=3.0,
+                snap_zero_after_end=True,
+            )
+            runs.append(Run(label=f"SE3, wind {w}, snap 0 after the end", options=None, **base))
+            runs.append(Run(label=f"default, wind {w}, snap 0 after the end", options=options(), **base))
+    return runs
+
+
 def goal_table(results: list[dict[str, Any]]) -> str:
     lines = [
         "| vehicle | trajectory | wind | ours | SE3 RMS ‖e‖ [mm] | ours RMS ‖e‖ [mm] | ratio "
@@ -456,7 +496,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--doc", default="docs/ROTORPY.md", help="document whose marked tables are rewritten ('' to skip)"
     )
-    parser.add_argument("--groups", default="causes,remedies,noise,goal")
+    parser.add_argument("--groups", default="causes,remedies,noise,minsnap_end,goal")
     parser.add_argument("--duration", type=float, default=10.0, help="goal flights' time [s]")
     parser.add_argument("--settle", type=float, default=3.0)
     parser.add_argument("--jobs", type=int, default=2)
@@ -487,6 +527,8 @@ def main(argv: list[str] | None = None) -> int:
         runs += remedy_runs()
     if "noise" in groups:
         runs += noise_runs()
+    if "minsnap_end" in groups:
+        runs += minsnap_end_runs()
     if "goal" in groups:
         runs += [r for r in goal_runs(args.duration, args.settle) if r.wind in args.winds.split(",")]
     runs = [r for r in runs if any(part in r.label for part in args.only.split("|"))]
@@ -538,7 +580,7 @@ def write_tables(out: str, doc: str) -> int:
         figures(results, out)
     with open(doc) as f:
         text = f.read()
-    for g in ("causes", "remedies", "noise", "goal"):
+    for g in ("causes", "remedies", "noise", "minsnap_end", "goal"):
         if any(r["run"]["group"] == g for r in results):
             text = replace_block(
                 text,
