@@ -42,6 +42,38 @@ pub enum PositionLaw {
     QuasiContinuous,
 }
 
+/// Where the feedforward v* of Eq. (10) comes from (the feedforward linearization's z* is the
+/// reference's in both cases).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "snake_case")
+)]
+pub enum FeedforwardSource {
+    /// Eq. (10): v* = σ*⁽⁴⁾ = [x⁗* y⁗* z⁗* ψ̈*], the reference's own highest derivatives.
+    Reference,
+    /// The rate of the reference's next-lower derivatives over the last sample:
+    /// `v*_k = (x⃛*_k − x⃛*_{k−1}) / Ts` per position axis and `(ψ̇*_k − ψ̇*_{k−1}) / Ts` for ψ.
+    /// For a consistent reference (x⃛* the integral of x⁗*) this is the mean of x⁗* over
+    /// [t_{k−1}, t_k], so it differs from x⁗*(t_k) by at most `Ts/2 · max|x*⁽⁵⁾|` (ψ:
+    /// `Ts/2 · max|ψ*⁽³⁾|`); for a reference that is not a trajectory (e.g. RotorPy's `MinSnap`
+    /// after its end: x⃛* ≡ 0 with a constant x⁗* ≠ 0) it is the feedforward the lower
+    /// derivatives imply (there 0). The first sample after [`crate::Controller::reset`] has no
+    /// previous reference and uses the reference's own x⁗*, ψ̈*.
+    ReferenceRate,
+}
+
+impl FeedforwardSource {
+    /// Its name in files and results: `"reference"`, `"reference_rate"` (equal to the serde name).
+    pub const fn name(self) -> &'static str {
+        match self {
+            FeedforwardSource::Reference => "reference",
+            FeedforwardSource::ReferenceRate => "reference_rate",
+        }
+    }
+}
+
 /// Levant differentiators fed by the measured x, y, z and (unwrapped) ψ.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DifferentiatorConfig {
@@ -143,13 +175,15 @@ pub struct ControllerConfig {
     pub nominal: Params,
     pub hosm: HosmConfig,
     pub derivative_source: DerivativeSource,
+    /// v* of Eq. (10) (paper: [`FeedforwardSource::Reference`]).
+    pub feedforward: FeedforwardSource,
     pub allocation: Option<AllocationConfig>,
     pub guards: GuardConfig,
 }
 
 impl ControllerConfig {
     /// The paper's controller: Table I parameters, Eq. (11) gains, model-based derivatives, no
-    /// allocation, Ts = 1e-4 s (the paper does not state Ts).
+    /// allocation, v* = σ*⁽⁴⁾ (Eq. 10), Ts = 1e-4 s (the paper does not state Ts).
     pub fn paper(linearization: Linearization) -> Self {
         ControllerConfig {
             linearization,
@@ -157,6 +191,7 @@ impl ControllerConfig {
             nominal: Params::PAPER,
             hosm: HosmConfig::PAPER,
             derivative_source: DerivativeSource::Model,
+            feedforward: FeedforwardSource::Reference,
             allocation: None,
             guards: GuardConfig::DEFAULT,
         }

@@ -5,7 +5,9 @@ use quadflat::maps;
 use quadflat::maps::layout::{chi, jet, z};
 
 use crate::allocation::allocate;
-use crate::config::{ControllerConfig, DerivativeSource, Linearization, PositionLaw};
+use crate::config::{
+    ControllerConfig, DerivativeSource, FeedforwardSource, Linearization, PositionLaw,
+};
 use crate::differentiator::{Differentiator, MAX_ORDER};
 use crate::extension::Extension;
 use crate::guards::{finite, ControlError, Guards};
@@ -60,6 +62,14 @@ impl Estimators {
 struct Memory {
     extension: Extension,
     estimators: Option<Estimators>,
+    /// [x⃛* y⃛* z⃛* ψ̇*] of the last successful step's reference, for
+    /// [`FeedforwardSource::ReferenceRate`] (none right after a reset).
+    previous_rates: Option<[f64; 4]>,
+}
+
+/// The reference's derivatives one below v*: [x⃛* y⃛* z⃛* ψ̇*].
+fn feedforward_rates(reference: &[f64; 18]) -> [f64; 4] {
+    [jet::X_D3, jet::Y_D3, jet::Z_D3, jet::PSI_D1].map(|i| reference[i])
 }
 
 /// The flatness-based HOSM controller (see the crate documentation).
@@ -151,7 +161,9 @@ impl Controller {
     /// Initialise the dynamic extension from the reference's thrust and its rate
     /// (`ξ = u1*`, `ξ̇ = u̇1*`, Eq. 5 via `flat_to_input`) and, with the differentiator source, the
     /// estimates from the inverse map at the measured state (orders beyond z: the reference's
-    /// x⁗ / ψ̈, then 0). `t` is checked for finiteness only.
+    /// x⁗ / ψ̈, then 0, with either [`FeedforwardSource`]: one reference gives no rate). It
+    /// forgets the previous reference, so the first step's v* is the reference's own x⁗*, ψ̈*
+    /// with either source. `t` is checked for finiteness only.
     pub fn reset(
         &mut self,
         t: f64,
@@ -200,6 +212,7 @@ impl Controller {
         self.memory = Some(Memory {
             extension,
             estimators,
+            previous_rates: None,
         });
         Ok(())
     }
@@ -257,8 +270,16 @@ impl Controller {
             "sliding variable",
             &d.sliding.map(|s| s[0] + s[1] + s[2] + s[3]),
         )?;
-        // v* = [x⁗* y⁗* z⁗* ψ̈*] and, for the feedforward law, z* of the reference jet.
-        let v_star = [jet::X_D4, jet::Y_D4, jet::Z_D4, jet::PSI_D2].map(|i| reference[i]);
+        // v* (Eq. 10; `FeedforwardSource`) and, for the feedforward law, z* of the reference jet.
+        let rates = feedforward_rates(reference);
+        let v_star = match (self.config.feedforward, memory.previous_rates) {
+            (FeedforwardSource::ReferenceRate, Some(previous)) => {
+                let ts = self.config.sample_time;
+                core::array::from_fn(|i| (rates[i] - previous[i]) / ts)
+            }
+            // Eq. (10), and the first sample after a reset of the rate source.
+            _ => [jet::X_D4, jet::Y_D4, jet::Z_D4, jet::PSI_D2].map(|i| reference[i]),
+        };
         if !feedback {
             d.z = maps::split_jet(reference).0;
         }
@@ -292,6 +313,7 @@ impl Controller {
         let ts = self.config.sample_time;
         if let Some(memory) = &mut self.memory {
             memory.extension = ext.advanced(law.xi_ddot, ts);
+            memory.previous_rates = Some(rates);
             if let Some(est) = &mut memory.estimators {
                 for (channel, index) in est.channels.iter_mut().zip(POSITION) {
                     channel.update(chi[index]);

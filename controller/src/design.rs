@@ -20,8 +20,8 @@
 use core::fmt;
 
 use crate::config::{
-    ControllerConfig, DerivativeSource, DifferentiatorConfig, GuardConfig, HosmConfig,
-    Linearization, Params, PositionLaw,
+    ControllerConfig, DerivativeSource, DifferentiatorConfig, FeedforwardSource, GuardConfig,
+    HosmConfig, Linearization, Params, PositionLaw,
 };
 
 /// What the rule needs to know of a vehicle.
@@ -63,6 +63,8 @@ pub struct DesignRule {
     /// Levant differentiators on the measured outputs (`true`) or model-based derivatives.
     pub differentiator: bool,
     pub position_law: PositionLaw,
+    /// v* of Eq. (10).
+    pub feedforward: FeedforwardSource,
     /// Fraction (0, 1] of the snap authority given to the sliding term of x, y, z.
     pub authority_fraction: f64,
     /// Fraction (0, 1] of the yaw angular acceleration authority given to γ_4.
@@ -85,6 +87,7 @@ impl DesignRule {
         linearization: Linearization::Feedback,
         differentiator: true,
         position_law: PositionLaw::QuasiContinuous,
+        feedforward: FeedforwardSource::Reference,
         authority_fraction: 0.15,
         yaw_authority_fraction: 0.1,
         lag_accuracy: 1.5e-3,
@@ -213,6 +216,7 @@ pub fn design(
             ..HosmConfig::PAPER
         },
         derivative_source,
+        feedforward: rule.feedforward,
         allocation: None,
         guards: GuardConfig::DEFAULT,
     })

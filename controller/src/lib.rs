@@ -71,7 +71,7 @@ pub mod hosm;
 
 pub use config::{
     AllocationConfig, ConfigError, ControllerConfig, DerivativeSource, DifferentiatorConfig,
-    GuardConfig, HosmConfig, Linearization, Params, PositionLaw,
+    FeedforwardSource, GuardConfig, HosmConfig, Linearization, Params, PositionLaw,
 };
 pub use controller::{Command, Controller, Diagnostics};
 pub use design::{design, DesignError, DesignRule, VehicleAuthority};

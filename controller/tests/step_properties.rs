@@ -3,7 +3,7 @@
 //! instead, and an error leaves the controller as it was.
 //!
 //! Inputs are episodes: a random configuration (both linearizations, both derivative sources,
-//! both position laws, with and without allocation), a reset at a random perturbation of a point
+//! both position laws, both feedforward sources, with and without allocation), a reset at a random perturbation of a point
 //! of the paper's helix, then steps at random perturbations of the following samples. Each
 //! input is drawn in one of four modes: close to the reference (mostly accepted, so the laws,
 //! the differentiators and the extension run), moderately off (domain errors, saturations),
@@ -15,7 +15,7 @@
 //! reproduced by `QUAD_STEP_PROPERTY_SEED=<seed>` alone.
 use quad_controller::{
     AllocationConfig, Command, ControlError, Controller, ControllerConfig, DerivativeSource,
-    DifferentiatorConfig, Linearization, PositionLaw,
+    DifferentiatorConfig, FeedforwardSource, Linearization, PositionLaw,
 };
 use quadflat::maps::{self, layout::chi};
 use quadflat::testing::XorShift;
@@ -129,6 +129,9 @@ impl Draw {
             });
         }
         config.sample_time = [1e-4, 1e-3, 1e-2][self.below(3) as usize];
+        if self.below(2) == 0 {
+            config.feedforward = FeedforwardSource::ReferenceRate;
+        }
         config
     }
 }

@@ -121,6 +121,7 @@ def design_config(
     linearization: str,
     derivative_source: str,
     position_law: str,
+    feedforward: str,
     authority_fraction: float,
     yaw_authority_fraction: float,
     lag_accuracy: float,

@@ -58,6 +58,7 @@ DEFAULTS: dict[str, Any] = {
     "linearization": "feedback",
     "derivative_source": "differentiator",
     "position_law": "quasi_continuous",
+    "feedforward": "reference",
     "authority_fraction": 0.15,
     "yaw_authority_fraction": 0.1,
     "lag_accuracy": 1.5e-3,
@@ -116,7 +117,9 @@ def design_config(quad_params: Mapping[str, Any], **options: Any) -> dict[str, A
 
     Options (defaults in :data:`DEFAULTS`): ``sample_time`` [s]; ``linearization``
     ("feedback"/"feedforward"); ``derivative_source`` ("differentiator"/"model");
-    ``position_law`` ("quasi_continuous"/"nested"); ``authority_fraction`` (0, 1];
+    ``position_law`` ("quasi_continuous"/"nested"); ``feedforward`` ("reference": v* = x*⁗,
+    ψ̈*, Eq. 10 / "reference_rate": v* the rate of x⃛*, ψ̇* over the last sample,
+    ``quad_controller::FeedforwardSource``); ``authority_fraction`` (0, 1];
     ``yaw_authority_fraction`` (0, 1]; ``lag_accuracy`` [m], ``yaw_lag_accuracy`` [rad];
     ``normalized_gain`` γ (> 0); ``snap_bound`` [m/s^4], a bound of the reference's |x*⁗|.
     Unknown options and values outside these sets raise ValueError naming them.
@@ -135,5 +138,6 @@ def design_config(quad_params: Mapping[str, Any], **options: Any) -> dict[str, A
         linearization=str(o["linearization"]),
         derivative_source=str(o["derivative_source"]),
         position_law=str(o["position_law"]),
+        feedforward=str(o["feedforward"]),
         **{k: float(o[k]) for k in _NUMERIC},
     )

@@ -210,7 +210,7 @@ class HosmController:
         missing keys take the paper's values, including sample_time = 1e-4 s.
     options: without ``config``, the options of the design rule of issue 8
         (:func:`quadflat.design.design_config`: sample_time, derivative_source, position_law,
-        authority_fraction, ...); with neither, the rule's defaults, i.e. the study's best
+        feedforward, authority_fraction, ...); with neither, the rule's defaults, i.e. the study's best
         configuration derived from ``quad_params`` (docs/ROTORPY.md). Giving both is an error.
 
     Sample time: the controller runs at its own Ts = ``config["sample_time"]``, on the samples

@@ -84,7 +84,8 @@ fn point<const N: usize>(name: &'static str, value: &Bound<'_, PyAny>) -> PyResu
 /// config: the keys of a scenario file's `[controller]` table (scenarios/README.md):
 ///     linearization ("feedback" | "feedforward"), sample_time [s], position_law ("nested" |
 ///     "quasi_continuous"), gains [g1..g4], time_scales [4], derivative_source ("model" |
-///     "differentiator"), differentiator_lipschitz [4]. Missing keys take the paper's values;
+///     "differentiator"), differentiator_lipschitz [4], feedforward ("reference" |
+///     "reference_rate"). Missing keys take the paper's values;
 ///     unknown keys are rejected with the same error text as in a file.
 /// params: the controller's model [m, g, Ixx, Iyy, Izz] (kg, m/s^2, kg m^2); default the
 ///     paper's Table I with g = 9.81.

@@ -6,7 +6,8 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use quad_controller::{
-    design, DerivativeSource, DesignRule, Linearization, Params, PositionLaw, VehicleAuthority,
+    design, DerivativeSource, DesignRule, FeedforwardSource, Linearization, Params, PositionLaw,
+    VehicleAuthority,
 };
 
 fn choice<T: Copy>(name: &str, value: &str, options: &[(&str, T)]) -> PyResult<T> {
@@ -40,8 +41,8 @@ fn authority_rates(gravity: f64, inertia: [f64; 3], torque: [f64; 3]) -> ([f64; 
 #[pyfunction]
 #[pyo3(signature = (
     *, mass, gravity, inertia, torque, motor_time_constant, sample_time, linearization,
-    derivative_source, position_law, authority_fraction, yaw_authority_fraction, lag_accuracy,
-    yaw_lag_accuracy, normalized_gain, snap_bound
+    derivative_source, position_law, feedforward, authority_fraction, yaw_authority_fraction,
+    lag_accuracy, yaw_lag_accuracy, normalized_gain, snap_bound
 ))]
 #[allow(clippy::too_many_arguments)]
 fn design_config<'py>(
@@ -55,6 +56,7 @@ fn design_config<'py>(
     linearization: &str,
     derivative_source: &str,
     position_law: &str,
+    feedforward: &str,
     authority_fraction: f64,
     yaw_authority_fraction: f64,
     lag_accuracy: f64,
@@ -85,6 +87,14 @@ fn design_config<'py>(
                 ("nested", PositionLaw::Nested),
             ],
         )?,
+        feedforward: choice(
+            "feedforward",
+            feedforward,
+            &[
+                ("reference", FeedforwardSource::Reference),
+                ("reference_rate", FeedforwardSource::ReferenceRate),
+            ],
+        )?,
         authority_fraction,
         yaw_authority_fraction,
         lag_accuracy,
@@ -112,6 +122,7 @@ fn design_config<'py>(
     if let DerivativeSource::Differentiator(d) = c.derivative_source {
         table.set_item("differentiator_lipschitz", d.lipschitz.to_vec())?;
     }
+    table.set_item("feedforward", c.feedforward.name())?;
     Ok(table)
 }
 

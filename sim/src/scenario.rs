@@ -16,7 +16,8 @@ use crate::plant::PlantTerms;
 use crate::reference::{Helix, Hover, Reference, SmoothHelix, StepHelix};
 use quad_controller::{
     design, AllocationConfig, ConfigError, ControllerConfig, DerivativeSource, DesignError,
-    DesignRule, DifferentiatorConfig, Linearization, Params, PositionLaw, VehicleAuthority,
+    DesignRule, DifferentiatorConfig, FeedforwardSource, Linearization, Params, PositionLaw,
+    VehicleAuthority,
 };
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -463,6 +464,7 @@ struct ControllerSection {
     time_scales: Option<[f64; 4]>,
     derivative_source: Option<DerivativeSourceName>,
     differentiator_lipschitz: Option<[f64; 4]>,
+    feedforward: Option<FeedforwardSource>,
     design: Option<DesignName>,
 }
 
@@ -699,10 +701,11 @@ pub fn parse(text: &str, default_name: &str) -> Result<Scenario, ScenarioError> 
 }
 
 /// Keys whose value is a string: only these take a bare word (`--set name=hover2`).
-const STRING_KEYS: [&str; 9] = [
+const STRING_KEYS: [&str; 10] = [
     "name",
     "description",
     "controller.design",
+    "controller.feedforward",
     "controller.linearization",
     "controller.position_law",
     "controller.derivative_source",
@@ -1176,6 +1179,7 @@ fn resolve_controller(
                 differentiator: c.derivative_source.map_or(d.differentiator, |s| {
                     matches!(s, DerivativeSourceName::Differentiator)
                 }),
+                feedforward: c.feedforward.unwrap_or(d.feedforward),
                 ..d
             };
             let authority = VehicleAuthority {
@@ -1203,6 +1207,9 @@ fn resolve_explicit(
     config.allocation = allocation;
     if let Some(law) = c.position_law {
         config.hosm.position_law = law;
+    }
+    if let Some(feedforward) = c.feedforward {
+        config.feedforward = feedforward;
     }
     if let Some(gains) = c.gains {
         for (i, g) in gains.iter().enumerate() {

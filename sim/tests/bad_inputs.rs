@@ -183,6 +183,7 @@ fn corpus() -> Vec<Case> {
             "--set simulation.substeps.x=1",
         ),
         case("--set unknown variant", run_set("", &["controller.linearization=sideways"]), "set>parse", "sideways"),
+        case("unknown feedforward source", run("[controller]\nfeedforward = \"derivative\""), "parse", "reference_rate"),
         case("--set negative factor", run_set("", &["plant.mass_factor=-1"]), "set>invalid:plant.mass_factor", "-1"),
         case(
             "--set blamed after a valid one",

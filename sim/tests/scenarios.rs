@@ -311,6 +311,13 @@ fn bare_words_are_strings_only_for_string_keys() {
         quad_controller::PositionLaw::QuasiContinuous
     );
     assert!(with("controller.derivative_source=differentiator").is_ok());
+    assert_eq!(
+        with("controller.feedforward=reference_rate")
+            .unwrap()
+            .controller()
+            .feedforward,
+        quad_controller::FeedforwardSource::ReferenceRate
+    );
     assert!(with("initial_state.kind=on_reference").is_ok());
     assert!(with("actuators.preset=ar_drone_2").unwrap().saturation());
     // `reference.kind=hover` is a string; the hover then lacks its position (a schema error).
@@ -369,6 +376,21 @@ fn authority_design_from_a_scenario_file() {
     );
     assert_eq!(s.controller().sample_time, 2e-3);
     assert_eq!(s.controller().linearization, Feedforward);
+    assert_eq!(
+        s.controller().feedforward,
+        quad_controller::DesignRule::DEFAULT.feedforward
+    );
+    let s = scenario::parse(
+        &format!(
+            "[controller]\ndesign = \"authority\"\nfeedforward = \"reference_rate\"\n{VEHICLE}"
+        ),
+        "t",
+    )
+    .unwrap();
+    assert_eq!(
+        s.controller().feedforward,
+        quad_controller::FeedforwardSource::ReferenceRate
+    );
 
     let rejected = |text: &str, needle: &str| {
         let e = parse_err(text).to_string();
