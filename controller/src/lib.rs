@@ -8,7 +8,9 @@
 //!   s, ṡ, s̈, s⃛                 Eq. (9): measured − reference, yaw error wrapped to (−π, π];
 //!                               derivatives from the model (z_meas = state_to_flat(χ, ξ, ξ̇)) or
 //!                               from Levant differentiators on measured x, y, z, ψ
-//!   v = v* + v_sm               Eq. (10)–(11), v* = [x⁗* y⁗* z⁗* ψ̈*]
+//!   v = v* + v_sm               Eq. (10)–(11), v* = [x⁗* y⁗* z⁗* ψ̈*] or, with
+//!                               FeedforwardSource::ReferenceRate, the rate of [x⃛* y⃛* z⃛* ψ̇*]
+//!                               over the last sample
 //!   z = z_meas | z*             Fig. 2 (feedback) | Fig. 3 (feedforward)
 //!   ξ̈, u2 = linearizing_law(z, v)   Eq. (7); u1 = ξ (value at the start of the sample)
 //!   ξ, ξ̇ advanced exactly over Ts for the held ξ̈; optional allocation to F1..F4

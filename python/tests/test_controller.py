@@ -107,6 +107,7 @@ def test_configuration_errors_are_the_scenario_files():
         ),
         ({"gains": [1.0, 2.0, 3.0]}, "[controller]: invalid length 3, expected an array of length 4"),
         ({"linearization": "fb"}, "unknown variant `fb`, expected `feedback` or `feedforward`"),
+        ({"feedforward": "snap"}, "unknown variant `snap`, expected `reference` or `reference_rate`"),
         ({"sample_time": "fast"}, 'invalid type: string "fast", expected f64'),
         ({"differentiator_lipschitz": [1.0] * 4}, 'no value unless derivative_source = "differentiator"'),
         ({"gains": {"x": 1.0}}, "[controller]: invalid type: map"),
@@ -134,6 +135,8 @@ def test_configuration_values_reach_the_controller():
     assert c.params.tolist() == [1.0, 9.8, 1e-2, 2e-2, 3e-2]
     assert "gains: [10.0, 20.0, 30.0, 4.0]" in repr(c)
     assert "sample_time: 0.0001" in repr(quadflat.Controller())  # the paper's default
+    assert "feedforward: Reference," in repr(quadflat.Controller())  # Eq. (10)
+    assert "feedforward: ReferenceRate," in repr(quadflat.Controller({"feedforward": "reference_rate"}))
 
 
 def hover(params=PAPER_PARAMS):

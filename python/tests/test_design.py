@@ -113,6 +113,8 @@ def _pre_port_rule(quad_params, gravity=9.81):
         "time_scales": [scale, scale, scale, 1.0],
         "derivative_source": "differentiator",
         "differentiator_lipschitz": [lip, lip, lip, yaw_amplitude],
+        # Added after the port (issue 8's MinSnap misses): the rule's feedforward source.
+        "feedforward": "reference",
     }
 
 
@@ -134,8 +136,42 @@ def test_rust_rule_equals_the_pre_port_python_rule(quad_params):
         ({"position_law": "sliding"}, "position_law"),
         ({"lag_accuracy": 0.0}, "lag_accuracy"),
         ({"yaw_authority_fraction": 2.0}, "yaw_authority_fraction"),
+        ({"feedforward": "snap"}, "feedforward"),
     ],
 )
 def test_bad_rule_inputs_raise(options, message):
     with pytest.raises(ValueError, match=message):
         design_config(hummingbird, **options)
+
+
+def test_reference_rate_feedforward_holds_after_a_minimum_snap_path_ends():
+    """Crazyflie (the default design, A = 56 m/s^4), drag on, 1 kHz: RotorPy's MinSnap over one
+    segment from the origin to (0.2, 0.2, 0.1) m in 1.5 s, flown for 3 s. After the path's end
+    MinSnap reports x, x', x'', x''' = 0 but the last segment's end snap, (-33, -33, -17) m/s^4,
+    forever. The largest position error after the end (t > 1.5 s) must stay below 0.05 m with
+    ``feedforward = "reference_rate"`` (v* from the rate of x''': 0 there), and exceeds it with
+    Eq. (10)'s v* = x''''* (``feedforward = "reference"``), which is told to accelerate while holding.
+
+    Why this bound: measured, SE3Control (which uses no snap) peaks at 44 mm on the path and
+    35 mm after it, the rate source at 9.8 mm after the end (the snap step at the end, through
+    the 72 ms motors) and the reference source drifts to 1.03 m at 3 s (62 mm already at 2 s).
+    0.05 m is SE3Control's error with a margin (a controller that holds the end point must not
+    do worse than one that ignores snap), five times ours and a twentieth of the drift.
+    """
+    from rotorpy.trajectories.minsnap import MinSnap
+
+    from quadflat.studies.rotorpy import fly, wind
+
+    def worst_after_end(controller):
+        path = MinSnap(points=np.array([[0.0, 0.0, 0.0], [0.2, 0.2, 0.1]]), v_avg=0.2, verbose=False)
+        end = float(path.t_keyframes[-1])
+        assert 1.45 < end < 1.55, end
+        assert np.allclose(path.update(2.0)["x_dddot"], 0.0) and abs(path.update(2.0)["x_ddddot"][1]) > 30
+        flight = fly(crazyflie, controller, path, wind("none"), 3.0)
+        assert flight.diverged_at is None, flight.cause
+        error = np.linalg.norm(flight.position - flight.reference, axis=1)
+        return float(error[flight.t > end].max())
+
+    rate = worst_after_end(HosmController(crazyflie, feedforward="reference_rate"))
+    reference = worst_after_end(HosmController(crazyflie, feedforward="reference"))
+    assert rate < 0.05 < reference, (rate, reference)

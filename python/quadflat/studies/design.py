@@ -39,6 +39,9 @@ from .rotorpy import (
     wind,
 )
 
+#: The default with ``feedforward = "reference_rate"`` (quad_controller::FeedforwardSource).
+RATE_LABEL = "default (rule + quasi-continuous), reference-rate feedforward"
+
 #: The issue's "new user" configuration (issue 7): FB, model derivatives, γ = 50, γ4 = 10.
 PLAIN = {"config": hosm_config(50.0, "feedback", "model")}
 
@@ -229,8 +232,10 @@ def goal_runs(t_final: float, settle: float) -> list[Run]:
                 **base,
             )
         )
-    # Issue 7's flight length, 10 s with the window 3-10 s: every case against SE3, and the
-    # nested law on the Crazyflie's circle (the 5-s misses).
+    # Issue 7's flight length, 10 s with the window 3-10 s: every case against SE3, the default
+    # with the reference-rate feedforward (v* from the rate of x⃛*, ψ̇*: RotorPy's MinSnap reports
+    # a constant x*⁗ ≠ 0 with x⃛* = 0 after its end), and the nested law on the Crazyflie's circle
+    # (the 5-s misses).
     for v in vehicles():
         for traj in ("circle", "lissajous", "minsnap"):
             for w in ("none", "sinusoid"):
@@ -244,6 +249,13 @@ def goal_runs(t_final: float, settle: float) -> list[Run]:
                 }
                 runs.append(Run(label="SE3, 10 s", options=None, **base))
                 runs.append(Run(label="default (rule + quasi-continuous), 10 s", options=options(), **base))
+                runs.append(
+                    Run(
+                        label=f"{RATE_LABEL}, 10 s",
+                        options=options(feedforward="reference_rate"),
+                        **base,
+                    )
+                )
                 if (v, traj) == ("crazyflie", "circle"):
                     runs.append(
                         Run(label="rule + nested, 10 s", options=options(position_law="nested"), **base)
