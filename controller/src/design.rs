@@ -17,6 +17,11 @@
 //!    `L = 2 A + snap_bound` (`L_ψ = γ_4`).
 //! 5. **Law.** The position law of [`DesignRule::position_law`] (quasi-continuous by default), the
 //!    SOSM of Eq. (11) on ψ.
+//! 6. **Feedforward.** v* of Eq. (10) from [`DesignRule::feedforward`]: by default
+//!    [`FeedforwardSource::ReferenceRate`], the rate of the reference's x⃛*, ψ̇* over the last
+//!    sample, which follows the reference's own snap within `Ts/2 · max|x*⁽⁵⁾|` on a consistent
+//!    reference and is 0 where a reference holds still (x⃛* ≡ 0) but reports a snap (RotorPy's
+//!    `MinSnap` after its end: docs/ROTORPY_DESIGN.md).
 use core::fmt;
 
 use crate::config::{
@@ -81,13 +86,14 @@ pub struct DesignRule {
 
 impl DesignRule {
     /// The study's defaults (docs/ROTORPY_DESIGN.md): Ts = 1 ms, feedback, differentiators,
-    /// quasi-continuous law, 0.15, 0.1, 1.5 mm, 10 mrad, γ = 50, 20 m/s⁴.
+    /// quasi-continuous law, reference-rate feedforward, 0.15, 0.1, 1.5 mm, 10 mrad, γ = 50,
+    /// 20 m/s⁴.
     pub const DEFAULT: DesignRule = DesignRule {
         sample_time: 1e-3,
         linearization: Linearization::Feedback,
         differentiator: true,
         position_law: PositionLaw::QuasiContinuous,
-        feedforward: FeedforwardSource::Reference,
+        feedforward: FeedforwardSource::ReferenceRate,
         authority_fraction: 0.15,
         yaw_authority_fraction: 0.1,
         lag_accuracy: 1.5e-3,
@@ -271,6 +277,7 @@ mod tests {
         assert!(close(l[0], 2.0 * 7.5 + 20.0));
         assert!(close(l[3], 0.1));
         assert_eq!(c.hosm.position_law, PositionLaw::QuasiContinuous);
+        assert_eq!(c.feedforward, FeedforwardSource::ReferenceRate);
         assert_eq!(c.sample_time, 1e-3);
         assert_eq!(c.nominal, v.params);
         assert!(Controller::new(c).is_ok());
@@ -297,10 +304,12 @@ mod tests {
             differentiator: false,
             position_law: PositionLaw::Nested,
             linearization: Linearization::Feedforward,
+            feedforward: FeedforwardSource::Reference,
             sample_time: 2e-3,
             ..DesignRule::DEFAULT
         };
         let c = design(&vehicle(0.01), &rule).unwrap();
+        assert_eq!(c.feedforward, FeedforwardSource::Reference);
         assert_eq!(c.derivative_source, DerivativeSource::Model);
         assert_eq!(c.hosm.position_law, PositionLaw::Nested);
         assert_eq!(c.linearization, Linearization::Feedforward);

@@ -37,6 +37,11 @@ crate docs of ``hosm``; ``U ∈ [-1, 1]``):
    s = ṡ = s̈ = s⃛ = 0, so the motor lag does not turn it into the A τ_m^4 chattering of the
    sign-based nested law (``position_law = "nested"``, Eq. 11: about 1 cm on the Crazyflie in
    the study, against 1 mm with this law); the SOSM of Eq. (11) on ψ.
+6. **Feedforward.** v* of Eq. (10) is the rate of the reference's x⃛*, ψ̇* over the last sample
+   (``feedforward = "reference_rate"``), not its x*⁗, ψ̈* (``"reference"``, the paper): within
+   ``Ts/2 · max|x*⁽⁵⁾|`` of it on a consistent reference, and 0 where the reference holds still
+   but reports a snap (RotorPy's ``MinSnap`` after its end: a constant x*⁗ ≠ 0 with x⃛* = 0,
+   which drove the Crazyflie 0.7 m off in 10-s flights; docs/ROTORPY_DESIGN.md).
 """
 
 from __future__ import annotations
@@ -58,7 +63,7 @@ DEFAULTS: dict[str, Any] = {
     "linearization": "feedback",
     "derivative_source": "differentiator",
     "position_law": "quasi_continuous",
-    "feedforward": "reference",
+    "feedforward": "reference_rate",
     "authority_fraction": 0.15,
     "yaw_authority_fraction": 0.1,
     "lag_accuracy": 1.5e-3,

@@ -114,7 +114,7 @@ def _pre_port_rule(quad_params, gravity=9.81):
         "derivative_source": "differentiator",
         "differentiator_lipschitz": [lip, lip, lip, yaw_amplitude],
         # Added after the port (issue 8's MinSnap misses): the rule's feedforward source.
-        "feedforward": "reference",
+        "feedforward": "reference_rate",
     }
 
 

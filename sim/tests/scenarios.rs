@@ -376,20 +376,19 @@ fn authority_design_from_a_scenario_file() {
     );
     assert_eq!(s.controller().sample_time, 2e-3);
     assert_eq!(s.controller().linearization, Feedforward);
+    // The rule's default v* (scenarios/README.md), and the key overrides it.
     assert_eq!(
         s.controller().feedforward,
-        quad_controller::DesignRule::DEFAULT.feedforward
+        quad_controller::FeedforwardSource::ReferenceRate
     );
     let s = scenario::parse(
-        &format!(
-            "[controller]\ndesign = \"authority\"\nfeedforward = \"reference_rate\"\n{VEHICLE}"
-        ),
+        &format!("[controller]\ndesign = \"authority\"\nfeedforward = \"reference\"\n{VEHICLE}"),
         "t",
     )
     .unwrap();
     assert_eq!(
         s.controller().feedforward,
-        quad_controller::FeedforwardSource::ReferenceRate
+        quad_controller::FeedforwardSource::Reference
     );
 
     let rejected = |text: &str, needle: &str| {

@@ -68,6 +68,13 @@ def options(**kw: Any) -> tuple:
     return tuple(sorted(kw.items()))
 
 
+def rule_eq10(**kw: Any) -> tuple:
+    """The design rule's options with Eq. (10)'s feedforward v* = x*⁗ (``feedforward =
+    "reference"``): the rule's default until the reference-rate feedforward became it, after these
+    rows were flown; kept so that they fly again as stored."""
+    return options(feedforward="reference", **kw)
+
+
 def execute(run: Run) -> dict[str, Any]:
     quad_params = dict(vehicles()[run.vehicle])
     plant = dict(quad_params, **dict(run.plant))
@@ -192,11 +199,11 @@ def remedy_runs() -> list[Run]:
             ),
             Run(
                 label="rule (γ, λ, γ4), model derivatives, nested",
-                options=options(derivative_source="model", position_law="nested"),
+                options=rule_eq10(derivative_source="model", position_law="nested"),
                 **c,
             ),
-            Run(label="rule + differentiator, nested", options=options(position_law="nested"), **c),
-            Run(label="rule + differentiator + quasi-continuous (the default)", options=options(), **c),
+            Run(label="rule + differentiator, nested", options=rule_eq10(position_law="nested"), **c),
+            Run(label="rule + differentiator + quasi-continuous (the default)", options=rule_eq10(), **c),
         ]
     return runs
 
@@ -208,8 +215,8 @@ def goal_runs(t_final: float, settle: float) -> list[Run]:
             for w in ("none", "sinusoid"):
                 base = dict(group="goal", vehicle=v, trajectory=traj, wind=w, t_final=t_final, settle=settle)
                 runs.append(Run(label="SE3", options=None, **base))
-                runs.append(Run(label="default (rule + quasi-continuous)", options=options(), **base))
-                runs.append(Run(label="rule + nested", options=options(position_law="nested"), **base))
+                runs.append(Run(label="default (rule + quasi-continuous)", options=rule_eq10(), **base))
+                runs.append(Run(label="rule + nested", options=rule_eq10(position_law="nested"), **base))
     # 500 Hz (RotorPy's step and the controller's sample time 2 ms), circle, no wind.
     for v in vehicles():
         base = dict(
@@ -223,12 +230,14 @@ def goal_runs(t_final: float, settle: float) -> list[Run]:
         )
         runs.append(Run(label="SE3, 500 Hz", options=None, **base))
         runs.append(
-            Run(label="default (rule + quasi-continuous), 500 Hz", options=options(sample_time=2e-3), **base)
+            Run(
+                label="default (rule + quasi-continuous), 500 Hz", options=rule_eq10(sample_time=2e-3), **base
+            )
         )
         runs.append(
             Run(
                 label="rule + nested, 500 Hz",
-                options=options(sample_time=2e-3, position_law="nested"),
+                options=rule_eq10(sample_time=2e-3, position_law="nested"),
                 **base,
             )
         )
@@ -248,7 +257,7 @@ def goal_runs(t_final: float, settle: float) -> list[Run]:
                     "settle": 3.0,
                 }
                 runs.append(Run(label="SE3, 10 s", options=None, **base))
-                runs.append(Run(label="default (rule + quasi-continuous), 10 s", options=options(), **base))
+                runs.append(Run(label="default (rule + quasi-continuous), 10 s", options=rule_eq10(), **base))
                 runs.append(
                     Run(
                         label=f"{RATE_LABEL}, 10 s",
@@ -258,7 +267,29 @@ def goal_runs(t_final: float, settle: float) -> list[Run]:
                 )
                 if (v, traj) == ("crazyflie", "circle"):
                     runs.append(
-                        Run(label="rule + nested, 10 s", options=options(position_law="nested"), **base)
+                        Run(label="rule + nested, 10 s", options=rule_eq10(position_law="nested"), **base)
+                    )
+    return runs
+
+
+def sensitivity_runs() -> list[Run]:
+    """The Hummingbird's 10-s goal flights with ``snap_bound`` moved by ±5e-5 (relative: L moves
+    by about 2e-6, no physical effect), with both feedforward sources: how much the RMS error
+    moves on its own, to judge the sub-millimetre differences between the sources."""
+    runs = []
+    for traj in ("circle", "lissajous", "minsnap"):
+        for w in ("none", "sinusoid"):
+            base = dict(
+                group="sensitivity", vehicle="hummingbird", trajectory=traj, wind=w, t_final=10.0, settle=3.0
+            )
+            for source in ("reference", "reference_rate"):
+                for bound in (20.001, 19.999):
+                    runs.append(
+                        Run(
+                            label=f"default, feedforward = {source}, snap_bound = {bound}, 10 s",
+                            options=options(feedforward=source, snap_bound=bound),
+                            **base,
+                        )
                     )
     return runs
 
@@ -417,6 +448,8 @@ def main(argv: list[str] | None = None) -> int:
         runs += remedy_runs()
     if "goal" in groups:
         runs += [r for r in goal_runs(args.duration, args.settle) if r.wind in args.winds.split(",")]
+    if "sensitivity" in groups:
+        runs += sensitivity_runs()
     runs = [r for r in runs if any(part in r.label for part in args.only.split("|"))]
     if args.skip_stored:
         stored = {flight_key(r["run"]) for r in stored_results(args.out)}
