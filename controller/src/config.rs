@@ -60,7 +60,8 @@ pub enum FeedforwardSource {
     /// `Ts/2 · max|ψ*⁽³⁾|`); for a reference that is not a trajectory (e.g. RotorPy's `MinSnap`
     /// after its end: x⃛* ≡ 0 with a constant x⁗* ≠ 0) it is the feedforward the lower
     /// derivatives imply (there 0). The first sample after [`crate::Controller::reset`] has no
-    /// previous reference and uses the reference's own x⁗*, ψ̈*.
+    /// previous reference and uses the reference's own x⁗*, ψ̈*. It assumes a new reference
+    /// every Ts: stepping several samples on one reference gives v* = 0 after the first.
     ReferenceRate,
 }
 

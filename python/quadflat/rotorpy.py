@@ -220,7 +220,10 @@ class HosmController:
     step equal to Ts (e.g. 1 kHz and Ts = 1e-3) there is one controller sample per update; with a
     shorter RotorPy step the command is held over several updates (zero-order hold at Ts); with a
     longer one (e.g. the paper's Ts = 1e-4 at 1 kHz) several samples run on the same measurement
-    and only the last command reaches the vehicle, for RotorPy's whole step.
+    and only the last command reaches the vehicle, for RotorPy's whole step. That last case is
+    refused (ValueError) with ``feedforward = "reference_rate"`` (the design rule's default): its
+    v* is the rate of the reference between samples, which one reference for several samples
+    would make 0.
 
     ``update`` raises ``quadflat.ControlError`` when the controller refuses the sample (thrust or
     tilt outside the flat maps' domain, non-finite values); the sample's time is in the message.
@@ -243,6 +246,9 @@ class HosmController:
         self.geometry = RotorGeometry(quad_params)
         self.controller = Controller(dict(config or {}), self.params)
         self.sample_time = self.controller.sample_time
+        # The reference-rate feedforward differences the references of consecutive samples, so
+        # it needs a new reference every sample (see update).
+        self._needs_fresh_reference = dict(config or {}).get("feedforward") == "reference_rate"
         self._state = StateConverter()
         self._t0: Optional[float] = None
         self._samples = 0
@@ -265,6 +271,12 @@ class HosmController:
             self.controller.reset(t, chi, jet)
             self._t0 = t
         due = math.floor((t - self._t0) / self.sample_time + 1e-6) + 1
+        if self._needs_fresh_reference and due - self._samples > 1:
+            raise ValueError(
+                f"update at t = {t:.6f} s: {due - self._samples} controller samples on one reference; "
+                'feedforward = "reference_rate" needs one update per sample (RotorPy\'s step <= '
+                f'sample_time = {self.sample_time} s), or use feedforward = "reference"'
+            )
         stepped = False
         while self._samples < due:
             t_k = self._t0 + self._samples * self.sample_time

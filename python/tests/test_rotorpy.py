@@ -171,6 +171,16 @@ def test_sample_time_runs_every_due_sample():
     for k in range(4):
         fast.update(k * 1e-3, start, flat)
     assert fast._samples == 31  # 0 .. 3 ms every 0.1 ms
+    # The reference-rate feedforward differences consecutive samples' references: several
+    # samples on one reference would give v* = 0, so they are refused, the controller unchanged.
+    rate = HosmController(hummingbird, {"sample_time": 1e-4, "feedforward": "reference_rate"})
+    rate.update(0.0, start, flat)
+    with pytest.raises(
+        ValueError, match=r'10 controller samples on one reference; feedforward = "reference_rate"'
+    ):
+        rate.update(1e-3, start, flat)
+    assert rate._samples == 1
+    assert HosmController(hummingbird)._needs_fresh_reference  # the design rule's default
     assert HosmController.control_abstraction == "cmd_ctbm"
 
 
