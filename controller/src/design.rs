@@ -17,11 +17,16 @@
 //!    `L = 2 A + snap_bound` (`L_ψ = γ_4`).
 //! 5. **Law.** The position law of [`DesignRule::position_law`] (quasi-continuous by default), the
 //!    SOSM of Eq. (11) on ψ.
+//! 6. **Feedforward.** v* of Eq. (10) from [`DesignRule::feedforward`]: by default
+//!    [`FeedforwardSource::ReferenceRate`], the rate of the reference's x⃛*, ψ̇* over the last
+//!    sample, which follows the reference's own snap within `Ts/2 · max|x*⁽⁵⁾|` on a consistent
+//!    reference and is 0 where a reference holds still (x⃛* ≡ 0) but reports a snap (RotorPy's
+//!    `MinSnap` after its end: docs/ROTORPY_DESIGN.md).
 use core::fmt;
 
 use crate::config::{
-    ControllerConfig, DerivativeSource, DifferentiatorConfig, GuardConfig, HosmConfig,
-    Linearization, Params, PositionLaw,
+    ControllerConfig, DerivativeSource, DifferentiatorConfig, FeedforwardSource, GuardConfig,
+    HosmConfig, Linearization, Params, PositionLaw,
 };
 
 /// What the rule needs to know of a vehicle.
@@ -63,6 +68,8 @@ pub struct DesignRule {
     /// Levant differentiators on the measured outputs (`true`) or model-based derivatives.
     pub differentiator: bool,
     pub position_law: PositionLaw,
+    /// v* of Eq. (10).
+    pub feedforward: FeedforwardSource,
     /// Fraction (0, 1] of the snap authority given to the sliding term of x, y, z.
     pub authority_fraction: f64,
     /// Fraction (0, 1] of the yaw angular acceleration authority given to γ_4.
@@ -79,12 +86,14 @@ pub struct DesignRule {
 
 impl DesignRule {
     /// The study's defaults (docs/ROTORPY_DESIGN.md): Ts = 1 ms, feedback, differentiators,
-    /// quasi-continuous law, 0.15, 0.1, 1.5 mm, 10 mrad, γ = 50, 20 m/s⁴.
+    /// quasi-continuous law, reference-rate feedforward, 0.15, 0.1, 1.5 mm, 10 mrad, γ = 50,
+    /// 20 m/s⁴.
     pub const DEFAULT: DesignRule = DesignRule {
         sample_time: 1e-3,
         linearization: Linearization::Feedback,
         differentiator: true,
         position_law: PositionLaw::QuasiContinuous,
+        feedforward: FeedforwardSource::ReferenceRate,
         authority_fraction: 0.15,
         yaw_authority_fraction: 0.1,
         lag_accuracy: 1.5e-3,
@@ -214,6 +223,7 @@ pub fn design(
             ..HosmConfig::PAPER
         },
         derivative_source,
+        feedforward: rule.feedforward,
         allocation: None,
         guards: GuardConfig::DEFAULT,
     })
@@ -268,6 +278,7 @@ mod tests {
         assert!(close(l[0], 2.0 * 7.5 + 20.0));
         assert!(close(l[3], 0.1));
         assert_eq!(c.hosm.position_law, PositionLaw::QuasiContinuous);
+        assert_eq!(c.feedforward, FeedforwardSource::ReferenceRate);
         assert_eq!(c.sample_time, 1e-3);
         assert_eq!(c.nominal, v.params);
         assert!(Controller::new(c).is_ok());
@@ -294,10 +305,12 @@ mod tests {
             differentiator: false,
             position_law: PositionLaw::Nested,
             linearization: Linearization::Feedforward,
+            feedforward: FeedforwardSource::Reference,
             sample_time: 2e-3,
             ..DesignRule::DEFAULT
         };
         let c = design(&vehicle(0.01), &rule).unwrap();
+        assert_eq!(c.feedforward, FeedforwardSource::Reference);
         assert_eq!(c.derivative_source, DerivativeSource::Model);
         assert_eq!(c.hosm.position_law, PositionLaw::Nested);
         assert_eq!(c.linearization, Linearization::Feedforward);

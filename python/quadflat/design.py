@@ -37,6 +37,11 @@ crate docs of ``hosm``; ``U ∈ [-1, 1]``):
    s = ṡ = s̈ = s⃛ = 0, so the motor lag does not turn it into the A τ_m^4 chattering of the
    sign-based nested law (``position_law = "nested"``, Eq. 11: about 1 cm on the Crazyflie in
    the study, against 1 mm with this law); the SOSM of Eq. (11) on ψ.
+6. **Feedforward.** v* of Eq. (10) is the rate of the reference's x⃛*, ψ̇* over the last sample
+   (``feedforward = "reference_rate"``), not its x*⁗, ψ̈* (``"reference"``, the paper): within
+   ``Ts/2 · max|x*⁽⁵⁾|`` of it on a consistent reference, and 0 where the reference holds still
+   but reports a snap (RotorPy's ``MinSnap`` after its end: a constant x*⁗ ≠ 0 with x⃛* = 0,
+   which drove the Crazyflie 0.7 m off in 10-s flights; docs/ROTORPY_DESIGN.md).
 
 Option ``model = "rotor_drag"`` (default ``"rigid_body"``, model (1)) gives the controller's model
 RotorPy's rotor drag, linearized at hover: RotorPy applies ``H_i = -ω_i K v_i`` at each rotor
@@ -67,6 +72,7 @@ DEFAULTS: dict[str, Any] = {
     "linearization": "feedback",
     "derivative_source": "differentiator",
     "position_law": "quasi_continuous",
+    "feedforward": "reference_rate",
     "authority_fraction": 0.15,
     "yaw_authority_fraction": 0.1,
     "lag_accuracy": 1.5e-3,
@@ -138,7 +144,9 @@ def design_config(quad_params: Mapping[str, Any], **options: Any) -> dict[str, A
 
     Options (defaults in :data:`DEFAULTS`): ``sample_time`` [s]; ``linearization``
     ("feedback"/"feedforward"); ``derivative_source`` ("differentiator"/"model");
-    ``position_law`` ("quasi_continuous"/"nested"); ``authority_fraction`` (0, 1];
+    ``position_law`` ("quasi_continuous"/"nested"); ``feedforward`` ("reference": v* = x*⁗,
+    ψ̈*, Eq. 10 / "reference_rate": v* the rate of x⃛*, ψ̇* over the last sample,
+    ``quad_controller::FeedforwardSource``); ``authority_fraction`` (0, 1];
     ``yaw_authority_fraction`` (0, 1]; ``lag_accuracy`` [m], ``yaw_lag_accuracy`` [rad];
     ``normalized_gain`` γ (> 0); ``snap_bound`` [m/s^4], a bound of the reference's |x*⁗|;
     ``model`` ("rigid_body"/"rotor_drag": the controller's model with :func:`rotor_drag`, key
@@ -161,6 +169,7 @@ def design_config(quad_params: Mapping[str, Any], **options: Any) -> dict[str, A
         linearization=str(o["linearization"]),
         derivative_source=str(o["derivative_source"]),
         position_law=str(o["position_law"]),
+        feedforward=str(o["feedforward"]),
         **{k: float(o[k]) for k in _NUMERIC},
     )
     if o["model"] == "rotor_drag":

@@ -45,6 +45,9 @@ from .rotorpy import (
     wind,
 )
 
+#: The default with ``feedforward = "reference_rate"`` (quad_controller::FeedforwardSource).
+RATE_LABEL = "default (rule + quasi-continuous), reference-rate feedforward"
+
 #: The seed of every noisy flight: ours and SE3Control see the same noise sequence.
 MOCAP_SEED = 8
 
@@ -89,6 +92,13 @@ class Run:
 
 def options(**kw: Any) -> tuple:
     return tuple(sorted(kw.items()))
+
+
+def rule_eq10(**kw: Any) -> tuple:
+    """The design rule's options with Eq. (10)'s feedforward v* = x*⁗ (``feedforward =
+    "reference"``): the rule's default until the reference-rate feedforward became it, after these
+    rows were flown; kept so that they fly again as stored."""
+    return options(feedforward="reference", **kw)
 
 
 class SnapZeroAfterEnd:
@@ -236,11 +246,11 @@ def remedy_runs() -> list[Run]:
             ),
             Run(
                 label="rule (γ, λ, γ4), model derivatives, nested",
-                options=options(derivative_source="model", position_law="nested"),
+                options=rule_eq10(derivative_source="model", position_law="nested"),
                 **c,
             ),
-            Run(label="rule + differentiator, nested", options=options(position_law="nested"), **c),
-            Run(label="rule + differentiator + quasi-continuous (the default)", options=options(), **c),
+            Run(label="rule + differentiator, nested", options=rule_eq10(position_law="nested"), **c),
+            Run(label="rule + differentiator + quasi-continuous (the default)", options=rule_eq10(), **c),
             Run(
                 label="+ rotor-drag model (drag_* maps)",
                 options=options(config=dict(PLAIN["config"], rotor_drag=list(rotor_drag(vehicles()[v])))),
@@ -248,10 +258,10 @@ def remedy_runs() -> list[Run]:
             ),
             Run(
                 label="rule, model derivatives + rotor-drag model",
-                options=options(derivative_source="model", model="rotor_drag"),
+                options=rule_eq10(derivative_source="model", model="rotor_drag"),
                 **c,
             ),
-            Run(label="the default + rotor-drag model", options=options(model="rotor_drag"), **c),
+            Run(label="the default + rotor-drag model", options=rule_eq10(model="rotor_drag"), **c),
         ]
     return runs
 
@@ -263,10 +273,10 @@ def goal_runs(t_final: float, settle: float) -> list[Run]:
             for w in ("none", "sinusoid"):
                 base = dict(group="goal", vehicle=v, trajectory=traj, wind=w, t_final=t_final, settle=settle)
                 runs.append(Run(label="SE3", options=None, **base))
-                runs.append(Run(label="default (rule + quasi-continuous)", options=options(), **base))
-                runs.append(Run(label="rule + nested", options=options(position_law="nested"), **base))
+                runs.append(Run(label="default (rule + quasi-continuous)", options=rule_eq10(), **base))
+                runs.append(Run(label="rule + nested", options=rule_eq10(position_law="nested"), **base))
                 runs.append(
-                    Run(label="default + rotor-drag model", options=options(model="rotor_drag"), **base)
+                    Run(label="default + rotor-drag model", options=rule_eq10(model="rotor_drag"), **base)
                 )
     # 500 Hz (RotorPy's step and the controller's sample time 2 ms), circle, no wind.
     for v in vehicles():
@@ -281,17 +291,21 @@ def goal_runs(t_final: float, settle: float) -> list[Run]:
         )
         runs.append(Run(label="SE3, 500 Hz", options=None, **base))
         runs.append(
-            Run(label="default (rule + quasi-continuous), 500 Hz", options=options(sample_time=2e-3), **base)
+            Run(
+                label="default (rule + quasi-continuous), 500 Hz", options=rule_eq10(sample_time=2e-3), **base
+            )
         )
         runs.append(
             Run(
                 label="rule + nested, 500 Hz",
-                options=options(sample_time=2e-3, position_law="nested"),
+                options=rule_eq10(sample_time=2e-3, position_law="nested"),
                 **base,
             )
         )
-    # Issue 7's flight length, 10 s with the window 3-10 s: every case against SE3, and the
-    # nested law on the Crazyflie's circle (the 5-s misses).
+    # Issue 7's flight length, 10 s with the window 3-10 s: every case against SE3, the default
+    # with the reference-rate feedforward (v* from the rate of x⃛*, ψ̇*: RotorPy's MinSnap reports
+    # a constant x*⁗ ≠ 0 with x⃛* = 0 after its end), and the nested law on the Crazyflie's circle
+    # (the 5-s misses).
     for v in vehicles():
         for traj in ("circle", "lissajous", "minsnap"):
             for w in ("none", "sinusoid"):
@@ -304,10 +318,17 @@ def goal_runs(t_final: float, settle: float) -> list[Run]:
                     "settle": 3.0,
                 }
                 runs.append(Run(label="SE3, 10 s", options=None, **base))
-                runs.append(Run(label="default (rule + quasi-continuous), 10 s", options=options(), **base))
+                runs.append(Run(label="default (rule + quasi-continuous), 10 s", options=rule_eq10(), **base))
+                runs.append(
+                    Run(
+                        label=f"{RATE_LABEL}, 10 s",
+                        options=options(feedforward="reference_rate"),
+                        **base,
+                    )
+                )
                 if (v, traj) == ("crazyflie", "circle"):
                     runs.append(
-                        Run(label="rule + nested, 10 s", options=options(position_law="nested"), **base)
+                        Run(label="rule + nested, 10 s", options=rule_eq10(position_law="nested"), **base)
                     )
     # The same 10-s grid with RotorPy's mocap noise fed to both controllers, and on the held-out
     # vehicles (no noise, the rule unchanged).
@@ -325,7 +346,37 @@ def goal_runs(t_final: float, settle: float) -> list[Run]:
                     runs.append(
                         Run(
                             label=f"default (rule + quasi-continuous), {condition}, 10 s",
-                            options=options(),
+                            options=rule_eq10(),
+                            **base,
+                        )
+                    )
+                    if condition == "held-out":
+                        runs.append(
+                            Run(
+                                label=f"{RATE_LABEL}, {condition}, 10 s",
+                                options=options(feedforward="reference_rate"),
+                                **base,
+                            )
+                        )
+    return runs
+
+
+def sensitivity_runs() -> list[Run]:
+    """The Hummingbird's 10-s goal flights with ``snap_bound`` moved by ±5e-5 (relative: L moves
+    by about 2e-6, no physical effect), with both feedforward sources: how much the RMS error
+    moves on its own, to judge the sub-millimetre differences between the sources."""
+    runs = []
+    for traj in ("circle", "lissajous", "minsnap"):
+        for w in ("none", "sinusoid"):
+            base = dict(
+                group="sensitivity", vehicle="hummingbird", trajectory=traj, wind=w, t_final=10.0, settle=3.0
+            )
+            for source in ("reference", "reference_rate"):
+                for bound in (20.001, 19.999):
+                    runs.append(
+                        Run(
+                            label=f"default, feedforward = {source}, snap_bound = {bound}, 10 s",
+                            options=options(feedforward=source, snap_bound=bound),
                             **base,
                         )
                     )
@@ -340,7 +391,7 @@ def noise_runs() -> list[Run]:
     runs = []
     for v in vehicles():
         base = dict(
-            group="noise", vehicle=v, options=options(), t_final=10.0, settle=3.0, mocap_seed=MOCAP_SEED
+            group="noise", vehicle=v, options=rule_eq10(), t_final=10.0, settle=3.0, mocap_seed=MOCAP_SEED
         )
         runs.append(Run(label="default, mocap noise on x, v, q, w", **base))
         for quantity, name in names.items():
@@ -349,7 +400,7 @@ def noise_runs() -> list[Run]:
             )
         # Without the differentiator (model-based sliding variables, drag-biased): is the
         # differentiator on the noisy positions what the noise breaks?
-        model = dict(base, options=options(derivative_source="model"))
+        model = dict(base, options=rule_eq10(derivative_source="model"))
         runs.append(Run(label="rule + model derivatives, mocap noise on x, v, q, w", **model))
         runs.append(Run(label="rule + model derivatives, no noise", **dict(model, mocap_seed=None)))
     return runs
@@ -371,7 +422,7 @@ def minsnap_end_runs() -> list[Run]:
                 snap_zero_after_end=True,
             )
             runs.append(Run(label=f"SE3, wind {w}, snap 0 after the end", options=None, **base))
-            runs.append(Run(label=f"default, wind {w}, snap 0 after the end", options=options(), **base))
+            runs.append(Run(label=f"default, wind {w}, snap 0 after the end", options=rule_eq10(), **base))
     return runs
 
 
@@ -545,6 +596,8 @@ def main(argv: list[str] | None = None) -> int:
         runs += minsnap_end_runs()
     if "goal" in groups:
         runs += [r for r in goal_runs(args.duration, args.settle) if r.wind in args.winds.split(",")]
+    if "sensitivity" in groups:
+        runs += sensitivity_runs()
     runs = [r for r in runs if any(part in r.label for part in args.only.split("|"))]
     if args.skip_stored:
         stored = {flight_key(r["run"]) for r in stored_results(args.out)}
