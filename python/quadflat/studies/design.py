@@ -358,6 +358,34 @@ def goal_runs(t_final: float, settle: float) -> list[Run]:
                                 **base,
                             )
                         )
+    runs += drag_model_goal_runs()
+    return runs
+
+
+#: Candidate (a) of the noise work: the rule with model-based sliding variables through the
+#: rotor-drag flat maps (no differentiator on the noisy positions), quasi-continuous law,
+#: reference-rate feedforward.
+DRAG_MODEL_LABEL = "rule + model derivatives + rotor-drag model"
+DRAG_MODEL = {"derivative_source": "model", "model": "rotor_drag", "feedforward": "reference_rate"}
+
+
+def drag_model_goal_runs() -> list[Run]:
+    """Candidate (a) on the three 10-s grids (noise-free, mocap noise, held-out vehicles)."""
+    runs = []
+    for vehicle_set, condition, extra in (
+        (vehicles(), "", {}),
+        (vehicles(), "mocap noise, ", {"mocap_seed": MOCAP_SEED}),
+        (held_out_vehicles(), "held-out, ", {}),
+    ):
+        for v in vehicle_set:
+            for traj in ("circle", "lissajous", "minsnap"):
+                for w in ("none", "sinusoid"):
+                    base = dict(
+                        group="goal", vehicle=v, trajectory=traj, wind=w, t_final=10.0, settle=3.0, **extra
+                    )
+                    runs.append(
+                        Run(label=f"{DRAG_MODEL_LABEL}, {condition}10 s", options=options(**DRAG_MODEL), **base)
+                    )
     return runs
 
 
