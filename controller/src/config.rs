@@ -85,6 +85,12 @@ pub struct DifferentiatorConfig {
     pub position_order: usize,
     /// Differentiator order n for ψ (1..=5; 1 gives s, ṡ with `|ψ̈| ≤ L`).
     pub yaw_order: usize,
+    /// Model-aided: each channel's differentiator is told the law's v of the sample as the known
+    /// part of `f^(n+1)` (x⁗ = v, ψ̈ = v_ψ under the controller's model with the feedback law;
+    /// orders 3 and 1), so L bounds only what the model does not predict, `|x⁗ − v|`
+    /// (drag left over, wind, motor lag), and the measurement noise reaches the estimates scaled
+    /// by that smaller L (`crate::differentiator`, "Known input"). `false`: L bounds |x⁗| itself.
+    pub model_input: bool,
 }
 
 impl DifferentiatorConfig {
@@ -95,6 +101,7 @@ impl DifferentiatorConfig {
         lipschitz: [1000.0, 1000.0, 1000.0, 500.0],
         position_order: 3,
         yaw_order: 1,
+        model_input: false,
     };
 }
 
@@ -181,6 +188,10 @@ pub struct ControllerConfig {
     pub nominal_drag: Option<RotorDrag>,
     pub hosm: HosmConfig,
     pub derivative_source: DerivativeSource,
+    /// With [`DerivativeSource::Model`] only: the bandwidth ω \[rad/s\] of a disturbance
+    /// observer per axis whose estimate of the unmodelled acceleration is added to the model's
+    /// s̈ ([`crate::observer`]); `None`: none (the paper).
+    pub disturbance_bandwidth: Option<f64>,
     /// v* of Eq. (10) (paper: [`FeedforwardSource::Reference`]).
     pub feedforward: FeedforwardSource,
     pub allocation: Option<AllocationConfig>,
@@ -198,6 +209,7 @@ impl ControllerConfig {
             nominal_drag: None,
             hosm: HosmConfig::PAPER,
             derivative_source: DerivativeSource::Model,
+            disturbance_bandwidth: None,
             feedforward: FeedforwardSource::Reference,
             allocation: None,
             guards: GuardConfig::DEFAULT,
@@ -216,6 +228,16 @@ impl ControllerConfig {
         ];
         for (name, &value) in INERTIA.iter().zip(&self.nominal.inertia) {
             positive(name, value)?;
+        }
+        if let Some(w) = self.disturbance_bandwidth {
+            positive("disturbance_bandwidth", w)?;
+            if self.derivative_source != DerivativeSource::Model {
+                return Err(invalid(
+                    "disturbance_bandwidth",
+                    w,
+                    "no value with differentiators (it corrects the model-based s̈)",
+                ));
+            }
         }
         if let Some(drag) = &self.nominal_drag {
             non_negative("nominal_drag.horizontal", drag.horizontal)?;
@@ -274,6 +296,23 @@ impl ControllerConfig {
                 1,
                 "an integer in 1..=5",
             )?;
+            // v is x⁗ and ψ̈ of the model: the known input of orders 3 and 1 only.
+            if d.model_input {
+                if d.position_order != 3 {
+                    return Err(ConfigError::InvalidOrder {
+                        field: "derivative_source.position_order",
+                        value: d.position_order,
+                        expected: "3 with model_input (v is x⁗)",
+                    });
+                }
+                if d.yaw_order != 1 {
+                    return Err(ConfigError::InvalidOrder {
+                        field: "derivative_source.yaw_order",
+                        value: d.yaw_order,
+                        expected: "1 with model_input (v_ψ is ψ̈)",
+                    });
+                }
+            }
         }
         if let Some(a) = &self.allocation {
             positive("allocation.arm_length", a.arm_length)?;

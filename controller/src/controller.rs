@@ -18,6 +18,7 @@ use crate::differentiator::{Differentiator, MAX_ORDER};
 use crate::extension::Extension;
 use crate::guards::{finite, ControlError, Guards};
 use crate::hosm::SlidingLaw;
+use crate::observer::DisturbanceObserver;
 
 /// What to apply during the next Ts, and how it was obtained.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -68,6 +69,8 @@ impl Estimators {
 struct Memory {
     extension: Extension,
     estimators: Option<Estimators>,
+    /// Per axis x, y, z, with [`ControllerConfig::disturbance_bandwidth`].
+    observers: Option<[DisturbanceObserver; 3]>,
     /// [x⃛* y⃛* z⃛* ψ̇*] of the last successful step's reference, for
     /// [`FeedforwardSource::ReferenceRate`] (none right after a reset).
     previous_rates: Option<[f64; 4]>,
@@ -237,6 +240,9 @@ fn sliding_from_z(flat: &[f64; 14], reference: &[f64; 18]) -> [[f64; 4]; 4] {
 /// Measured position x, y, z in χ, by channel.
 const POSITION: [usize; 3] = [chi::X, chi::Y, chi::Z];
 
+/// Measured velocity ẋ, ẏ, ż in χ, by channel.
+const VELOCITY: [usize; 3] = [chi::X_D1, chi::Y_D1, chi::Z_D1];
+
 impl Controller {
     /// Validate the configuration and build the laws; call [`Controller::reset`] before stepping.
     pub fn new(config: ControllerConfig) -> Result<Self, crate::ConfigError> {
@@ -332,9 +338,16 @@ impl Controller {
                 })
             }
         };
+        let ts = self.config.sample_time;
+        let observers = self.config.disturbance_bandwidth.map(|w| {
+            core::array::from_fn(|c| {
+                DisturbanceObserver::new(w, ts, chi[POSITION[c]], chi[VELOCITY[c]])
+            })
+        });
         self.memory = Some(Memory {
             extension,
             estimators,
+            observers,
             previous_rates: None,
         });
         Ok(())
@@ -417,6 +430,14 @@ impl Controller {
             Some(est) => est.sliding(reference),
             None => sliding_from_z(&d.z, reference),
         };
+        // The model's acceleration at the measured state (the observers' known input), and
+        // their estimate of what it misses added to s̈.
+        let model_acceleration: [f64; 3] = core::array::from_fn(|c| d.z[z::CHAIN_START[c] + 2]);
+        if let Some(observers) = &memory.observers {
+            for (s, o) in d.sliding.iter_mut().zip(observers) {
+                s[2] += o.disturbance();
+            }
+        }
         // Finite inputs far apart (|χ − jet*| beyond 1e308) overflow here. One sum per channel
         // is finite only if its terms are (or themselves beyond 4e307, which is then reported
         // as the overflow it nearly is): 4 checks instead of 16.
@@ -468,12 +489,22 @@ impl Controller {
         if let Some(memory) = &mut self.memory {
             memory.extension = ext.advanced(law.xi_ddot, ts);
             memory.previous_rates = Some(rates);
+            if let Some(observers) = &mut memory.observers {
+                for ((o, index), a) in observers.iter_mut().zip(POSITION).zip(model_acceleration) {
+                    o.update(chi[index], a);
+                }
+            }
             if let Some(est) = &mut memory.estimators {
-                for (channel, index) in est.channels.iter_mut().zip(POSITION) {
-                    channel.update(chi[index]);
+                // The known part of each channel's highest derivative: v (model-aided) or none.
+                let input = match self.config.derivative_source {
+                    DerivativeSource::Differentiator(c) if c.model_input => command.diagnostics.v,
+                    _ => [0.0; 4],
+                };
+                for ((channel, index), u) in est.channels.iter_mut().zip(POSITION).zip(input) {
+                    channel.update(chi[index], u);
                 }
                 est.yaw_unwrapped += wrap_angle(chi[chi::PSI] - est.yaw_unwrapped);
-                est.channels[3].update(est.yaw_unwrapped);
+                est.channels[3].update(est.yaw_unwrapped, input[3]);
             }
         }
         Ok(())

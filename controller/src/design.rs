@@ -14,7 +14,8 @@
 //!    the authority bounds apply.
 //! 3. **Time scale.** `λ = (A / normalized_gain)^(1/4)`, with γ = `normalized_gain` on x, y, z.
 //! 4. **Differentiator.** Levant's differentiator of order 3 on x, y, z (order 1 on ψ) with
-//!    `L = 2 A + snap_bound` (`L_ψ = γ_4`).
+//!    `L = 2 A + snap_bound` (`L_ψ = γ_4`); model-aided ([`DesignRule::model_aided`]: told the
+//!    law's v as the known x⁗, ψ̈) with `L = unmodelled_snap` instead, a bound of `|x⁗ − v|`.
 //! 5. **Law.** The position law of [`DesignRule::position_law`] (quasi-continuous by default), the
 //!    SOSM of Eq. (11) on ψ.
 //! 6. **Feedforward.** v* of Eq. (10) from [`DesignRule::feedforward`]: by default
@@ -67,6 +68,14 @@ pub struct DesignRule {
     pub linearization: Linearization,
     /// Levant differentiators on the measured outputs (`true`) or model-based derivatives.
     pub differentiator: bool,
+    /// The differentiators told the law's v as the known x⁗, ψ̈
+    /// ([`DifferentiatorConfig::model_input`]); L of x, y, z is then `unmodelled_snap`.
+    pub model_aided: bool,
+    /// Bound \[m/s⁴\] of `|x⁗ − v|`, the snap the model does not predict (model-aided L).
+    pub unmodelled_snap: f64,
+    /// With model-based derivatives: the disturbance observer's bandwidth ω \[rad/s\]
+    /// ([`ControllerConfig::disturbance_bandwidth`]).
+    pub disturbance_bandwidth: Option<f64>,
     pub position_law: PositionLaw,
     /// v* of Eq. (10).
     pub feedforward: FeedforwardSource,
@@ -85,13 +94,19 @@ pub struct DesignRule {
 }
 
 impl DesignRule {
-    /// The study's defaults (docs/ROTORPY_DESIGN.md): Ts = 1 ms, feedback, differentiators,
-    /// quasi-continuous law, reference-rate feedforward, 0.15, 0.1, 1.5 mm, 10 mrad, γ = 50,
-    /// 20 m/s⁴.
+    /// The study's defaults (docs/ROTORPY_DESIGN.md): Ts = 1 ms, feedback, model-based
+    /// derivatives (the only configuration of the study that diverges on none of its flights,
+    /// with RotorPy's motion-capture noise included; `quadflat.design` adds RotorPy's rotor drag
+    /// to the model), quasi-continuous law, reference-rate feedforward, 0.15, 0.1, 1.5 mm,
+    /// 10 mrad, γ = 50, 20 m/s⁴. `differentiator: true` is the previous default (better without
+    /// noise, wind included; diverges with RotorPy's mocap noise).
     pub const DEFAULT: DesignRule = DesignRule {
         sample_time: 1e-3,
         linearization: Linearization::Feedback,
-        differentiator: true,
+        differentiator: false,
+        model_aided: false,
+        unmodelled_snap: 20.0,
+        disturbance_bandwidth: None,
         position_law: PositionLaw::QuasiContinuous,
         feedforward: FeedforwardSource::ReferenceRate,
         authority_fraction: 0.15,
@@ -106,9 +121,13 @@ impl DesignRule {
         fraction("authority_fraction", self.authority_fraction)?;
         positive("normalized_gain", self.normalized_gain)?;
         positive("snap_bound", self.snap_bound)?;
+        positive("unmodelled_snap", self.unmodelled_snap)?;
         positive("lag_accuracy", self.lag_accuracy)?;
         positive("yaw_lag_accuracy", self.yaw_lag_accuracy)?;
         fraction("yaw_authority_fraction", self.yaw_authority_fraction)?;
+        if let Some(w) = self.disturbance_bandwidth {
+            positive("disturbance_bandwidth", w)?;
+        }
         positive("sample_time", self.sample_time)
     }
 }
@@ -201,12 +220,17 @@ pub fn design(
     positive("time_scale", scale)?;
     let gain = rule.normalized_gain;
     let derivative_source = if rule.differentiator {
-        let lipschitz = 2.0 * amplitude + rule.snap_bound;
+        let lipschitz = if rule.model_aided {
+            rule.unmodelled_snap
+        } else {
+            2.0 * amplitude + rule.snap_bound
+        };
         positive("differentiator_lipschitz", lipschitz)?;
         DerivativeSource::Differentiator(DifferentiatorConfig {
             lipschitz: [lipschitz, lipschitz, lipschitz, yaw_amplitude],
             position_order: 3,
             yaw_order: 1,
+            model_input: rule.model_aided,
         })
     } else {
         DerivativeSource::Model
@@ -223,6 +247,7 @@ pub fn design(
             ..HosmConfig::PAPER
         },
         derivative_source,
+        disturbance_bandwidth: rule.disturbance_bandwidth,
         feedforward: rule.feedforward,
         allocation: None,
         guards: GuardConfig::DEFAULT,
@@ -247,6 +272,30 @@ mod tests {
         }
     }
 
+    /// The rule with differentiators (the default before the mocap-noise study).
+    const DIFFERENTIATOR: DesignRule = DesignRule {
+        differentiator: true,
+        ..DesignRule::DEFAULT
+    };
+
+    /// Model-aided: L of x, y, z is `unmodelled_snap`, not 2 A + snap_bound.
+    #[test]
+    fn model_aided_differentiator() {
+        let rule = DesignRule {
+            model_aided: true,
+            unmodelled_snap: 3.0,
+            ..DIFFERENTIATOR
+        };
+        let c = design(&vehicle(0.01), &rule).unwrap();
+        let DerivativeSource::Differentiator(d) = c.derivative_source else {
+            panic!("expected differentiators");
+        };
+        assert!(d.model_input);
+        assert_eq!(d.lipschitz[..3], [3.0; 3]);
+        assert!(close(d.lipschitz[3], 0.1));
+        assert!(Controller::new(c).is_ok());
+    }
+
     fn close(a: f64, b: f64) -> bool {
         (a - b).abs() <= 1e-12 * b.abs()
     }
@@ -265,7 +314,11 @@ mod tests {
         let v = vehicle(0.01);
         assert_eq!(v.angular_acceleration(), [10.0, 5.0, 1.0]);
         assert_eq!(v.snap(), 50.0);
-        let c = design(&v, &DesignRule::DEFAULT).unwrap();
+        assert_eq!(
+            design(&v, &DesignRule::DEFAULT).unwrap().derivative_source,
+            DerivativeSource::Model
+        );
+        let c = design(&v, &DIFFERENTIATOR).unwrap();
         // λ = (7.5 / 50)^(1/4) = 0.15^(1/4) = 0.6223329772884784.
         assert!(close(c.hosm.time_scales[0], 0.622_332_977_288_478_4));
         assert_eq!(
@@ -287,7 +340,7 @@ mod tests {
     #[test]
     fn motor_lag_limited() {
         // τ_m = 0.5 s: A = min(7.5, 1.5e-3 / 0.0625 = 0.024), γ_4 = min(0.1, 1e-2 / 0.25 = 0.04).
-        let c = design(&vehicle(0.5), &DesignRule::DEFAULT).unwrap();
+        let c = design(&vehicle(0.5), &DIFFERENTIATOR).unwrap();
         // λ = (0.024 / 50)^(1/4) = √√4.8e-4 = 0.14801656089845705.
         assert!(close(c.hosm.time_scales[0], 0.148_016_560_898_457_05));
         assert!(close(c.hosm.gains[3], 0.04));

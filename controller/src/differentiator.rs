@@ -21,6 +21,14 @@
 //! The Taylor terms make the scheme exact on polynomials of degree n, so in the absence of noise
 //! the asymptotic accuracy keeps the theoretical order `|z_i − f^(i)| ≤ μ_i L τ^(n−i+1)`.
 //!
+//! **Known input** ([`Differentiator::update`]'s `input`): when a part u of `f^(n+1)` is known
+//! (the controller's own command: x⁗ = v under the controller's model with the feedback law),
+//! `ż_n = u − λ̃_0 L sgn(z0 − f)` and the Taylor terms carry `u τ^(n+1−i)/(n+1−i)!`, so L need
+//! only bound the unknown part `|f^(n+1) − u|`. With noise of size ε on f, Levant's accuracy
+//! `|z_i − f^(i)| ~ μ_i L^(i/(n+1)) ε^((n+1−i)/(n+1))` then scales with that smaller L (the
+//! model-aided differentiator of `DifferentiatorConfig::model_input`). u = 0 is the plain
+//! differentiator, bit for bit.
+//!
 //! Coefficients: the non-recursive λ̃ follow from Levant's recursive sequence λ0..λ5 = 1.1, 1.5, 2,
 //! 3, 5, 7 (one sequence valid for every order up to 5) by substituting each recursive stage into
 //! the next: `λ̃_n = λ_n`, `λ̃_{k−1} = λ_{k−1} λ̃_k^((k−1)/k)`. For n = 3 this gives the published
@@ -52,8 +60,8 @@ pub struct Differentiator {
     z: [f64; MAX_ORDER + 1],
     /// `τ λ̃_{n−i} L^((i+1)/(n+1))`, i = 0..n.
     gain: [f64; MAX_ORDER + 1],
-    /// `τ^k / k!`, k = 0..n.
-    taylor: [f64; MAX_ORDER + 1],
+    /// `τ^k / k!`, k = 0..n+1.
+    taylor: [f64; MAX_ORDER + 2],
 }
 
 impl Differentiator {
@@ -62,7 +70,7 @@ impl Differentiator {
     pub fn new(order: usize, lipschitz: f64, tau: f64) -> Self {
         let lambda = coefficients(order);
         let mut gain = [0.0; MAX_ORDER + 1];
-        let mut taylor = [0.0; MAX_ORDER + 1];
+        let mut taylor = [0.0; MAX_ORDER + 2];
         let mut t = 1.0;
         for i in 0..=order {
             let exponent = (i + 1) as f64 / (order + 1) as f64;
@@ -70,6 +78,7 @@ impl Differentiator {
             taylor[i] = t;
             t *= tau / (i + 1) as f64;
         }
+        taylor[order + 1] = t;
         Differentiator {
             order,
             tau,
@@ -102,8 +111,8 @@ impl Differentiator {
     }
 
     /// Advance from the current sample to the next one, given the measurement f at the current
-    /// sample.
-    pub fn update(&mut self, f: f64) {
+    /// sample and the known part `input` of `f^(n+1)` over the sample (0: none; module doc).
+    pub fn update(&mut self, f: f64, input: f64) {
         let n = self.order;
         let e = self.z[0] - f;
         let sign = if e > 0.0 {
@@ -125,6 +134,11 @@ impl Differentiator {
                 acc += self.z[l] * self.taylor[l - i];
             }
             next[i] = acc;
+        }
+        if input != 0.0 {
+            for (i, z) in next[..=n].iter_mut().enumerate() {
+                *z += input * self.taylor[n + 1 - i];
+            }
         }
         self.z = next;
     }

@@ -70,6 +70,7 @@ pub mod differentiator;
 pub mod extension;
 pub mod guards;
 pub mod hosm;
+pub mod observer;
 
 pub use config::{
     AllocationConfig, ConfigError, ControllerConfig, DerivativeSource, DifferentiatorConfig,

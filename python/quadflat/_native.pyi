@@ -144,6 +144,9 @@ def design_config(
     yaw_lag_accuracy: float,
     normalized_gain: float,
     snap_bound: float,
+    differentiator_input: str,
+    unmodelled_snap: float,
+    disturbance_bandwidth: float | None = None,
 ) -> dict[str, Any]:
     """The ``[controller]`` table of issue 8's design rule (``quad_controller::design``) for a
     vehicle's hover torque authority and motor time constant. ValueError names a bad input."""

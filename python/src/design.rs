@@ -42,7 +42,8 @@ fn authority_rates(gravity: f64, inertia: [f64; 3], torque: [f64; 3]) -> ([f64; 
 #[pyo3(signature = (
     *, mass, gravity, inertia, torque, motor_time_constant, sample_time, linearization,
     derivative_source, position_law, feedforward, authority_fraction, yaw_authority_fraction,
-    lag_accuracy, yaw_lag_accuracy, normalized_gain, snap_bound
+    lag_accuracy, yaw_lag_accuracy, normalized_gain, snap_bound, differentiator_input,
+    unmodelled_snap, disturbance_bandwidth = None
 ))]
 #[allow(clippy::too_many_arguments)]
 fn design_config<'py>(
@@ -63,6 +64,9 @@ fn design_config<'py>(
     yaw_lag_accuracy: f64,
     normalized_gain: f64,
     snap_bound: f64,
+    differentiator_input: &str,
+    unmodelled_snap: f64,
+    disturbance_bandwidth: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let rule = DesignRule {
         sample_time,
@@ -79,6 +83,13 @@ fn design_config<'py>(
             derivative_source,
             &[("differentiator", true), ("model", false)],
         )?,
+        model_aided: choice(
+            "differentiator_input",
+            differentiator_input,
+            &[("none", false), ("model", true)],
+        )?,
+        unmodelled_snap,
+        disturbance_bandwidth,
         position_law: choice(
             "position_law",
             position_law,
@@ -121,6 +132,12 @@ fn design_config<'py>(
     table.set_item("derivative_source", derivative_source)?;
     if let DerivativeSource::Differentiator(d) = c.derivative_source {
         table.set_item("differentiator_lipschitz", d.lipschitz.to_vec())?;
+        if d.model_input {
+            table.set_item("differentiator_input", "model")?;
+        }
+    }
+    if let Some(w) = c.disturbance_bandwidth {
+        table.set_item("disturbance_bandwidth", w)?;
     }
     table.set_item("feedforward", c.feedforward.name())?;
     Ok(table)

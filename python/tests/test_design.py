@@ -32,14 +32,34 @@ def test_authority_by_hand():
     assert authority(crazyflie).torque[0] == pytest.approx(4 * d * margin, rel=1e-12)
 
 
-def test_rule_values():
+#: The default before the mocap-noise study: differentiators on the measured positions, model (1).
+DIFFERENTIATOR = {"derivative_source": "differentiator", "model": "rigid_body"}
+
+
+def test_default_is_model_derivatives_with_rotor_drag():
+    """The rule's default sliding variables are model-based, through the rotor-drag model
+    (docs/ROTORPY_DESIGN.md, motion-capture noise); the differentiator stays an option."""
+    from quadflat.design import rotor_drag
+
     c = design_config(hummingbird)
+    assert c["derivative_source"] == "model" and "differentiator_lipschitz" not in c
+    assert c["rotor_drag"] == list(rotor_drag(hummingbird))
+    assert design_config(px4_sihsim)["rotor_drag"] == [0.0, 0.0]  # no k_d, k_z: model (1)'s maps
+    old = design_config(hummingbird, **DIFFERENTIATOR)
+    assert old["derivative_source"] == "differentiator" and "rotor_drag" not in old
+    assert {k: v for k, v in old.items() if k not in ("derivative_source", "differentiator_lipschitz")} == {
+        k: v for k, v in c.items() if k not in ("derivative_source", "rotor_drag")
+    }
+
+
+def test_rule_values():
+    c = design_config(hummingbird, **DIFFERENTIATOR)
     amplitude = 0.15 * authority(hummingbird).snap  # tau_m = 5 ms: 1.5e-3 / tau^4 is far larger
     assert c["time_scales"][0] == pytest.approx((amplitude / 50) ** 0.25, rel=1e-12)
     assert c["gains"][:3] == [50.0, 50.0, 50.0]
     assert c["differentiator_lipschitz"][0] == pytest.approx(2 * amplitude + 20, rel=1e-12)
     # Crazyflie: tau_m = 72 ms, so the lag bound A = 1.5e-3 / tau^4 binds, and yaw 1e-2 / tau^2.
-    c = design_config(crazyflie)
+    c = design_config(crazyflie, **DIFFERENTIATOR)
     assert c["time_scales"][0] == pytest.approx((1.5e-3 / 0.072**4 / 50) ** 0.25, rel=1e-12)
     assert c["gains"][3] == pytest.approx(1e-2 / 0.072**2, rel=1e-12)
     assert design_config(crazyflie, derivative_source="model").get("differentiator_lipschitz") is None
@@ -70,11 +90,12 @@ def test_default_flight_beats_the_plain_design():
     controller; the plain design of issue 7 (model derivatives, gamma = 50, 10) exceeds it.
 
     Why this bound: the start is off the drag equilibrium (2.5 m/s at 0.45 1/s of rotor drag is
-    about 1.1 m/s^2 of unmodelled deceleration), so both transients start alike; with model-based
-    derivatives the drag biases s'' and the plain design settles at decimetres to a metre
-    (measured: 0.98 m max), while the default, whose derivatives come from the measured positions,
-    peaks at 0.065 m and converges (docs/ROTORPY_DESIGN.md). 0.4 m leaves a factor of 6 to ours
-    and of 2.4 to the plain design; a frame or sign error diverges.
+    about 1.1 m/s^2 of deceleration model (1) does not have), so both transients start alike;
+    with model-based derivatives through model (1) the drag biases s'' and the plain design
+    settles at decimetres to a metre (measured: 0.98 m max), while the default, whose model has
+    RotorPy's rotor drag, and the rule with differentiators on the measured positions (the
+    default before) peak at centimetres and converge (docs/ROTORPY_DESIGN.md). 0.4 m leaves a
+    factor of 2.4 to the plain design; a frame or sign error diverges.
     """
     from quadflat.studies.rotorpy import fly, hosm_config, trajectory, wind
 
@@ -84,8 +105,38 @@ def test_default_flight_beats_the_plain_design():
         return float(np.linalg.norm(flight.position - flight.reference, axis=1).max())
 
     ours = worst(HosmController(hummingbird))
+    differentiator = worst(HosmController(hummingbird, **DIFFERENTIATOR))
     plain = worst(HosmController(hummingbird, hosm_config(50.0, "feedback", "model")))
-    assert ours < 0.4 < plain, (ours, plain)
+    assert max(ours, differentiator) < 0.4 < plain, (ours, differentiator, plain)
+
+
+def test_default_holds_under_mocap_noise_where_the_differentiator_diverges():
+    """Hummingbird, drag on, 2 m circle at 0.2 Hz, 1 kHz, 2 s, the controllers fed RotorPy's
+    default motion capture (seed 8, as the study: position noise 11.2 mm per sample). The
+    default must stay below SE3Control's largest error on the same flight (same noise
+    sequence); the rule with differentiators on the measured positions (the default before)
+    must diverge.
+
+    Why this bound: SE3Control is the issue's yardstick and differentiates nothing, so the noise
+    costs it little (measured: 0.13 m max, about its noise-free error); a controller whose
+    sliding variables are not made of differentiated noise should do no worse. Measured: the
+    default peaks at 0.067 m (the start transient); the differentiator's estimate of the jerk
+    is mostly noise (Levant's L^(3/4) e^(1/4) with L = 492 m/s^4), and the vehicle passes the
+    flat maps' 85 degree tilt at 0.95 s.
+    """
+    from quadflat.studies.rotorpy import fly, trajectory, wind
+
+    def flight(controller):
+        return fly(hummingbird, controller, trajectory("circle"), wind("none"), 2.0, mocap_seed=8)
+
+    def worst(f):
+        assert f.diverged_at is None, f.cause
+        return float(np.linalg.norm(f.position - f.reference, axis=1).max())
+
+    se3 = worst(flight(SE3Control(hummingbird)))
+    ours = worst(flight(HosmController(hummingbird)))
+    assert ours < se3, (ours, se3)
+    assert flight(HosmController(hummingbird, **DIFFERENTIATOR)).diverged_at is not None
 
 
 def _pre_port_rule(quad_params, gravity=9.81):
@@ -127,7 +178,7 @@ def _pre_port_rule(quad_params, gravity=9.81):
     ids=["hummingbird", "crazyflie", "crazyflie_brushless", "px4_sihsim"],
 )
 def test_rust_rule_equals_the_pre_port_python_rule(quad_params):
-    ours = design_config(quad_params)
+    ours = design_config(quad_params, **DIFFERENTIATOR)
     oracle = _pre_port_rule(quad_params)
     assert ours.keys() == oracle.keys()
     for key, value in oracle.items():
@@ -180,7 +231,8 @@ def test_rotor_drag_is_rotorpys_rotor_drag_at_hover(quad_params):
     np.testing.assert_allclose(rotor_force / mass, -np.array([d_xy, d_xy, d_z]) * v, rtol=1e-12, atol=0)
     config = design_config(quad_params, model="rotor_drag")
     assert config["rotor_drag"] == [d_xy, d_z]
-    assert "rotor_drag" not in design_config(quad_params)
+    assert config == design_config(quad_params)  # the default model
+    assert "rotor_drag" not in design_config(quad_params, model="rigid_body")
     with pytest.raises(ValueError, match="model"):
         design_config(quad_params, model="quadratic")
 
@@ -200,7 +252,7 @@ def test_rotor_drag_model_flies():
 
 
 def test_reference_rate_feedforward_holds_after_a_minimum_snap_path_ends():
-    """Crazyflie (the default design, A = 56 m/s^4), drag on, 1 kHz: RotorPy's MinSnap over one
+    """Crazyflie (the rule with differentiators, A = 56 m/s^4), drag on, 1 kHz: RotorPy's MinSnap over one
     segment from the origin to (0.2, 0.2, 0.1) m in 1.5 s, flown for 3 s. After the path's end
     MinSnap reports x, x', x'', x''' = 0 but the last segment's end snap, (-33, -33, -17) m/s^4,
     forever. The largest position error after the end (t > 1.5 s) must stay below 0.05 m with
@@ -227,8 +279,8 @@ def test_reference_rate_feedforward_holds_after_a_minimum_snap_path_ends():
         error = np.linalg.norm(flight.position - flight.reference, axis=1)
         return float(error[flight.t > end].max())
 
-    rate = worst_after_end(HosmController(crazyflie, feedforward="reference_rate"))
-    reference = worst_after_end(HosmController(crazyflie, feedforward="reference"))
+    rate = worst_after_end(HosmController(crazyflie, feedforward="reference_rate", **DIFFERENTIATOR))
+    reference = worst_after_end(HosmController(crazyflie, feedforward="reference", **DIFFERENTIATOR))
     assert rate < 0.05 < reference, (rate, reference)
 
 
@@ -256,8 +308,8 @@ def test_held_out_vehicles_design_config_is_valid_and_takes_both_branches():
     1.5e-3 / 0.05^4 = 240, so its amplitude is authority-bound, and yaw 0.1 * 6.5 < 1e-2 /
     0.05^2 = 4 too. Crazyflie Brushless (tau_m = 50 ms, 3576 m/s^4, 141 rad/s^2): 536 > 240 and
     14 > 4, both lag-bound."""
-    px4 = design_config(px4_sihsim)
-    brushless = design_config(crazyflie_brushless)
+    px4 = design_config(px4_sihsim, **DIFFERENTIATOR)
+    brushless = design_config(crazyflie_brushless, **DIFFERENTIATOR)
     for quad_params, c in ((px4_sihsim, px4), (crazyflie_brushless, brushless)):
         for key in ("gains", "time_scales", "differentiator_lipschitz"):
             values = np.asarray(c[key], float)
@@ -314,3 +366,29 @@ def test_snap_zero_after_end_changes_only_the_snap_after_the_path():
             else:
                 np.testing.assert_array_equal(a[key], b[key], err_msg=f"{key} at {t}")
     assert np.abs(shipped.update(9.0)["x_ddddot"]).max() > 10  # the shipped end snap is not 0
+
+
+@pytest.mark.parametrize(
+    "config, message",
+    [
+        ({"derivative_source": "differentiator", "differentiator_input": "maybe"}, "differentiator_input"),
+        ({"derivative_source": "model", "differentiator_input": "model"}, "differentiator_input"),
+        ({"derivative_source": "differentiator", "disturbance_bandwidth": 30.0}, "disturbance_bandwidth"),
+        ({"derivative_source": "model", "disturbance_bandwidth": -1.0}, "disturbance_bandwidth"),
+        ({"derivative_source": "model", "disturbance_bandwidth": "fast"}, "disturbance_bandwidth"),
+    ],
+)
+def test_noise_options_bad_values_raise(config, message):
+    """The options tried for the mocap noise (model-aided differentiator, disturbance observer):
+    a value outside their set, or one the chosen derivative source would ignore, is an error."""
+    from quadflat import Controller
+
+    with pytest.raises(ValueError, match=message):
+        Controller(dict(config, sample_time=1e-3))
+
+
+def test_noise_options_are_accepted():
+    from quadflat import Controller
+
+    Controller({"sample_time": 1e-3, "derivative_source": "differentiator", "differentiator_input": "model"})
+    Controller({"sample_time": 1e-3, "derivative_source": "model", "disturbance_bandwidth": 30})

@@ -333,13 +333,25 @@ fn bare_words_are_strings_only_for_string_keys() {
 /// The vehicle is the hand-computed one of `quad_controller::design`'s unit tests: α = τ / I =
 /// [10, 5, 1] rad/s², snap authority g · min(α_x, α_y) = 50 m/s⁴, so A = 0.15 · 50 = 7.5
 /// (τ_m = 10 ms: the lag bound 1.5e-3 / τ_m⁴ is far larger), λ = (7.5 / 50)^(1/4), γ_4 = 0.1,
-/// L = 2 A + 20 = 35; unset keys take the rule's defaults (1 ms, differentiator, quasi-continuous).
+/// L = 2 A + 20 = 35 with `derivative_source = "differentiator"`; unset keys take the rule's
+/// defaults (1 ms, model-based derivatives, quasi-continuous).
 #[test]
 fn authority_design_from_a_scenario_file() {
     const VEHICLE: &str = "[nominal]\nmass = 0.5\ngravity = 10.0\ninertia = [0.002, 0.004, 0.01]\n\
         [vehicle]\ntorque = [0.02, 0.02, 0.01]\nmotor_time_constant = 0.01\n";
     let s = scenario::parse(
         &format!("[controller]\ndesign = \"authority\"\n{VEHICLE}"),
+        "t",
+    )
+    .unwrap();
+    assert_eq!(
+        s.controller().derivative_source,
+        quad_controller::DerivativeSource::Model
+    );
+    let s = scenario::parse(
+        &format!(
+            "[controller]\ndesign = \"authority\"\nderivative_source = \"differentiator\"\n{VEHICLE}"
+        ),
         "t",
     )
     .unwrap();

@@ -74,7 +74,7 @@ fn errors(
                 sup[i] = sup[i].max((d.estimates()[i] - f[i]).abs());
             }
         }
-        d.update(f[0]);
+        d.update(f[0], 0.0);
     }
     sup
 }
@@ -125,4 +125,42 @@ fn accuracy_has_the_theoretical_order_on_polynomials() {
     for order in [3, 4, 5] {
         check_orders("poly", &poly, order, 2.0, 0.02, 0.5);
     }
+}
+
+/// The known input: on a polynomial of degree n + 1 whose `f^(n+1) = c` is given as the input,
+/// the differentiator started on the exact derivatives stays on them up to its own sampled
+/// chattering (z_n moves by τ λ̃_0 L = 5.5e-4 per sample), with an L = 0.5 a hundredth of c; the
+/// plain one (input 0) with the same L leaves the signal (z_3 can follow c at 0.55 per second).
+#[test]
+fn known_input_makes_a_degree_n_plus_1_polynomial_exact() {
+    let (order, tau, c) = (3, 1e-3, 50.0);
+    // f = c t⁴/24 + t and its derivatives up to the third; the fourth is c.
+    let f = |t: f64| {
+        [
+            c * t.powi(4) / 24.0 + t,
+            c * t.powi(3) / 6.0 + 1.0,
+            c * t * t / 2.0,
+            c * t,
+        ]
+    };
+    let run = |input: f64| {
+        let mut d = Differentiator::new(order, 0.5, tau);
+        let mut init = [0.0; MAX_ORDER + 1];
+        init[..4].copy_from_slice(&f(0.0));
+        d.set(&init);
+        let mut worst = 0.0f64;
+        for j in 0..2000 {
+            let t = j as f64 * tau;
+            let exact = f(t);
+            for i in 0..=order {
+                worst = worst.max((d.estimates()[i] - exact[i]).abs());
+            }
+            d.update(exact[0], input);
+        }
+        worst
+    };
+    let aided = run(c);
+    assert!(aided < 2e-3, "{aided}");
+    let plain = run(0.0);
+    assert!(plain > 1.0, "{plain}");
 }

@@ -46,7 +46,7 @@ from .rotorpy import (
 )
 
 #: The default with ``feedforward = "reference_rate"`` (quad_controller::FeedforwardSource).
-RATE_LABEL = "default (rule + quasi-continuous), reference-rate feedforward"
+RATE_LABEL = "rule + differentiator + QC, reference-rate feedforward"
 
 #: The seed of every noisy flight: ours and SE3Control see the same noise sequence.
 MOCAP_SEED = 8
@@ -94,11 +94,21 @@ def options(**kw: Any) -> tuple:
     return tuple(sorted(kw.items()))
 
 
+#: The rule's choices of the default before the mocap-noise study (differentiators on the
+#: measured positions, model (1)): the rows flown with it keep them, so they fly again as stored.
+DIFFERENTIATOR = {"derivative_source": "differentiator", "model": "rigid_body"}
+
+
+def rule_differentiator(**kw: Any) -> tuple:
+    """The design rule's options with :data:`DIFFERENTIATOR` unless ``kw`` sets them."""
+    return options(**{**DIFFERENTIATOR, **kw})
+
+
 def rule_eq10(**kw: Any) -> tuple:
-    """The design rule's options with Eq. (10)'s feedforward v* = x*⁗ (``feedforward =
+    """:func:`rule_differentiator` with Eq. (10)'s feedforward v* = x*⁗ (``feedforward =
     "reference"``): the rule's default until the reference-rate feedforward became it, after these
     rows were flown; kept so that they fly again as stored."""
-    return options(feedforward="reference", **kw)
+    return rule_differentiator(feedforward="reference", **kw)
 
 
 class SnapZeroAfterEnd:
@@ -250,7 +260,7 @@ def remedy_runs() -> list[Run]:
                 **c,
             ),
             Run(label="rule + differentiator, nested", options=rule_eq10(position_law="nested"), **c),
-            Run(label="rule + differentiator + quasi-continuous (the default)", options=rule_eq10(), **c),
+            Run(label="rule + differentiator + quasi-continuous", options=rule_eq10(), **c),
             Run(
                 label="+ rotor-drag model (drag_* maps)",
                 options=options(config=dict(PLAIN["config"], rotor_drag=list(rotor_drag(vehicles()[v])))),
@@ -261,7 +271,11 @@ def remedy_runs() -> list[Run]:
                 options=rule_eq10(derivative_source="model", model="rotor_drag"),
                 **c,
             ),
-            Run(label="the default + rotor-drag model", options=rule_eq10(model="rotor_drag"), **c),
+            Run(
+                label="rule + differentiator + quasi-continuous + rotor-drag model",
+                options=rule_eq10(model="rotor_drag"),
+                **c,
+            ),
         ]
     return runs
 
@@ -273,10 +287,14 @@ def goal_runs(t_final: float, settle: float) -> list[Run]:
             for w in ("none", "sinusoid"):
                 base = dict(group="goal", vehicle=v, trajectory=traj, wind=w, t_final=t_final, settle=settle)
                 runs.append(Run(label="SE3", options=None, **base))
-                runs.append(Run(label="default (rule + quasi-continuous)", options=rule_eq10(), **base))
+                runs.append(Run(label="rule + differentiator + QC", options=rule_eq10(), **base))
                 runs.append(Run(label="rule + nested", options=rule_eq10(position_law="nested"), **base))
                 runs.append(
-                    Run(label="default + rotor-drag model", options=rule_eq10(model="rotor_drag"), **base)
+                    Run(
+                        label="rule + differentiator + QC + rotor-drag model",
+                        options=rule_eq10(model="rotor_drag"),
+                        **base,
+                    )
                 )
     # 500 Hz (RotorPy's step and the controller's sample time 2 ms), circle, no wind.
     for v in vehicles():
@@ -291,9 +309,7 @@ def goal_runs(t_final: float, settle: float) -> list[Run]:
         )
         runs.append(Run(label="SE3, 500 Hz", options=None, **base))
         runs.append(
-            Run(
-                label="default (rule + quasi-continuous), 500 Hz", options=rule_eq10(sample_time=2e-3), **base
-            )
+            Run(label="rule + differentiator + QC, 500 Hz", options=rule_eq10(sample_time=2e-3), **base)
         )
         runs.append(
             Run(
@@ -318,11 +334,11 @@ def goal_runs(t_final: float, settle: float) -> list[Run]:
                     "settle": 3.0,
                 }
                 runs.append(Run(label="SE3, 10 s", options=None, **base))
-                runs.append(Run(label="default (rule + quasi-continuous), 10 s", options=rule_eq10(), **base))
+                runs.append(Run(label="rule + differentiator + QC, 10 s", options=rule_eq10(), **base))
                 runs.append(
                     Run(
                         label=f"{RATE_LABEL}, 10 s",
-                        options=options(feedforward="reference_rate"),
+                        options=rule_differentiator(feedforward="reference_rate"),
                         **base,
                     )
                 )
@@ -345,7 +361,7 @@ def goal_runs(t_final: float, settle: float) -> list[Run]:
                     runs.append(Run(label=f"SE3, {condition}, 10 s", options=None, **base))
                     runs.append(
                         Run(
-                            label=f"default (rule + quasi-continuous), {condition}, 10 s",
+                            label=f"rule + differentiator + QC, {condition}, 10 s",
                             options=rule_eq10(),
                             **base,
                         )
@@ -354,7 +370,7 @@ def goal_runs(t_final: float, settle: float) -> list[Run]:
                         runs.append(
                             Run(
                                 label=f"{RATE_LABEL}, {condition}, 10 s",
-                                options=options(feedforward="reference_rate"),
+                                options=rule_differentiator(feedforward="reference_rate"),
                                 **base,
                             )
                         )
@@ -362,15 +378,15 @@ def goal_runs(t_final: float, settle: float) -> list[Run]:
     return runs
 
 
-#: Candidate (a) of the noise work: the rule with model-based sliding variables through the
-#: rotor-drag flat maps (no differentiator on the noisy positions), quasi-continuous law,
-#: reference-rate feedforward.
-DRAG_MODEL_LABEL = "rule + model derivatives + rotor-drag model"
+#: The default since the mocap-noise study: the rule with model-based sliding variables through
+#: the rotor-drag flat maps (no differentiator on the noisy positions), quasi-continuous law,
+#: reference-rate feedforward (its options spelled out, so its rows fly again as stored).
+DRAG_MODEL_LABEL = "default (rule + model derivatives + rotor-drag model)"
 DRAG_MODEL = {"derivative_source": "model", "model": "rotor_drag", "feedforward": "reference_rate"}
 
 
 def drag_model_goal_runs() -> list[Run]:
-    """Candidate (a) on the three 10-s grids (noise-free, mocap noise, held-out vehicles)."""
+    """The default on the three 10-s grids (noise-free, mocap noise, held-out vehicles)."""
     runs = []
     for vehicle_set, condition, extra in (
         (vehicles(), "", {}),
@@ -384,7 +400,11 @@ def drag_model_goal_runs() -> list[Run]:
                         group="goal", vehicle=v, trajectory=traj, wind=w, t_final=10.0, settle=3.0, **extra
                     )
                     runs.append(
-                        Run(label=f"{DRAG_MODEL_LABEL}, {condition}10 s", options=options(**DRAG_MODEL), **base)
+                        Run(
+                            label=f"{DRAG_MODEL_LABEL}, {condition}10 s",
+                            options=options(**DRAG_MODEL),
+                            **base,
+                        )
                     )
     return runs
 
@@ -403,8 +423,8 @@ def sensitivity_runs() -> list[Run]:
                 for bound in (20.001, 19.999):
                     runs.append(
                         Run(
-                            label=f"default, feedforward = {source}, snap_bound = {bound}, 10 s",
-                            options=options(feedforward=source, snap_bound=bound),
+                            label=f"rule + differentiator, feedforward = {source}, snap_bound = {bound}, 10 s",
+                            options=rule_differentiator(feedforward=source, snap_bound=bound),
                             **base,
                         )
                     )
@@ -421,16 +441,31 @@ def noise_runs() -> list[Run]:
         base = dict(
             group="noise", vehicle=v, options=rule_eq10(), t_final=10.0, settle=3.0, mocap_seed=MOCAP_SEED
         )
-        runs.append(Run(label="default, mocap noise on x, v, q, w", **base))
+        runs.append(Run(label="rule + differentiator, mocap noise on x, v, q, w", **base))
         for quantity, name in names.items():
             runs.append(
-                Run(label=f"default, mocap noise on {name} only", mocap_quantities=(quantity,), **base)
+                Run(
+                    label=f"rule + differentiator, mocap noise on {name} only",
+                    mocap_quantities=(quantity,),
+                    **base,
+                )
             )
         # Without the differentiator (model-based sliding variables, drag-biased): is the
         # differentiator on the noisy positions what the noise breaks?
         model = dict(base, options=rule_eq10(derivative_source="model"))
         runs.append(Run(label="rule + model derivatives, mocap noise on x, v, q, w", **model))
         runs.append(Run(label="rule + model derivatives, no noise", **dict(model, mocap_seed=None)))
+        # Tried for the noise and dropped: the differentiator told the law's v as the known x⁗
+        # (L bounds |x⁗ − v| only), and the default plus a disturbance observer (ω = 30 rad/s)
+        # for the wind it cannot see, each with and without the noise.
+        aided = dict(base, options=rule_differentiator(differentiator_input="model", unmodelled_snap=20.0))
+        label = "rule + model-aided differentiator (L = 20)"
+        runs.append(Run(label=f"{label}, mocap noise on x, v, q, w", **aided))
+        runs.append(Run(label=f"{label}, no noise", **dict(aided, mocap_seed=None)))
+        observed = dict(base, wind="sinusoid", options=options(**DRAG_MODEL, disturbance_bandwidth=30.0))
+        label = "default + disturbance observer (ω = 30 rad/s), wind sinusoid"
+        runs.append(Run(label=f"{label}, mocap noise on x, v, q, w", **observed))
+        runs.append(Run(label=f"{label}, no noise", **dict(observed, mocap_seed=None)))
     return runs
 
 
@@ -450,7 +485,13 @@ def minsnap_end_runs() -> list[Run]:
                 snap_zero_after_end=True,
             )
             runs.append(Run(label=f"SE3, wind {w}, snap 0 after the end", options=None, **base))
-            runs.append(Run(label=f"default, wind {w}, snap 0 after the end", options=rule_eq10(), **base))
+            runs.append(
+                Run(
+                    label=f"rule + differentiator, wind {w}, snap 0 after the end",
+                    options=rule_eq10(),
+                    **base,
+                )
+            )
     return runs
 
 
