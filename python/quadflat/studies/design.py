@@ -423,7 +423,9 @@ def sensitivity_runs() -> list[Run]:
                 for bound in (20.001, 19.999):
                     runs.append(
                         Run(
-                            label=f"rule + differentiator, feedforward = {source}, snap_bound = {bound}, 10 s",
+                            label=(
+                                f"rule + differentiator, feedforward = {source}, snap_bound = {bound}, 10 s"
+                            ),
                             options=rule_differentiator(feedforward=source, snap_bound=bound),
                             **base,
                         )
