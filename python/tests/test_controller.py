@@ -115,6 +115,7 @@ def test_configuration_errors_are_the_scenario_files():
             "invalid `controller.gains[3]` = -4: expected a finite number > 0",
         ),
         ({"gains": [1.0, 2.0, 3.0]}, "[controller]: invalid length 3, expected an array of length 4"),
+        ({"gains": [1.0, 2.0, 3.0, 4.0, 5.0]}, "[controller]: invalid length 5, expected fewer elements"),
         (
             {"rotor_drag": [0.4, -0.1]},
             "invalid `controller.rotor_drag` = [0.4, -0.1]: expected finite numbers >= 0",

@@ -197,7 +197,7 @@ fn line_of(text: &str, offset: usize) -> usize {
 /// the schema's message (which names keys, never quotes lines) and a line number.
 fn check_base_file(campaign_file: &Path, base: &str, path: &Path) -> Result<(), ScenarioError> {
     let text = scenario::read_text_file(path)?;
-    let Err(e) = toml::from_str::<ScenarioFile>(&text) else {
+    let Err(e) = scenario::from_document::<ScenarioFile>(&text) else {
         return Ok(());
     };
     let table = toml::from_str::<toml::Table>(&text).ok();
@@ -243,7 +243,7 @@ impl Campaign {
         seed: Option<u64>,
     ) -> Result<Self, ScenarioError> {
         let text = scenario::read_text_file(path)?;
-        let file: CampaignFile = toml::from_str(&text)
+        let file: CampaignFile = scenario::from_document(&text)
             .map_err(|e| ScenarioError::Parse(format!("{}: {e}", path.display())))?;
         // An error of one of the file's own keys names the file.
         let in_file = |r: Result<(), ScenarioError>| {

@@ -379,6 +379,20 @@ pub fn echo(text: &str) -> String {
     }
 }
 
+/// Deserializes a whole TOML document into `T`, refusing what the direct parse lets through.
+///
+/// `toml::from_str` fills a fixed-length array (`gains = [..]`, `[f64; 4]`) from the first
+/// elements and drops the rest; the same document through a [`toml::Table`] checks the length
+/// ("invalid length 5, expected fewer elements in array"). The direct parse runs first, for its
+/// errors' line and column; a document it accepts is checked again the second way.
+pub(crate) fn from_document<T: serde::de::DeserializeOwned>(
+    text: &str,
+) -> Result<T, toml::de::Error> {
+    let value = toml::from_str::<T>(text)?;
+    toml::from_str::<toml::Table>(text)?.try_into::<T>()?;
+    Ok(value)
+}
+
 fn parse_error(e: toml::de::Error) -> ScenarioError {
     let message = e.to_string();
     ScenarioError::Parse(message.lines().map(echo).collect::<Vec<_>>().join("\n"))
@@ -844,7 +858,7 @@ pub fn parse_with_overrides(
         .collect::<Result<Vec<_>, _>>()?;
     if overrides.is_empty() {
         // Straight from the text: parse errors keep their line and column.
-        let file: ScenarioFile = toml::from_str(text).map_err(parse_error)?;
+        let file: ScenarioFile = from_document(text).map_err(parse_error)?;
         return resolve(file, default_name);
     }
     let doc: toml::Table = toml::from_str(text).map_err(parse_error)?;
@@ -866,7 +880,7 @@ pub fn parse_with_overrides(
             ),
         },
         // Invalid without any override: the file's own error (with its line).
-        None => match toml::from_str::<ScenarioFile>(text) {
+        None => match from_document::<ScenarioFile>(text) {
             Err(e) => parse_error(e),
             Ok(file) => resolve(file, default_name).err().unwrap_or(error),
         },

@@ -238,6 +238,11 @@ fn corpus() -> Vec<Case> {
         case("scalar model drag", run("[controller]\nrotor_drag = 0.3"), "parse", "array of length 2"),
         case("--set negative model drag", run_set("", &["controller.rotor_drag=[0.1,-2.0]"]), "set>invalid:controller.rotor_drag", "-2"),
         case("three gains", run("[controller]\ngains = [800.0, 800.0, 800.0]"), "parse", "gains"),
+        // Too many elements in a file (the direct TOML parse would keep the first ones).
+        case("five gains", run("[controller]\ngains = [800.0, 800.0, 800.0, 400.0, 1.0]"), "parse", "expected fewer elements"),
+        case("three model drags", run("[controller]\nrotor_drag = [0.1, 0.1, 0.1]"), "parse", "expected fewer elements"),
+        case("four plant drags", run("[plant]\nrotor_drag = [0.1, 0.1, 0.1, 0.1]"), "parse", "expected fewer elements"),
+        case("four inertias", run("[nominal]\nmass = 0.5\ninertia = [1e-3, 1e-3, 2e-3, 1.0]"), "parse", "expected fewer elements"),
         case("zero mass factor", run("[plant]\nmass_factor = 0.0"), "invalid:plant.mass_factor", "0"),
         case("output rate over the controller rate", run("[simulation]\noutput_rate = 1e6"), "invalid:simulation.output_rate", "1000000"),
         case("tilt bound past 90°", run("[divergence]\nmax_tilt_deg = 120.0"), "invalid:divergence.max_tilt_deg", "120"),

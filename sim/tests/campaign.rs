@@ -413,6 +413,15 @@ fn campaign_file_errors_name_their_source_without_echoing_other_files() {
         "{err}"
     );
 
+    // A draw range of three numbers is refused, not cut to two.
+    let err = load("[draws]\nmass_factor = [0.9, 1.1, 5.0]\n")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("expected fewer elements") && err.contains("mass_factor"),
+        "{err}"
+    );
+
     // A campaign file as base.
     std::fs::write(dir.path().join("other.toml"), "runs = 3\nseed = 1\n").unwrap();
     let path = dir.path().join("c2.toml");
