@@ -28,7 +28,10 @@ inclusive() {
     | awk -v pat="$2" '$0 ~ pat { gsub(",", "", $1); print $1; exit }'
 }
 samples=$(( (end2 - end1) * 10000 ))
-per_sample() { echo $(( ($2 - $1) / samples )); }
+# (A function the optimizer inlined has no entry of its own: said, not an arithmetic error.)
+per_sample() {
+  if [ -z "$1" ] || [ -z "$2" ]; then echo "inlined (no entry in the profile)"; else echo $(( ($2 - $1) / samples )); fi
+}
 echo "scenario $scenario $*"
 echo "run::simulate per sample:    $(per_sample "$(inclusive $end1 'run::simulate')" "$(inclusive $end2 'run::simulate')")"
 echo "Controller::step per sample: $(per_sample "$(inclusive $end1 'Controller>::step|Controller::step')" "$(inclusive $end2 'Controller>::step|Controller::step')")"
