@@ -366,14 +366,13 @@ def goal_runs(t_final: float, settle: float) -> list[Run]:
                             **base,
                         )
                     )
-                    if condition == "held-out":
-                        runs.append(
-                            Run(
-                                label=f"{RATE_LABEL}, {condition}, 10 s",
-                                options=rule_differentiator(feedforward="reference_rate"),
-                                **base,
-                            )
+                    runs.append(
+                        Run(
+                            label=f"{RATE_LABEL}, {condition}, 10 s",
+                            options=rule_differentiator(feedforward="reference_rate"),
+                            **base,
                         )
+                    )
     runs += drag_model_goal_runs()
     return runs
 
