@@ -547,6 +547,51 @@ mod tests {
                 ..
             }
         ));
+        // The known input v is x⁗ and ψ̈: model_input only with orders 3 and 1.
+        assert!(matches!(
+            rejected(
+                |c| if let DerivativeSource::Differentiator(d) = &mut c.derivative_source {
+                    d.model_input = true;
+                    d.position_order = 4;
+                }
+            ),
+            ConfigError::InvalidOrder {
+                field: "derivative_source.position_order",
+                value: 4,
+                ..
+            }
+        ));
+        assert!(matches!(
+            rejected(
+                |c| if let DerivativeSource::Differentiator(d) = &mut c.derivative_source {
+                    d.model_input = true;
+                    d.yaw_order = 2;
+                }
+            ),
+            ConfigError::InvalidOrder {
+                field: "derivative_source.yaw_order",
+                value: 2,
+                ..
+            }
+        ));
+        // The observer corrects the model-based s̈ only, and needs ω > 0.
+        assert!(matches!(
+            rejected(|c| c.disturbance_bandwidth = Some(30.0)),
+            ConfigError::InvalidValue {
+                field: "disturbance_bandwidth",
+                ..
+            }
+        ));
+        assert!(matches!(
+            rejected(|c| {
+                c.derivative_source = DerivativeSource::Model;
+                c.disturbance_bandwidth = Some(f64::NAN);
+            }),
+            ConfigError::InvalidValue {
+                field: "disturbance_bandwidth",
+                ..
+            }
+        ));
         assert!(matches!(
             rejected(
                 |c| if let DerivativeSource::Differentiator(d) = &mut c.derivative_source {

@@ -102,7 +102,9 @@ fn on_a_drag_only_plant_the_drag_model_tracks_at_the_sampling_floor_and_a_flippe
         rotor_drag: scenario.plant_terms().rotor_drag.map(|d| -d),
         ..*scenario.plant_terms()
     };
-    let worst = |terms: PlantTerms| max_position_error_after(&scenario, terms, 10.0);
+    let worst = |terms: PlantTerms| {
+        max_position_error_after(&scenario, *scenario.controller(), terms, 10.0)
+    };
     let same_sign = worst(*scenario.plant_terms());
     let opposite_sign = worst(flipped);
     println!("drag model: same sign {same_sign:e} m, opposite sign {opposite_sign:e} m");
@@ -114,17 +116,22 @@ fn on_a_drag_only_plant_the_drag_model_tracks_at_the_sampling_floor_and_a_flippe
     );
 }
 
-/// The controller of `scenario` flying the scenario's plant with the terms `terms` (which may
-/// be ones a scenario file refuses, e.g. a negative drag) from its initial state; the largest
+/// The controller `config` flying the scenario's plant with the terms `terms` (which may be
+/// ones a scenario file refuses, e.g. a negative drag) from its initial state; the largest
 /// |position error| on any axis from `skip` seconds on (infinite if the controller refuses).
-fn max_position_error_after(scenario: &scenario::Scenario, terms: PlantTerms, skip: f64) -> f64 {
-    let ts = scenario.controller().sample_time;
+fn max_position_error_after(
+    scenario: &scenario::Scenario,
+    config: quad_controller::ControllerConfig,
+    terms: PlantTerms,
+    skip: f64,
+) -> f64 {
+    let ts = config.sample_time;
     let plant = Plant {
         params: *scenario.plant(),
         disturbance: None,
         terms,
     };
-    let mut controller = Controller::new(*scenario.controller()).unwrap();
+    let mut controller = Controller::new(config).unwrap();
     let mut chi = quadsim::run::initial_state(scenario);
     controller
         .reset(0.0, &chi, &scenario.reference().jet(0.0))
@@ -227,4 +234,41 @@ fn a_plant_far_heavier_than_the_model_diverges_with_the_cause() {
     assert!(o.samples.last().unwrap().t <= d.time);
     // The window (from 1 s) was cut short: no indexes rather than a misleading partial sum.
     assert!(o.metrics.is_none(), "{:?}", o.metrics);
+}
+
+/// The disturbance observer (`ControllerConfig::disturbance_bandwidth`, quad_controller's
+/// `observer`): hover at 1 m on a plant 10 % heavier than the controller's model, model-based
+/// sliding variables, γ = 50, Ts = 1 ms. The unmodelled 0.89 m/s² (g · 0.1 / 1.1) is a bias of
+/// the model's s̈, and the plain design settles 1.55 m off (measured; the equilibrium of cause 1
+/// in docs/ROTORPY_DESIGN.md); with the observer's estimate added to s̈ (ω = 5 rad/s) it holds
+/// the hover to 3e-10 m (measured, from t = 10 s). Bounds: 0.5 m and 1e-6 m; an observer of
+/// the wrong sign or not reaching s̈ would leave the metre.
+#[test]
+fn the_disturbance_observer_removes_a_constant_bias_of_the_model_based_design() {
+    let scenario = scenario::parse(
+        r#"
+        [simulation]
+        end_time = 15.0
+        [controller]
+        sample_time = 1e-3
+        gains = [50.0, 50.0, 50.0, 1.0]
+        [reference]
+        kind = "hover"
+        position = [0.0, 0.0, 1.0]
+        yaw = 0.0
+        [plant]
+        mass_factor = 1.1
+        "#,
+        "heavier",
+    )
+    .unwrap();
+    let terms = *scenario.plant_terms();
+    let plain = max_position_error_after(&scenario, *scenario.controller(), terms, 10.0);
+    let config = quad_controller::ControllerConfig {
+        disturbance_bandwidth: Some(5.0),
+        ..*scenario.controller()
+    };
+    let observed = max_position_error_after(&scenario, config, terms, 10.0);
+    assert!(plain > 0.5, "{plain}");
+    assert!(observed < 1e-6, "{observed}");
 }

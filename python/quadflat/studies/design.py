@@ -296,6 +296,7 @@ def goal_runs(t_final: float, settle: float) -> list[Run]:
                         **base,
                     )
                 )
+                runs.append(Run(label=DRAG_MODEL_LABEL, options=options(**DRAG_MODEL), **base))
     # 500 Hz (RotorPy's step and the controller's sample time 2 ms), circle, no wind.
     for v in vehicles():
         base = dict(
