@@ -495,16 +495,23 @@ impl Controller {
                 }
             }
             if let Some(est) = &mut memory.estimators {
-                // The known part of each channel's highest derivative: v (model-aided) or none.
-                let input = match self.config.derivative_source {
-                    DerivativeSource::Differentiator(c) if c.model_input => command.diagnostics.v,
-                    _ => [0.0; 4],
-                };
-                for ((channel, index), u) in est.channels.iter_mut().zip(POSITION).zip(input) {
-                    channel.update(chi[index], u);
-                }
                 est.yaw_unwrapped += wrap_angle(chi[chi::PSI] - est.yaw_unwrapped);
-                est.channels[3].update(est.yaw_unwrapped, input[3]);
+                let measured = POSITION.map(|i| chi[i]);
+                let measured = [measured[0], measured[1], measured[2], est.yaw_unwrapped];
+                match self.config.derivative_source {
+                    // Model-aided: the law's v is the known x⁗, ψ̈ of the sample.
+                    DerivativeSource::Differentiator(c) if c.model_input => {
+                        let v = command.diagnostics.v;
+                        for ((channel, f), u) in est.channels.iter_mut().zip(measured).zip(v) {
+                            channel.update_with_input(f, u);
+                        }
+                    }
+                    _ => {
+                        for (channel, f) in est.channels.iter_mut().zip(measured) {
+                            channel.update(f);
+                        }
+                    }
+                }
             }
         }
         Ok(())

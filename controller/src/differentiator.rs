@@ -21,13 +21,13 @@
 //! The Taylor terms make the scheme exact on polynomials of degree n, so in the absence of noise
 //! the asymptotic accuracy keeps the theoretical order `|z_i − f^(i)| ≤ μ_i L τ^(n−i+1)`.
 //!
-//! **Known input** ([`Differentiator::update`]'s `input`): when a part u of `f^(n+1)` is known
+//! **Known input**: when a part u of `f^(n+1)` is known
 //! (the controller's own command: x⁗ = v under the controller's model with the feedback law),
 //! `ż_n = u − λ̃_0 L sgn(z0 − f)` and the Taylor terms carry `u τ^(n+1−i)/(n+1−i)!`, so L need
 //! only bound the unknown part `|f^(n+1) − u|`. With noise of size ε on f, Levant's accuracy
 //! `|z_i − f^(i)| ~ μ_i L^(i/(n+1)) ε^((n+1−i)/(n+1))` then scales with that smaller L (the
-//! model-aided differentiator of `DifferentiatorConfig::model_input`). u = 0 is the plain
-//! differentiator, bit for bit.
+//! model-aided differentiator of `DifferentiatorConfig::model_input`;
+//! [`Differentiator::update_with_input`]).
 //!
 //! Coefficients: the non-recursive λ̃ follow from Levant's recursive sequence λ0..λ5 = 1.1, 1.5, 2,
 //! 3, 5, 7 (one sequence valid for every order up to 5) by substituting each recursive stage into
@@ -111,8 +111,8 @@ impl Differentiator {
     }
 
     /// Advance from the current sample to the next one, given the measurement f at the current
-    /// sample and the known part `input` of `f^(n+1)` over the sample (0: none; module doc).
-    pub fn update(&mut self, f: f64, input: f64) {
+    /// sample.
+    pub fn update(&mut self, f: f64) {
         let n = self.order;
         let e = self.z[0] - f;
         let sign = if e > 0.0 {
@@ -135,12 +135,18 @@ impl Differentiator {
             }
             next[i] = acc;
         }
-        if input != 0.0 {
-            for (i, z) in next[..=n].iter_mut().enumerate() {
-                *z += input * self.taylor[n + 1 - i];
-            }
-        }
         self.z = next;
+    }
+
+    /// [`Differentiator::update`] with the known part `input` of `f^(n+1)` over the sample
+    /// (module doc, "Known input"): its Taylor terms `input τ^(n+1−i)/(n+1−i)!` added to each
+    /// z_i.
+    pub fn update_with_input(&mut self, f: f64, input: f64) {
+        self.update(f);
+        let n = self.order;
+        for (i, z) in self.z[..=n].iter_mut().enumerate() {
+            *z += input * self.taylor[n + 1 - i];
+        }
     }
 }
 

@@ -74,7 +74,7 @@ fn errors(
                 sup[i] = sup[i].max((d.estimates()[i] - f[i]).abs());
             }
         }
-        d.update(f[0], 0.0);
+        d.update(f[0]);
     }
     sup
 }
@@ -129,8 +129,8 @@ fn accuracy_has_the_theoretical_order_on_polynomials() {
 
 /// The known input: on a polynomial of degree n + 1 whose `f^(n+1) = c` is given as the input,
 /// the differentiator started on the exact derivatives stays on them up to its own sampled
-/// chattering (z_n moves by τ λ̃_0 L = 5.5e-4 per sample), with an L = 0.5 a hundredth of c; the
-/// plain one (input 0) with the same L leaves the signal (z_3 can follow c at 0.55 per second).
+/// chattering (z_n moves by τ λ̃_0 L = 5.5e-4 per sample), with an L = 0.5 a hundredth of c; told
+/// nothing (input 0) with the same L it leaves the signal (z_3 follows c at 0.55 per second).
 #[test]
 fn known_input_makes_a_degree_n_plus_1_polynomial_exact() {
     let (order, tau, c) = (3, 1e-3, 50.0);
@@ -155,7 +155,7 @@ fn known_input_makes_a_degree_n_plus_1_polynomial_exact() {
             for i in 0..=order {
                 worst = worst.max((d.estimates()[i] - exact[i]).abs());
             }
-            d.update(exact[0], input);
+            d.update_with_input(exact[0], input);
         }
         worst
     };
