@@ -7,7 +7,7 @@ use pyo3::create_exception;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
-use quad_controller::{Command, Controller, DerivativeSource, Diagnostics, Params};
+use quad_controller::{Command, Controller, Diagnostics, Params};
 
 use crate::arrays::Rows;
 
@@ -70,33 +70,6 @@ fn to_table(key: &str, dict: &Bound<'_, PyDict>) -> PyResult<toml::Table> {
     Ok(table)
 }
 
-/// Removes `differentiator_input` ("none" | "model": `DifferentiatorConfig::model_input`) from
-/// the table (a key of this binding: the scenario files' parser does not know it yet) and
-/// returns whether it is "model".
-fn take_differentiator_input(table: &mut toml::Table) -> PyResult<bool> {
-    match table.remove("differentiator_input") {
-        None => Ok(false),
-        Some(toml::Value::String(s)) if s == "none" => Ok(false),
-        Some(toml::Value::String(s)) if s == "model" => Ok(true),
-        Some(other) => Err(PyValueError::new_err(format!(
-            "config.differentiator_input = {other}: expected \"none\" or \"model\""
-        ))),
-    }
-}
-
-/// Removes `disturbance_bandwidth` (rad/s, `ControllerConfig::disturbance_bandwidth`; a key of
-/// this binding like `differentiator_input`) from the table.
-fn take_disturbance_bandwidth(table: &mut toml::Table) -> PyResult<Option<f64>> {
-    match table.remove("disturbance_bandwidth") {
-        None => Ok(None),
-        Some(toml::Value::Float(w)) => Ok(Some(w)),
-        Some(toml::Value::Integer(w)) => Ok(Some(w as f64)),
-        Some(other) => Err(PyValueError::new_err(format!(
-            "config.disturbance_bandwidth = {other}: expected a number (rad/s)"
-        ))),
-    }
-}
-
 fn point<const N: usize>(name: &'static str, value: &Bound<'_, PyAny>) -> PyResult<[f64; N]> {
     let rows = Rows::extract(name, N, value, false)?;
     let data = rows.data();
@@ -115,9 +88,9 @@ fn point<const N: usize>(name: &'static str, value: &Bound<'_, PyAny>) -> PyResu
 ///     "reference_rate"), rotor_drag [d_xy, d_z] (1/s: the controller's model with linear rotor
 ///     drag, the drag_* flat maps; absent: model (1)), differentiator_input ("none" | "model":
 ///     the differentiators told the law's v as the known x⁗, ψ̈, so differentiator_lipschitz
-///     bounds |x⁗ − v|; a key of this binding only), disturbance_bandwidth (rad/s, with
+///     bounds |x⁗ − v|), disturbance_bandwidth (rad/s, with
 ///     derivative_source = "model": a disturbance observer's estimate of the unmodelled
-///     acceleration added to s''; a key of this binding only). Missing keys take the paper's values;
+///     acceleration added to s''). Missing keys take the paper's values;
 ///     unknown keys are rejected with the same error text as in a file.
 /// params: the controller's model [m, g, Ixx, Iyy, Izz] (kg, m/s^2, kg m^2); default the
 ///     paper's Table I with g = 9.81.
@@ -156,23 +129,9 @@ impl PyController {
                 }
             }
         };
-        let mut table = table;
-        let model_input = take_differentiator_input(&mut table)?;
-        let disturbance_bandwidth = take_disturbance_bandwidth(&mut table)?;
         let actuators = actuators.map(|a| to_table("actuators", a)).transpose()?;
-        let mut config = quadsim::scenario::controller_from_tables(table, nominal, actuators)
+        let config = quadsim::scenario::controller_from_tables(table, nominal, actuators)
             .map_err(|e| PyValueError::new_err(e.to_string()))?;
-        if model_input {
-            match &mut config.derivative_source {
-                DerivativeSource::Differentiator(d) => d.model_input = true,
-                DerivativeSource::Model => {
-                    return Err(PyValueError::new_err(
-                        "config.differentiator_input = \"model\" needs derivative_source = \"differentiator\"",
-                    ))
-                }
-            }
-        }
-        config.disturbance_bandwidth = disturbance_bandwidth;
         let inner = Controller::new(config).map_err(|e| PyValueError::new_err(e.to_string()))?;
         Ok(PyController { inner })
     }

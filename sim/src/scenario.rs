@@ -466,6 +466,16 @@ enum DerivativeSourceName {
     Differentiator,
 }
 
+/// `[controller] differentiator_input`: what the differentiators are told of x⁗, ψ̈.
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+enum DifferentiatorInput {
+    /// Nothing: Levant's differentiator, `|x⁗| ≤ L`.
+    None,
+    /// The law's v as the known x⁗, ψ̈ (`DifferentiatorConfig::model_input`): L bounds `|x⁗ − v|`.
+    Model,
+}
+
 /// `[controller] design`: where the gains, time scales and Lipschitz constants come from.
 #[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
@@ -491,6 +501,11 @@ struct ControllerSection {
     /// The controller's model's linear rotor drag [d_xy, d_z] [1/s]
     /// ([`ControllerConfig::nominal_drag`]); absent: model (1).
     rotor_drag: Option<[f64; 2]>,
+    /// Only with `derivative_source = "differentiator"`.
+    differentiator_input: Option<DifferentiatorInput>,
+    /// With `derivative_source = "model"`: the disturbance observer's bandwidth [rad/s]
+    /// ([`ControllerConfig::disturbance_bandwidth`]).
+    disturbance_bandwidth: Option<f64>,
 }
 
 /// The authority inputs of the design rule ([`VehicleAuthority`]; m, g, I from `[nominal]`).
@@ -726,11 +741,12 @@ pub fn parse(text: &str, default_name: &str) -> Result<Scenario, ScenarioError> 
 }
 
 /// Keys whose value is a string: only these take a bare word (`--set name=hover2`).
-const STRING_KEYS: [&str; 10] = [
+const STRING_KEYS: [&str; 11] = [
     "name",
     "description",
     "controller.design",
     "controller.feedforward",
+    "controller.differentiator_input",
     "controller.linearization",
     "controller.position_law",
     "controller.derivative_source",
@@ -1168,8 +1184,20 @@ fn resolve_controller(
             horizontal,
             vertical,
         });
+    let model_input = c.differentiator_input == Some(DifferentiatorInput::Model);
+    let disturbance_bandwidth = c
+        .disturbance_bandwidth
+        .map(|w| positive("controller.disturbance_bandwidth", w))
+        .transpose()?;
     let mut config = match (c.design, vehicle) {
-        (None, None) => return resolve_explicit(c, nominal, nominal_drag, allocation),
+        (None, None) => {
+            let mut config = resolve_explicit(c, nominal, nominal_drag, allocation)?;
+            config.disturbance_bandwidth = disturbance_bandwidth;
+            if let DerivativeSource::Differentiator(d) = &mut config.derivative_source {
+                d.model_input = model_input;
+            }
+            config
+        }
         (None, Some(_)) => {
             return Err(invalid(
                 "vehicle",
@@ -1213,8 +1241,17 @@ fn resolve_controller(
                     matches!(s, DerivativeSourceName::Differentiator)
                 }),
                 feedforward: c.feedforward.unwrap_or(d.feedforward),
+                model_aided: c
+                    .differentiator_input
+                    .map_or(d.model_aided, |i| i == DifferentiatorInput::Model),
+                disturbance_bandwidth: disturbance_bandwidth.or(d.disturbance_bandwidth),
                 ..d
             };
+            if c.differentiator_input.is_some() && !rule.differentiator {
+                return Err(differentiator_input_without_differentiator(
+                    c.differentiator_input,
+                ));
+            }
             let authority = VehicleAuthority {
                 params: nominal,
                 torque: v.torque,
@@ -1227,6 +1264,21 @@ fn resolve_controller(
     config.allocation = allocation;
     config.validate()?;
     Ok(config)
+}
+
+/// `differentiator_input` given with model-based derivatives (nothing to tell it to).
+fn differentiator_input_without_differentiator(
+    input: Option<DifferentiatorInput>,
+) -> ScenarioError {
+    let given = match input {
+        Some(DifferentiatorInput::Model) => "\"model\"",
+        _ => "\"none\"",
+    };
+    invalid(
+        "controller.differentiator_input",
+        given,
+        "no value unless derivative_source = \"differentiator\"",
+    )
 }
 
 /// The `[controller]` table without a design rule: each key or the paper's value.
@@ -1261,6 +1313,11 @@ fn resolve_explicit(
     }
     let source = c.derivative_source.unwrap_or(DerivativeSourceName::Model);
     config.derivative_source = match (source, c.differentiator_lipschitz) {
+        (DerivativeSourceName::Model, _) if c.differentiator_input.is_some() => {
+            return Err(differentiator_input_without_differentiator(
+                c.differentiator_input,
+            ))
+        }
         (DerivativeSourceName::Model, None) => DerivativeSource::Model,
         (DerivativeSourceName::Model, Some(l)) => {
             return Err(invalid(

@@ -238,6 +238,10 @@ fn corpus() -> Vec<Case> {
         case("scalar model drag", run("[controller]\nrotor_drag = 0.3"), "parse", "array of length 2"),
         case("--set negative model drag", run_set("", &["controller.rotor_drag=[0.1,-2.0]"]), "set>invalid:controller.rotor_drag", "-2"),
         case("three gains", run("[controller]\ngains = [800.0, 800.0, 800.0]"), "parse", "gains"),
+        case("differentiator input without differentiators", run("[controller]\ndifferentiator_input = \"model\""), "invalid:controller.differentiator_input", "model"),
+        case("unknown differentiator input", run("[controller]\nderivative_source = \"differentiator\"\ndifferentiator_input = \"kalman\""), "parse", "expected `none` or `model`"),
+        case("negative disturbance bandwidth", run("[controller]\ndisturbance_bandwidth = -3.0"), "invalid:controller.disturbance_bandwidth", "-3"),
+        case("NaN disturbance bandwidth", run_set("", &["controller.disturbance_bandwidth=nan"]), "set>invalid:controller.disturbance_bandwidth", "NaN"),
         // Too many elements in a file (the direct TOML parse would keep the first ones).
         case("five gains", run("[controller]\ngains = [800.0, 800.0, 800.0, 400.0, 1.0]"), "parse", "expected fewer elements"),
         case("three model drags", run("[controller]\nrotor_drag = [0.1, 0.1, 0.1]"), "parse", "expected fewer elements"),
