@@ -94,16 +94,15 @@ pub struct DesignRule {
 }
 
 impl DesignRule {
-    /// The study's defaults (docs/ROTORPY_DESIGN.md): Ts = 1 ms, feedback, model-based
-    /// derivatives (the only configuration of the study that diverges on none of its flights,
-    /// with RotorPy's motion-capture noise included; `quadflat.design` adds RotorPy's rotor drag
-    /// to the model), quasi-continuous law, reference-rate feedforward, 0.15, 0.1, 1.5 mm,
-    /// 10 mrad, γ = 50, 20 m/s⁴. `differentiator: true` is the previous default (better without
-    /// noise, wind included; diverges with RotorPy's mocap noise).
+    /// The study's defaults (docs/ROTORPY_DESIGN.md): Ts = 1 ms, feedback, differentiators on
+    /// the measured positions (the configuration that meets the goal on every noise-free flight
+    /// of the study, held-out vehicles included; with position noise it fails, where
+    /// `differentiator: false` with a drag model holds), quasi-continuous law, reference-rate
+    /// feedforward, 0.15, 0.1, 1.5 mm, 10 mrad, γ = 50, 20 m/s⁴.
     pub const DEFAULT: DesignRule = DesignRule {
         sample_time: 1e-3,
         linearization: Linearization::Feedback,
-        differentiator: false,
+        differentiator: true,
         model_aided: false,
         unmodelled_snap: 20.0,
         disturbance_bandwidth: None,
@@ -272,19 +271,13 @@ mod tests {
         }
     }
 
-    /// The rule with differentiators (the default before the mocap-noise study).
-    const DIFFERENTIATOR: DesignRule = DesignRule {
-        differentiator: true,
-        ..DesignRule::DEFAULT
-    };
-
     /// Model-aided: L of x, y, z is `unmodelled_snap`, not 2 A + snap_bound.
     #[test]
     fn model_aided_differentiator() {
         let rule = DesignRule {
             model_aided: true,
             unmodelled_snap: 3.0,
-            ..DIFFERENTIATOR
+            ..DesignRule::DEFAULT
         };
         let c = design(&vehicle(0.01), &rule).unwrap();
         let DerivativeSource::Differentiator(d) = c.derivative_source else {
@@ -314,11 +307,7 @@ mod tests {
         let v = vehicle(0.01);
         assert_eq!(v.angular_acceleration(), [10.0, 5.0, 1.0]);
         assert_eq!(v.snap(), 50.0);
-        assert_eq!(
-            design(&v, &DesignRule::DEFAULT).unwrap().derivative_source,
-            DerivativeSource::Model
-        );
-        let c = design(&v, &DIFFERENTIATOR).unwrap();
+        let c = design(&v, &DesignRule::DEFAULT).unwrap();
         // λ = (7.5 / 50)^(1/4) = 0.15^(1/4) = 0.6223329772884784.
         assert!(close(c.hosm.time_scales[0], 0.622_332_977_288_478_4));
         assert_eq!(
@@ -340,7 +329,7 @@ mod tests {
     #[test]
     fn motor_lag_limited() {
         // τ_m = 0.5 s: A = min(7.5, 1.5e-3 / 0.0625 = 0.024), γ_4 = min(0.1, 1e-2 / 0.25 = 0.04).
-        let c = design(&vehicle(0.5), &DIFFERENTIATOR).unwrap();
+        let c = design(&vehicle(0.5), &DesignRule::DEFAULT).unwrap();
         // λ = (0.024 / 50)^(1/4) = √√4.8e-4 = 0.14801656089845705.
         assert!(close(c.hosm.time_scales[0], 0.148_016_560_898_457_05));
         assert!(close(c.hosm.gains[3], 0.04));

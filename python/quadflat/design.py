@@ -29,19 +29,22 @@ crate docs of ``hosm``; ``U ∈ [-1, 1]``):
    the fixed normalized gain ``γ = normalized_gain`` (50: the gain that works on both vehicles at
    λ = 1, issue 7), i.e. the same closed-loop shape on every vehicle, faster where the authority
    allows. (Lowering γ to raise λ at equal A oscillated in the study.)
-4. **Sliding variables.** By default model-based (``derivative_source = "model"``: s̈, s⃛ from
-   the measured attitude and rates and the commanded thrust through the controller's model)
-   with RotorPy's rotor drag in that model (``model = "rotor_drag"``, below), which removes most
-   of the drag bias of model (1): the only configuration of the study that diverges on none of
-   its flights, RotorPy's motion-capture noise included (docs/ROTORPY_DESIGN.md); it cannot see
-   the wind (a bias of s̈ again). ``derivative_source = "differentiator"`` (with ``model =
-   "rigid_body"``: the default before the noise study) is Levant's differentiator of order 3 on
-   the measured positions (order 1 on yaw) with ``L = 2 A + snap_bound`` (``L_ψ = γ_4``), a bound
-   of ``|x⁗| ≤ |x*⁗| + |v_sm|`` with a factor 2 of margin: better without noise, wind included,
-   but RotorPy's mocap position noise through it diverges. ``differentiator_input = "model"``
-   tells it the law's v as the known x⁗ (``L = unmodelled_snap``, a bound of ``|x⁗ − v|``);
-   ``disturbance_bandwidth`` [rad/s] adds an observer's estimate of the unmodelled acceleration
-   to the model-based s̈ (both tried for the noise and not adopted).
+4. **Sliding variables.** By default Levant's differentiator of order 3 on the measured
+   positions (order 1 on yaw) with ``L = 2 A + snap_bound`` (``L_ψ = γ_4``), a bound of
+   ``|x⁗| ≤ |x*⁗| + |v_sm|`` with a factor 2 of margin: output feedback, so RotorPy's drag, lag
+   and wind become a term of x⁗ that the 4-SMC rejects rather than a bias of the sliding vector.
+   It meets the goal on every noise-free flight of the study (held-out vehicles included), i.e.
+   with the true state that RotorPy's ``Environment`` feeds by default (``use_mocap=False``); it
+   fails with measured positions: already at 1 % of RotorPy's default motion-capture noise
+   (0.11 mm per sample) and it diverges with all of it (docs/ROTORPY_DESIGN.md, "RotorPy's
+   motion-capture noise"). **With measured positions use** ``derivative_source = "model", model =
+   "rotor_drag"`` (s̈, s⃛ from the measured attitude and rates and the commanded thrust through
+   the controller's model with RotorPy's rotor drag): it holds at every noise level of the
+   study and never diverged, but the wind is a bias it cannot see.
+   ``differentiator_input = "model"`` tells the differentiator the law's v as the known x⁗
+   (``L = unmodelled_snap``, a bound of ``|x⁗ − v|``); ``disturbance_bandwidth`` [rad/s] adds an
+   observer's estimate of the unmodelled acceleration to the model-based s̈ (both tried for the
+   noise and not adopted).
 5. **Law.** Levant's quasi-continuous 4-SMC on x, y, z: the command is continuous away from
    s = ṡ = s̈ = s⃛ = 0, so the motor lag does not turn it into the A τ_m^4 chattering of the
    sign-based nested law (``position_law = "nested"``, Eq. 11: about 1 cm on the Crazyflie in
@@ -52,7 +55,7 @@ crate docs of ``hosm``; ``U ∈ [-1, 1]``):
    but reports a snap (RotorPy's ``MinSnap`` after its end: a constant x*⁗ ≠ 0 with x⃛* = 0,
    which drove the Crazyflie 0.7 m off in 10-s flights; docs/ROTORPY_DESIGN.md).
 
-Option ``model = "rotor_drag"`` (the default; ``"rigid_body"`` is model (1)) gives the controller's model
+Option ``model = "rotor_drag"`` (default ``"rigid_body"``, model (1)) gives the controller's model
 RotorPy's rotor drag, linearized at hover: RotorPy applies ``H_i = -ω_i K v_i`` at each rotor
 (``K = diag(k_d, k_d, k_z)``, ``v_i`` the rotor hub's body-frame airspeed;
 ``Multirotor.compute_body_wrench``), so with every rotor at the hover speed
@@ -79,7 +82,7 @@ GRAVITY = 9.81
 DEFAULTS: dict[str, Any] = {
     "sample_time": 1e-3,
     "linearization": "feedback",
-    "derivative_source": "model",
+    "derivative_source": "differentiator",
     "position_law": "quasi_continuous",
     "feedforward": "reference_rate",
     "authority_fraction": 0.15,
@@ -91,7 +94,7 @@ DEFAULTS: dict[str, Any] = {
     "differentiator_input": "none",
     "unmodelled_snap": 20.0,
     "disturbance_bandwidth": None,
-    "model": "rotor_drag",
+    "model": "rigid_body",
 }
 
 #: The controller's model (option ``model``): model (1), or model (1) with RotorPy's rotor drag.

@@ -211,7 +211,11 @@ class HosmController:
     options: without ``config``, the options of the design rule of issue 8
         (:func:`quadflat.design.design_config`: sample_time, derivative_source, position_law,
         feedforward, authority_fraction, ...); with neither, the rule's defaults, i.e. the study's best
-        configuration derived from ``quad_params`` (docs/ROTORPY.md). Giving both is an error.
+        configuration derived from ``quad_params`` for the true state, which RotorPy's
+        ``Environment`` feeds by default (differentiators on the measured positions). **With
+        measured, noisy positions** (``use_mocap=True``, a real vehicle) use
+        ``derivative_source="model", model="rotor_drag"``: the default fails from 0.1 mm of
+        position noise on (docs/ROTORPY_DESIGN.md). Giving both is an error.
 
     Sample time: the controller runs at its own Ts = ``config["sample_time"]``, on the samples
     t0, t0 + Ts, ... (t0 = the first update's t). Each ``update(t, ...)`` runs every sample that

@@ -32,34 +32,36 @@ def test_authority_by_hand():
     assert authority(crazyflie).torque[0] == pytest.approx(4 * d * margin, rel=1e-12)
 
 
-#: The default before the mocap-noise study: differentiators on the measured positions, model (1).
-DIFFERENTIATOR = {"derivative_source": "differentiator", "model": "rigid_body"}
+#: The configuration for measured positions (docs/ROTORPY_DESIGN.md, motion-capture noise):
+#: model-based sliding variables through RotorPy's rotor-drag model.
+MODEL_DRAG = {"derivative_source": "model", "model": "rotor_drag"}
 
 
-def test_default_is_model_derivatives_with_rotor_drag():
-    """The rule's default sliding variables are model-based, through the rotor-drag model
-    (docs/ROTORPY_DESIGN.md, motion-capture noise); the differentiator stays an option."""
+def test_default_is_the_differentiator_with_model_1():
+    """The rule's default sliding variables come from differentiators on the measured positions
+    with model (1) as the controller's model; the model-based configuration for measured
+    positions (with RotorPy's rotor drag) differs from it in exactly those keys."""
     from quadflat.design import rotor_drag
 
     c = design_config(hummingbird)
-    assert c["derivative_source"] == "model" and "differentiator_lipschitz" not in c
-    assert c["rotor_drag"] == list(rotor_drag(hummingbird))
-    assert design_config(px4_sihsim)["rotor_drag"] == [0.0, 0.0]  # no k_d, k_z: model (1)'s maps
-    old = design_config(hummingbird, **DIFFERENTIATOR)
-    assert old["derivative_source"] == "differentiator" and "rotor_drag" not in old
-    assert {k: v for k, v in old.items() if k not in ("derivative_source", "differentiator_lipschitz")} == {
-        k: v for k, v in c.items() if k not in ("derivative_source", "rotor_drag")
+    assert c["derivative_source"] == "differentiator" and "rotor_drag" not in c
+    noisy = design_config(hummingbird, **MODEL_DRAG)
+    assert noisy["derivative_source"] == "model" and "differentiator_lipschitz" not in noisy
+    assert noisy["rotor_drag"] == list(rotor_drag(hummingbird))
+    assert design_config(px4_sihsim, **MODEL_DRAG)["rotor_drag"] == [0.0, 0.0]  # no k_d, k_z
+    assert {k: v for k, v in c.items() if k not in ("derivative_source", "differentiator_lipschitz")} == {
+        k: v for k, v in noisy.items() if k not in ("derivative_source", "rotor_drag")
     }
 
 
 def test_rule_values():
-    c = design_config(hummingbird, **DIFFERENTIATOR)
+    c = design_config(hummingbird)
     amplitude = 0.15 * authority(hummingbird).snap  # tau_m = 5 ms: 1.5e-3 / tau^4 is far larger
     assert c["time_scales"][0] == pytest.approx((amplitude / 50) ** 0.25, rel=1e-12)
     assert c["gains"][:3] == [50.0, 50.0, 50.0]
     assert c["differentiator_lipschitz"][0] == pytest.approx(2 * amplitude + 20, rel=1e-12)
     # Crazyflie: tau_m = 72 ms, so the lag bound A = 1.5e-3 / tau^4 binds, and yaw 1e-2 / tau^2.
-    c = design_config(crazyflie, **DIFFERENTIATOR)
+    c = design_config(crazyflie)
     assert c["time_scales"][0] == pytest.approx((1.5e-3 / 0.072**4 / 50) ** 0.25, rel=1e-12)
     assert c["gains"][3] == pytest.approx(1e-2 / 0.072**2, rel=1e-12)
     assert design_config(crazyflie, derivative_source="model").get("differentiator_lipschitz") is None
@@ -92,10 +94,10 @@ def test_default_flight_beats_the_plain_design():
     Why this bound: the start is off the drag equilibrium (2.5 m/s at 0.45 1/s of rotor drag is
     about 1.1 m/s^2 of deceleration model (1) does not have), so both transients start alike;
     with model-based derivatives through model (1) the drag biases s'' and the plain design
-    settles at decimetres to a metre (measured: 0.98 m max), while the default, whose model has
-    RotorPy's rotor drag, and the rule with differentiators on the measured positions (the
-    default before) peak at centimetres and converge (docs/ROTORPY_DESIGN.md). 0.4 m leaves a
-    factor of 2.4 to the plain design; a frame or sign error diverges.
+    settles at decimetres to a metre (measured: 0.98 m max), while the default (differentiators
+    on the measured positions) and the model-based rule whose model has RotorPy's rotor drag
+    peak at centimetres and converge (docs/ROTORPY_DESIGN.md). 0.4 m leaves a factor of 2.4 to
+    the plain design; a frame or sign error diverges.
     """
     from quadflat.studies.rotorpy import fly, hosm_config, trajectory, wind
 
@@ -105,23 +107,23 @@ def test_default_flight_beats_the_plain_design():
         return float(np.linalg.norm(flight.position - flight.reference, axis=1).max())
 
     ours = worst(HosmController(hummingbird))
-    differentiator = worst(HosmController(hummingbird, **DIFFERENTIATOR))
+    model_drag = worst(HosmController(hummingbird, **MODEL_DRAG))
     plain = worst(HosmController(hummingbird, hosm_config(50.0, "feedback", "model")))
-    assert max(ours, differentiator) < 0.4 < plain, (ours, differentiator, plain)
+    assert max(ours, model_drag) < 0.4 < plain, (ours, model_drag, plain)
 
 
-def test_default_holds_under_mocap_noise_where_the_differentiator_diverges():
+def test_model_drag_holds_under_mocap_noise_where_the_default_diverges():
     """Hummingbird, drag on, 2 m circle at 0.2 Hz, 1 kHz, 2 s, the controllers fed RotorPy's
     default motion capture (seed 8, as the study: position noise 11.2 mm per sample). The
-    default must stay below SE3Control's largest error on the same flight (same noise
-    sequence); the rule with differentiators on the measured positions (the default before)
-    must diverge.
+    model-based rule with RotorPy's rotor drag (the configuration for measured positions) must
+    stay below SE3Control's largest error on the same flight (same noise sequence); the default,
+    with differentiators on the measured positions, diverges (docs/ROTORPY_DESIGN.md).
 
     Why this bound: SE3Control is the issue's yardstick and differentiates nothing, so the noise
     costs it little (measured: 0.13 m max, about its noise-free error); a controller whose
     sliding variables are not made of differentiated noise should do no worse. Measured: the
-    default peaks at 0.067 m (the start transient); the differentiator's estimate of the jerk
-    is mostly noise (Levant's L^(3/4) e^(1/4) with L = 492 m/s^4), and the vehicle passes the
+    model-based rule peaks at 0.067 m (the start transient); the differentiator's estimate of the
+    jerk is mostly noise (Levant's L^(3/4) e^(1/4) with L = 492 m/s^4), and the vehicle passes the
     flat maps' 85 degree tilt at 0.95 s.
     """
     from quadflat.studies.rotorpy import fly, trajectory, wind
@@ -134,9 +136,9 @@ def test_default_holds_under_mocap_noise_where_the_differentiator_diverges():
         return float(np.linalg.norm(f.position - f.reference, axis=1).max())
 
     se3 = worst(flight(SE3Control(hummingbird)))
-    ours = worst(flight(HosmController(hummingbird)))
+    ours = worst(flight(HosmController(hummingbird, **MODEL_DRAG)))
     assert ours < se3, (ours, se3)
-    assert flight(HosmController(hummingbird, **DIFFERENTIATOR)).diverged_at is not None
+    assert flight(HosmController(hummingbird)).diverged_at is not None
 
 
 def _pre_port_rule(quad_params, gravity=9.81):
@@ -178,7 +180,7 @@ def _pre_port_rule(quad_params, gravity=9.81):
     ids=["hummingbird", "crazyflie", "crazyflie_brushless", "px4_sihsim"],
 )
 def test_rust_rule_equals_the_pre_port_python_rule(quad_params):
-    ours = design_config(quad_params, **DIFFERENTIATOR)
+    ours = design_config(quad_params)
     oracle = _pre_port_rule(quad_params)
     assert ours.keys() == oracle.keys()
     for key, value in oracle.items():
@@ -231,7 +233,7 @@ def test_rotor_drag_is_rotorpys_rotor_drag_at_hover(quad_params):
     np.testing.assert_allclose(rotor_force / mass, -np.array([d_xy, d_xy, d_z]) * v, rtol=1e-12, atol=0)
     config = design_config(quad_params, model="rotor_drag")
     assert config["rotor_drag"] == [d_xy, d_z]
-    assert config == design_config(quad_params)  # the default model
+    assert "rotor_drag" not in design_config(quad_params)  # the default model: model (1)
     assert "rotor_drag" not in design_config(quad_params, model="rigid_body")
     with pytest.raises(ValueError, match="model"):
         design_config(quad_params, model="quadratic")
@@ -279,8 +281,8 @@ def test_reference_rate_feedforward_holds_after_a_minimum_snap_path_ends():
         error = np.linalg.norm(flight.position - flight.reference, axis=1)
         return float(error[flight.t > end].max())
 
-    rate = worst_after_end(HosmController(crazyflie, feedforward="reference_rate", **DIFFERENTIATOR))
-    reference = worst_after_end(HosmController(crazyflie, feedforward="reference", **DIFFERENTIATOR))
+    rate = worst_after_end(HosmController(crazyflie, feedforward="reference_rate"))
+    reference = worst_after_end(HosmController(crazyflie, feedforward="reference"))
     assert rate < 0.05 < reference, (rate, reference)
 
 
@@ -308,8 +310,8 @@ def test_held_out_vehicles_design_config_is_valid_and_takes_both_branches():
     1.5e-3 / 0.05^4 = 240, so its amplitude is authority-bound, and yaw 0.1 * 6.5 < 1e-2 /
     0.05^2 = 4 too. Crazyflie Brushless (tau_m = 50 ms, 3576 m/s^4, 141 rad/s^2): 536 > 240 and
     14 > 4, both lag-bound."""
-    px4 = design_config(px4_sihsim, **DIFFERENTIATOR)
-    brushless = design_config(crazyflie_brushless, **DIFFERENTIATOR)
+    px4 = design_config(px4_sihsim)
+    brushless = design_config(crazyflie_brushless)
     for quad_params, c in ((px4_sihsim, px4), (crazyflie_brushless, brushless)):
         for key in ("gains", "time_scales", "differentiator_lipschitz"):
             values = np.asarray(c[key], float)

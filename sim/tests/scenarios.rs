@@ -319,6 +319,28 @@ fn bare_words_are_strings_only_for_string_keys() {
         quad_controller::FeedforwardSource::ReferenceRate
     );
     assert!(with("initial_state.kind=on_reference").is_ok());
+    // The model-aided differentiator and the disturbance observer reach the controller.
+    let aided = scenario::parse_with_overrides(
+        text,
+        "p",
+        &[
+            "controller.derivative_source=differentiator".to_string(),
+            "controller.differentiator_input=model".to_string(),
+        ],
+    )
+    .unwrap();
+    let quad_controller::DerivativeSource::Differentiator(d) = aided.controller().derivative_source
+    else {
+        panic!("expected differentiators");
+    };
+    assert!(d.model_input);
+    assert_eq!(
+        with("controller.disturbance_bandwidth=30")
+            .unwrap()
+            .controller()
+            .disturbance_bandwidth,
+        Some(30.0)
+    );
     assert!(with("actuators.preset=ar_drone_2").unwrap().saturation());
     // `reference.kind=hover` is a string; the hover then lacks its position (a schema error).
     let e = with("reference.kind=hover").unwrap_err();
@@ -334,7 +356,7 @@ fn bare_words_are_strings_only_for_string_keys() {
 /// [10, 5, 1] rad/s², snap authority g · min(α_x, α_y) = 50 m/s⁴, so A = 0.15 · 50 = 7.5
 /// (τ_m = 10 ms: the lag bound 1.5e-3 / τ_m⁴ is far larger), λ = (7.5 / 50)^(1/4), γ_4 = 0.1,
 /// L = 2 A + 20 = 35 with `derivative_source = "differentiator"`; unset keys take the rule's
-/// defaults (1 ms, model-based derivatives, quasi-continuous).
+/// defaults (1 ms, differentiators, quasi-continuous).
 #[test]
 fn authority_design_from_a_scenario_file() {
     const VEHICLE: &str = "[nominal]\nmass = 0.5\ngravity = 10.0\ninertia = [0.002, 0.004, 0.01]\n\
@@ -344,10 +366,10 @@ fn authority_design_from_a_scenario_file() {
         "t",
     )
     .unwrap();
-    assert_eq!(
+    assert!(matches!(
         s.controller().derivative_source,
-        quad_controller::DerivativeSource::Model
-    );
+        quad_controller::DerivativeSource::Differentiator(_)
+    ));
     let s = scenario::parse(
         &format!(
             "[controller]\ndesign = \"authority\"\nderivative_source = \"differentiator\"\n{VEHICLE}"

@@ -47,6 +47,8 @@ from .rotorpy import (
 
 #: The default with ``feedforward = "reference_rate"`` (quad_controller::FeedforwardSource).
 RATE_LABEL = "rule + differentiator + QC, reference-rate feedforward"
+#: The design rule's default (``HosmController(quad_params)``), as its goal rows are labelled.
+DEFAULT_LABEL = RATE_LABEL
 
 #: The seed of every noisy flight: ours and SE3Control see the same noise sequence.
 MOCAP_SEED = 8
@@ -87,6 +89,7 @@ class Run:
     settle: float = 2.0
     mocap_seed: int | None = None  # the controllers see RotorPy's mocap, seeded (else the state)
     mocap_quantities: tuple = MOCAP_QUANTITIES  # the measured ones; the others true
+    mocap_noise_scale: float = 1.0  # times RotorPy's noise densities
     snap_zero_after_end: bool = False  # the MinSnap reference's snap set to 0 after its end
 
 
@@ -150,6 +153,7 @@ def execute(run: Run) -> dict[str, Any]:
         aero=run.aero,
         mocap_seed=run.mocap_seed,
         mocap_quantities=run.mocap_quantities,
+        mocap_noise_scale=run.mocap_noise_scale,
     )
     result = {"run": {**run.__dict__, "options": dict(run.options or ()), "plant": dict(run.plant)}}
     result.update(metrics(flight, plant, run.settle))
@@ -378,10 +382,10 @@ def goal_runs(t_final: float, settle: float) -> list[Run]:
     return runs
 
 
-#: The default since the mocap-noise study: the rule with model-based sliding variables through
-#: the rotor-drag flat maps (no differentiator on the noisy positions), quasi-continuous law,
-#: reference-rate feedforward (its options spelled out, so its rows fly again as stored).
-DRAG_MODEL_LABEL = "default (rule + model derivatives + rotor-drag model)"
+#: The configuration for measured (noisy) positions: the rule with model-based sliding variables
+#: through the rotor-drag flat maps (no differentiator on the noisy positions), quasi-continuous
+#: law, reference-rate feedforward (its options spelled out, so its rows fly again as stored).
+DRAG_MODEL_LABEL = "rule + model derivatives + rotor-drag model"
 DRAG_MODEL = {"derivative_source": "model", "model": "rotor_drag", "feedforward": "reference_rate"}
 
 
@@ -458,16 +462,60 @@ def noise_runs() -> list[Run]:
         runs.append(Run(label="rule + model derivatives, mocap noise on x, v, q, w", **model))
         runs.append(Run(label="rule + model derivatives, no noise", **dict(model, mocap_seed=None)))
         # Tried for the noise and dropped: the differentiator told the law's v as the known x⁗
-        # (L bounds |x⁗ − v| only), and the default plus a disturbance observer (ω = 30 rad/s)
+        # (L bounds |x⁗ − v| only), and the model-based rule plus a disturbance observer (ω = 30 rad/s)
         # for the wind it cannot see, each with and without the noise.
         aided = dict(base, options=rule_differentiator(differentiator_input="model", unmodelled_snap=20.0))
         label = "rule + model-aided differentiator (L = 20)"
         runs.append(Run(label=f"{label}, mocap noise on x, v, q, w", **aided))
         runs.append(Run(label=f"{label}, no noise", **dict(aided, mocap_seed=None)))
         observed = dict(base, wind="sinusoid", options=options(**DRAG_MODEL, disturbance_bandwidth=30.0))
-        label = "default + disturbance observer (ω = 30 rad/s), wind sinusoid"
+        label = f"{DRAG_MODEL_LABEL} + disturbance observer (ω = 30 rad/s), wind sinusoid"
         runs.append(Run(label=f"{label}, mocap noise on x, v, q, w", **observed))
         runs.append(Run(label=f"{label}, no noise", **dict(observed, mocap_seed=None)))
+    return runs
+
+
+#: The model-aided differentiator (told the law's v as the known x⁗; L bounds |x⁗ − v|).
+AIDED_LABEL = "rule + model-aided differentiator (L = 20) + QC, reference-rate feedforward"
+AIDED = {"differentiator_input": "model", "unmodelled_snap": 20.0}
+
+#: Fractions of RotorPy's default mocap noise densities the ``noise_scale`` group flies.
+NOISE_SCALES = (0.01, 0.03, 0.1, 0.3)
+
+
+def noise_scale_runs() -> list[Run]:
+    """The default, the rule with the differentiator (plain and model-aided) and SE3Control
+    under RotorPy's mocap noise scaled down (all four densities by the same factor), circle
+    without wind, 10 s: how much noise each holds."""
+    runs = []
+    for v in vehicles():
+        for scale in NOISE_SCALES:
+            base = dict(
+                group="noise_scale",
+                vehicle=v,
+                t_final=10.0,
+                settle=3.0,
+                mocap_seed=MOCAP_SEED,
+                mocap_noise_scale=scale,
+            )
+            runs.append(
+                Run(
+                    label=f"{RATE_LABEL}, mocap noise × {scale}",
+                    options=rule_differentiator(feedforward="reference_rate"),
+                    **base,
+                )
+            )
+            runs.append(
+                Run(label=f"{DRAG_MODEL_LABEL}, mocap noise × {scale}", options=options(**DRAG_MODEL), **base)
+            )
+            runs.append(
+                Run(
+                    label=f"{AIDED_LABEL}, mocap noise × {scale}",
+                    options=rule_differentiator(feedforward="reference_rate", **AIDED),
+                    **base,
+                )
+            )
+            runs.append(Run(label=f"SE3, mocap noise × {scale}", options=None, **base))
     return runs
 
 
@@ -497,15 +545,59 @@ def minsnap_end_runs() -> list[Run]:
     return runs
 
 
-def goal_table(results: list[dict[str, Any]]) -> str:
+#: The parts of a goal row's label that name the flight's conditions, not the controller.
+CONDITION_LABELS = (", 10 s", ", 500 Hz", ", mocap noise", ", held-out")
+
+
+def configuration(label: str) -> str:
+    """The controller of a goal row's label, without the flight's conditions."""
+    for part in CONDITION_LABELS:
+        label = label.replace(part, "")
+    return label
+
+
+def grid(run: dict[str, Any]) -> str | None:
+    """The 10-s, 1-kHz grid a goal flight belongs to, or None."""
+    if run["group"] != "goal" or run["t_final"] != 10.0 or run["rate"] != 1000.0:
+        return None
+    if run["vehicle"] in held_out_vehicles():
+        return "held-out"
+    return "mocap noise" if run.get("mocap_seed") is not None else "noise-free"
+
+
+def summary_table(results: list[dict[str, Any]]) -> str:
+    """Per configuration and 10-s grid: goal met / flights flown, divergences, worst ratio."""
+    verdicts = goal_verdicts(results)
+    grids = ("noise-free", "mocap noise", "held-out")
+    cells: dict[str, dict[str, list]] = {}
+    for r, _, ratio, met in verdicts:
+        g = grid(r["run"])
+        if g is None:
+            continue
+        cell = cells.setdefault(configuration(r["run"]["label"]), {}).setdefault(g, [0, 0, 0, 0.0])
+        cell[0] += met
+        cell[1] += 1
+        cell[2] += r.get("diverged_at") is not None
+        cell[3] = max(cell[3], ratio)
     lines = [
-        "| vehicle | trajectory | wind | ours | SE3 RMS ‖e‖ [mm] | ours RMS ‖e‖ [mm] | ratio "
-        "| ours at limit | goal (≤ 0.2, ≤ 1 %) |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| configuration | " + " | ".join(f"{g}: met, diverged, worst ratio" for g in grids) + " |",
+        "|---|" + "---|" * len(grids),
     ]
+    for name in sorted(cells, key=lambda n: (n != DEFAULT_LABEL, -sum(c[0] for c in cells[n].values()), n)):
+        row = [f"**{name}** (default)" if name == DEFAULT_LABEL else name]
+        for g in grids:
+            c = cells[name].get(g)
+            row.append("–" if c is None else f"{c[0]}/{c[1]}, {c[2]}, {c[3]:.3g}")
+        lines.append("| " + " | ".join(row) + " |")
+    return "\n".join(lines)
+
+
+def goal_verdicts(results: list[dict[str, Any]]) -> list[tuple[dict[str, Any], dict[str, Any], float, bool]]:
+    """Every goal flight of ours with a stored SE3Control flight of the same conditions: the
+    flight, that SE3Control flight, the ratio of their RMS ‖e‖ (inf if ours diverged) and
+    whether the goal (ratio ≤ 0.2, ≤ 1 % of the time at a rotor limit) is met."""
 
     def conditions(run: dict[str, Any]) -> tuple:
-        """What an SE3 flight must share with ours to be its reference."""
         keys = ("vehicle", "trajectory", "wind", "rate", "t_final")
         return tuple(run[k] for k in keys) + (run.get("mocap_seed"),)
 
@@ -514,11 +606,34 @@ def goal_table(results: list[dict[str, Any]]) -> str:
         for r in results
         if r["run"]["group"] == "goal" and r["run"]["label"].startswith("SE3")
     }
+    verdicts = []
+    for r in results:
+        run = r["run"]
+        if run["group"] != "goal" or run["label"].startswith("SE3"):
+            continue
+        ref = se3.get(conditions(run))
+        if ref is None or not ref.get("rms_norm"):
+            continue
+        if r.get("diverged_at") is not None:
+            verdicts.append((r, ref, float("inf"), False))
+        else:
+            q = r["rms_norm"] / ref["rms_norm"]
+            verdicts.append((r, ref, q, q <= 0.2 and r["at_limit"] <= 0.01))
+    return verdicts
+
+
+def goal_table(results: list[dict[str, Any]]) -> str:
+    """Every goal flight of ours against its SE3Control flight (:func:`goal_verdicts`)."""
+    lines = [
+        "| vehicle | trajectory | wind | ours | SE3 RMS ‖e‖ [mm] | ours RMS ‖e‖ [mm] | ratio "
+        "| ours at limit | goal (≤ 0.2, ≤ 1 %) |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
     trajectories, winds = ("circle", "lissajous", "minsnap"), ("none", "sinusoid")
     order = list(design_vehicles())
 
-    def key(r: dict[str, Any]) -> tuple:
-        run = r["run"]
+    def key(verdict: tuple) -> tuple:
+        run = verdict[0]["run"]
         return (
             run["t_final"],
             run["rate"] != 1000.0,
@@ -529,32 +644,24 @@ def goal_table(results: list[dict[str, Any]]) -> str:
             run["label"],
         )
 
-    for r in sorted(results, key=key):
+    for r, ref, q, met in sorted(goal_verdicts(results), key=key):
         run = r["run"]
-        if run["group"] != "goal" or run["label"].startswith("SE3"):
-            continue
-        ref = se3.get(conditions(run))
-        if ref is None:
-            continue  # its SE3 flight is not stored (yet)
-        theirs = "–" if ref.get("diverged_at") is not None else f"{1000 * ref['rms_norm']:.3g}"
+        theirs = f"{1000 * ref['rms_norm']:.3g}"
         if r.get("diverged_at") is not None:
-            ours, ratio, limit, goal = f"diverged {r['diverged_at']:.2f} s", "–", "–", "missed"
+            ours, ratio, limit = f"diverged {r['diverged_at']:.2f} s", "–", "–"
         else:
-            ours = f"{1000 * r['rms_norm']:.3g}"
-            q = r["rms_norm"] / ref["rms_norm"] if ref.get("rms_norm") else float("nan")
-            ratio, limit = f"{q:.3g}", f"{100 * r['at_limit']:.1f} %"
-            goal = "met" if q <= 0.2 and r["at_limit"] <= 0.01 else "missed"
+            ours, ratio, limit = f"{1000 * r['rms_norm']:.3g}", f"{q:.3g}", f"{100 * r['at_limit']:.1f} %"
         lines.append(
             f"| {run['vehicle']} | {run['trajectory']} | {run['wind']} | {run['label']} | {theirs} "
-            f"| {ours} | {ratio} | {limit} | {goal} |"
+            f"| {ours} | {ratio} | {limit} | {'met' if met else 'missed'} |"
         )
     return "\n".join(lines)
 
 
 def figures(results: list[dict[str, Any]], out: str) -> None:
-    """``errors_<vehicle>.png``/``.svg`` per vehicle with goal flights: ‖e‖ of its noise-free
-    1-kHz flights of the shortest duration flown on it (5 s for issue 7's two, 10 s for the
-    held-out ones), SE3Control and ours, one panel per trajectory and wind."""
+    """``errors_<vehicle>.png``/``.svg`` per vehicle: ‖e‖ of its noise-free 10-s, 1-kHz goal
+    flights, SE3Control, the default (the rule with the differentiator) and the model-based rule
+    with the rotor-drag model, one panel per trajectory and wind."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -562,16 +669,12 @@ def figures(results: list[dict[str, Any]], out: str) -> None:
     matplotlib.rcParams["svg.hashsalt"] = "quadflat"
     import matplotlib.pyplot as plt
 
-    def family(label: str) -> str:
-        """The controller of a label, without the flight's conditions (", 10 s", ...)."""
-        return label.split(", ")[0]
-
+    family = configuration
     drawn = [
         r
         for r in results
-        if r["run"]["group"] == "goal"
-        and r["run"]["rate"] == 1000.0
-        and r["run"].get("mocap_seed") is None
+        if grid(r["run"]) in ("noise-free", "held-out")
+        and family(r["run"]["label"]) in ("SE3", DRAG_MODEL_LABEL, RATE_LABEL)
         and "trace" in r
     ]
     # One colour and one legend position per controller across every panel and vehicle:
@@ -589,14 +692,13 @@ def figures(results: list[dict[str, Any]], out: str) -> None:
         mine = [r for r in ordered if r["run"]["vehicle"] == v]
         if not mine:
             continue
-        duration = min(r["run"]["t_final"] for r in mine)
         fig, axes = plt.subplots(3, 2, figsize=(11, 8), sharex=True, squeeze=False)
         for i, traj in enumerate(("circle", "lissajous", "minsnap")):
             for j, w in enumerate(("none", "sinusoid")):
                 ax = axes[i][j]
                 for r in mine:
                     run = r["run"]
-                    if (run["trajectory"], run["wind"], run["t_final"]) != (traj, w, duration):
+                    if (run["trajectory"], run["wind"], run["t_final"]) != (traj, w, 10.0):
                         continue
                     label = "SE3Control" if family(run["label"]) == "SE3" else f"ours ({run['label']})"
                     if r.get("diverged_at") is not None:
@@ -663,6 +765,8 @@ def main(argv: list[str] | None = None) -> int:
         runs += remedy_runs()
     if "noise" in groups:
         runs += noise_runs()
+    if "noise_scale" in groups:
+        runs += noise_scale_runs()
     if "minsnap_end" in groups:
         runs += minsnap_end_runs()
     if "goal" in groups:
@@ -718,7 +822,15 @@ def write_tables(out: str, doc: str) -> int:
         figures(results, out)
     with open(doc) as f:
         text = f.read()
-    for g in ("causes", "remedies", "noise", "minsnap_end", "goal"):
+    if any(r["run"]["group"] == "goal" for r in results):
+        text = replace_block(text, "design:summary", summary_table(results))
+        default_rows = [
+            r
+            for r in results
+            if grid(r["run"]) and configuration(r["run"]["label"]) in (DEFAULT_LABEL, "SE3")
+        ]
+        text = replace_block(text, "design:default", goal_table(default_rows))
+    for g in ("causes", "remedies", "noise", "noise_scale", "minsnap_end", "goal"):
         if any(r["run"]["group"] == g for r in results):
             text = replace_block(
                 text,

@@ -133,10 +133,16 @@ class SeededMocap:
     a right-multiplied perturbation (``q * exp(δφ)``), the attitude: :attr:`noise_std`.
     """
 
-    def __init__(self, rate: float, seed: int):
+    def __init__(self, rate: float, seed: int, noise_scale: float = 1.0):
+        """``noise_scale`` multiplies every noise density of RotorPy's defaults (1: as shipped)."""
         from rotorpy.sensors.external_mocap import MotionCapture
 
+        if not (np.isfinite(noise_scale) and noise_scale > 0):
+            raise ValueError(f"noise_scale = {noise_scale!r}: expected a finite number > 0")
         self.mocap = MotionCapture(sampling_rate=rate)
+        m = self.mocap
+        m.pos_density, m.vel_density = noise_scale * m.pos_density, noise_scale * m.vel_density
+        m.att_density, m.rate_density = noise_scale * m.att_density, noise_scale * m.rate_density
         self._random_state = np.random.RandomState(seed).get_state()
 
     @property
@@ -185,14 +191,15 @@ def fly(
     start_offset: Optional[np.ndarray] = None,
     mocap_seed: Optional[int] = None,
     mocap_quantities: tuple[str, ...] = MOCAP_QUANTITIES,
+    mocap_noise_scale: float = 1.0,
 ) -> Flight:
     """RotorPy's simulate loop (see the module doc), ``cmd_ctbm``, until t_final or divergence;
     the vehicle starts on the reference, displaced by ``start_offset`` [m] if given.
 
     The controller sees the true state, or with ``mocap_seed`` RotorPy's motion capture of it
     (:class:`SeededMocap` at ``rate``, seeded with it) in the ``mocap_quantities`` (some of
-    ``x``, ``v``, ``q``, ``w``; the others true, to isolate one noise's effect); the recorded
-    positions are the true ones."""
+    ``x``, ``v``, ``q``, ``w``; the others true, to isolate one noise's effect), its noise
+    densities times ``mocap_noise_scale``; the recorded positions are the true ones."""
     from rotorpy.vehicles.multirotor import Multirotor
 
     unknown = set(mocap_quantities) - set(MOCAP_QUANTITIES)
@@ -200,6 +207,8 @@ def fly(
         raise ValueError(f"mocap_quantities {mocap_quantities!r}: expected some of {MOCAP_QUANTITIES}")
     if mocap_seed is None and tuple(mocap_quantities) != MOCAP_QUANTITIES:
         raise ValueError("mocap_quantities needs mocap_seed (without it the controller sees the true state)")
+    if mocap_seed is None and mocap_noise_scale != 1.0:
+        raise ValueError("mocap_noise_scale needs mocap_seed (without it the controller sees the true state)")
     dt = 1.0 / rate
     flat = trajectory.update(0.0)
     state = initial_state(quad_params, flat)
@@ -207,7 +216,7 @@ def fly(
         state["x"] = state["x"] + start_offset
     vehicle = Multirotor(quad_params, initial_state=state, control_abstraction="cmd_ctbm", aero=aero)
     geometry = RotorGeometry(quad_params)
-    sensor = None if mocap_seed is None else SeededMocap(rate, mocap_seed)
+    sensor = None if mocap_seed is None else SeededMocap(rate, mocap_seed, mocap_noise_scale)
     steps = int(round(t_final * rate))
     rows: list[tuple] = []
     diverged_at, cause = None, None
