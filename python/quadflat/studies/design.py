@@ -379,6 +379,21 @@ def goal_runs(t_final: float, settle: float) -> list[Run]:
                         )
                     )
     runs += drag_model_goal_runs()
+    # The default's 10-s grid at 500 Hz (RotorPy's step and the controller's sample time 2 ms).
+    for v in vehicles():
+        for traj in ("circle", "lissajous", "minsnap"):
+            for w in ("none", "sinusoid"):
+                base = dict(
+                    group="goal", vehicle=v, trajectory=traj, wind=w, t_final=10.0, settle=3.0, rate=500.0
+                )
+                runs.append(Run(label="SE3, 500 Hz, 10 s", options=None, **base))
+                runs.append(
+                    Run(
+                        label=f"{RATE_LABEL}, 500 Hz, 10 s",
+                        options=rule_differentiator(feedforward="reference_rate", sample_time=2e-3),
+                        **base,
+                    )
+                )
     return runs
 
 
@@ -557,9 +572,11 @@ def configuration(label: str) -> str:
 
 
 def grid(run: dict[str, Any]) -> str | None:
-    """The 10-s, 1-kHz grid a goal flight belongs to, or None."""
-    if run["group"] != "goal" or run["t_final"] != 10.0 or run["rate"] != 1000.0:
+    """The 10-s grid a goal flight belongs to (1 kHz unless "500 Hz"), or None."""
+    if run["group"] != "goal" or run["t_final"] != 10.0 or run["rate"] not in (500.0, 1000.0):
         return None
+    if run["rate"] == 500.0:
+        return "500 Hz"
     if run["vehicle"] in held_out_vehicles():
         return "held-out"
     return "mocap noise" if run.get("mocap_seed") is not None else "noise-free"
@@ -568,7 +585,7 @@ def grid(run: dict[str, Any]) -> str | None:
 def summary_table(results: list[dict[str, Any]]) -> str:
     """Per configuration and 10-s grid: goal met / flights flown, divergences, worst ratio."""
     verdicts = goal_verdicts(results)
-    grids = ("noise-free", "mocap noise", "held-out")
+    grids = ("noise-free", "mocap noise", "held-out", "500 Hz")
     cells: dict[str, dict[str, list]] = {}
     for r, _, ratio, met in verdicts:
         g = grid(r["run"])
