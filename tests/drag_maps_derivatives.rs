@@ -16,8 +16,11 @@ use quadflat::maps::{
     drag_flat_to_input, drag_flat_to_state, drag_linearizing_law, drag_state_to_flat,
     flat_to_input, flat_to_state, linearizing_law, split_jet, state_to_flat,
 };
-use quadflat::model::{state_derivative_with_drag, Params, RotorDrag};
-use support::{along_trajectories, central_difference, max_relative_error, trajectories, PARAMS};
+use quadflat::model::{state_derivative_with_drag, RotorDrag};
+use support::{
+    along_trajectories, central_difference, euler_angular_acceleration, max_relative_error, params,
+    trajectories, PARAMS,
+};
 
 const H: f64 = 1e-3;
 const TOL: f64 = 1e-8;
@@ -32,14 +35,6 @@ const DRAGS: [RotorDrag; 2] = [
         vertical: 0.9,
     },
 ];
-
-fn params() -> Params {
-    Params {
-        mass: PARAMS[0],
-        gravity: PARAMS[1],
-        inertia: [PARAMS[2], PARAMS[3], PARAMS[4]],
-    }
-}
 
 #[test]
 fn thrust_rate_and_acceleration_match_differences_of_thrust() {
@@ -61,7 +56,7 @@ fn thrust_rate_and_acceleration_match_differences_of_thrust() {
 /// of the state map (the rotational dynamics are model (1)'s: no drag torque).
 #[test]
 fn body_acceleration_implied_by_u2_matches_differences_of_rates() {
-    let [ixx, iyy, izz] = params().inertia;
+    let inertia = params().inertia;
     for drag in DRAGS.map(|r| r.to_array()) {
         let rates = |jet: &[f64; 18]| {
             let chi = drag_flat_to_state(jet, &PARAMS, &drag).chi;
@@ -70,12 +65,7 @@ fn body_acceleration_implied_by_u2_matches_differences_of_rates() {
         along_trajectories("drag: ω̇ vs differences of rates", |traj, t| {
             let jet = traj.jet(t);
             let u2 = drag_flat_to_input(&jet, &PARAMS, &drag).u2;
-            let [p, q, r] = rates(&jet);
-            let implied = vec![
-                (u2[0] - (izz - iyy) * q * r) / ixx,
-                (u2[1] - (ixx - izz) * r * p) / iyy,
-                (u2[2] - (iyy - ixx) * p * q) / izz,
-            ];
+            let implied = euler_angular_acceleration(u2, rates(&jet), inertia);
             let differenced = central_difference(|s| rates(&traj.jet(s)), t, H);
             vec![("ω̇", implied, differenced.to_vec(), TOL, 1.0)]
         });

@@ -12,19 +12,14 @@ mod support;
 
 use quadflat::maps::layout::{chi, jet, params as p};
 use quadflat::maps::{flat_to_input, flat_to_state, linearizing_law, split_jet, state_to_flat};
-use quadflat::model::{state_derivative, Params};
-use support::{along_trajectories, central_difference, trajectories, PARAMS};
+use quadflat::model::state_derivative;
+use support::{
+    along_trajectories, central_difference, euler_angular_acceleration, params, trajectories,
+    PARAMS,
+};
 
 const H: f64 = 1e-3;
 const TOL: f64 = 1e-8;
-
-fn params() -> Params {
-    Params {
-        mass: PARAMS[p::M],
-        gravity: PARAMS[p::G],
-        inertia: [PARAMS[p::IXX], PARAMS[p::IYY], PARAMS[p::IZZ]],
-    }
-}
 
 #[test]
 fn thrust_rate_and_acceleration_match_differences_of_thrust() {
@@ -46,7 +41,7 @@ fn thrust_rate_and_acceleration_match_differences_of_thrust() {
 /// the state map (4).
 #[test]
 fn body_acceleration_implied_by_u2_matches_differences_of_rates() {
-    let [ixx, iyy, izz] = params().inertia;
+    let inertia = params().inertia;
     let rates = |jet: &[f64; 18]| {
         let chi = flat_to_state(jet, &PARAMS).chi;
         [chi[chi::P], chi[chi::Q], chi[chi::R]]
@@ -56,12 +51,7 @@ fn body_acceleration_implied_by_u2_matches_differences_of_rates() {
         |traj, t| {
             let jet = traj.jet(t);
             let u2 = flat_to_input(&jet, &PARAMS).u2;
-            let [p, q, r] = rates(&jet);
-            let implied = vec![
-                (u2[0] - (izz - iyy) * q * r) / ixx,
-                (u2[1] - (ixx - izz) * r * p) / iyy,
-                (u2[2] - (iyy - ixx) * p * q) / izz,
-            ];
+            let implied = euler_angular_acceleration(u2, rates(&jet), inertia);
             let differenced = central_difference(|s| rates(&traj.jet(s)), t, H);
             vec![("ω̇", implied, differenced.to_vec(), TOL, 1.0)]
         },

@@ -2,7 +2,8 @@
 //! analytic derivatives, and finite-difference stencils.
 #![allow(dead_code)] // each test binary uses its own subset
 
-use quadflat::maps::layout::jet;
+use quadflat::maps::layout::{jet, params as p};
+use quadflat::model::Params;
 use quadflat::testing::XorShift;
 use quadflat::trajectory::Helix;
 
@@ -79,6 +80,29 @@ impl Trajectory for RandomPolynomial {
 
 /// The paper's parameters as the maps take them: [m, g, Ixx, Iyy, Izz].
 pub const PARAMS: [f64; 5] = [0.5, 9.81, 1.5e-3, 1.5e-3, 2.8e-3];
+
+/// [`PARAMS`] as the hand-written model takes them.
+pub fn params() -> Params {
+    Params {
+        mass: PARAMS[p::M],
+        gravity: PARAMS[p::G],
+        inertia: [PARAMS[p::IXX], PARAMS[p::IYY], PARAMS[p::IZZ]],
+    }
+}
+
+/// The body acceleration that Euler's equations give for torques `u2` at body rates `[p, q, r]`
+/// with principal inertia `[ixx, iyy, izz]`: ω̇ = I⁻¹ (u2 − ω × I ω).
+pub fn euler_angular_acceleration(
+    u2: [f64; 3],
+    [p, q, r]: [f64; 3],
+    [ixx, iyy, izz]: [f64; 3],
+) -> Vec<f64> {
+    vec![
+        (u2[0] - (izz - iyy) * q * r) / ixx,
+        (u2[1] - (ixx - izz) * r * p) / iyy,
+        (u2[2] - (iyy - ixx) * p * q) / izz,
+    ]
+}
 
 /// Fourth-order central difference f'(t) ≈ [f(t−2h) − 8 f(t−h) + 8 f(t+h) − f(t+2h)] / (12 h),
 /// componentwise. Truncation error h⁴ f⁽⁵⁾/30, rounding error about 1.5 ε max|f| / h.
