@@ -248,103 +248,42 @@ fn check_drag(drag: &Rows<'_>) -> PyResult<()> {
     }
 }
 
-#[doc = include_str!(concat!(env!("OUT_DIR"), "/docs/flat_to_state.txt"))]
-#[pyfunction]
-#[pyo3(signature = (jet, params))]
-fn flat_to_state<'py>(
-    py: Python<'py>,
-    jet: &Bound<'py, PyAny>,
-    params: &Bound<'py, PyAny>,
-) -> PyResult<Bound<'py, PyDict>> {
-    call(py, &FLAT_TO_STATE, &[jet, params])
+/// One `#[pyfunction]` per map: its arguments are the map's input ports, in order; the
+/// docstring is the one `build.rs` wrote from the IR.
+macro_rules! map_function {
+    ($name:ident, $map:ident, $($arg:ident),+) => {
+        #[doc = include_str!(concat!(env!("OUT_DIR"), "/docs/", stringify!($name), ".txt"))]
+        #[pyfunction]
+        #[pyo3(signature = ($($arg),+))]
+        fn $name<'py>(py: Python<'py>, $($arg: &Bound<'py, PyAny>),+) -> PyResult<Bound<'py, PyDict>> {
+            call(py, &$map, &[$($arg),+])
+        }
+    };
 }
 
-#[doc = include_str!(concat!(env!("OUT_DIR"), "/docs/flat_to_input.txt"))]
-#[pyfunction]
-#[pyo3(signature = (jet, params))]
-fn flat_to_input<'py>(
-    py: Python<'py>,
-    jet: &Bound<'py, PyAny>,
-    params: &Bound<'py, PyAny>,
-) -> PyResult<Bound<'py, PyDict>> {
-    call(py, &FLAT_TO_INPUT, &[jet, params])
-}
-
-#[doc = include_str!(concat!(env!("OUT_DIR"), "/docs/state_to_flat.txt"))]
-#[pyfunction]
-#[pyo3(signature = (chi, xi, xi_dot, params))]
-fn state_to_flat<'py>(
-    py: Python<'py>,
-    chi: &Bound<'py, PyAny>,
-    xi: &Bound<'py, PyAny>,
-    xi_dot: &Bound<'py, PyAny>,
-    params: &Bound<'py, PyAny>,
-) -> PyResult<Bound<'py, PyDict>> {
-    call(py, &STATE_TO_FLAT, &[chi, xi, xi_dot, params])
-}
-
-#[doc = include_str!(concat!(env!("OUT_DIR"), "/docs/linearizing_law.txt"))]
-#[pyfunction]
-#[pyo3(signature = (z, v, params))]
-fn linearizing_law<'py>(
-    py: Python<'py>,
-    z: &Bound<'py, PyAny>,
-    v: &Bound<'py, PyAny>,
-    params: &Bound<'py, PyAny>,
-) -> PyResult<Bound<'py, PyDict>> {
-    call(py, &LINEARIZING_LAW, &[z, v, params])
-}
-
-#[doc = include_str!(concat!(env!("OUT_DIR"), "/docs/drag_flat_to_state.txt"))]
-#[pyfunction]
-#[pyo3(signature = (jet, params, drag))]
-fn drag_flat_to_state<'py>(
-    py: Python<'py>,
-    jet: &Bound<'py, PyAny>,
-    params: &Bound<'py, PyAny>,
-    drag: &Bound<'py, PyAny>,
-) -> PyResult<Bound<'py, PyDict>> {
-    call(py, &DRAG_FLAT_TO_STATE, &[jet, params, drag])
-}
-
-#[doc = include_str!(concat!(env!("OUT_DIR"), "/docs/drag_flat_to_input.txt"))]
-#[pyfunction]
-#[pyo3(signature = (jet, params, drag))]
-fn drag_flat_to_input<'py>(
-    py: Python<'py>,
-    jet: &Bound<'py, PyAny>,
-    params: &Bound<'py, PyAny>,
-    drag: &Bound<'py, PyAny>,
-) -> PyResult<Bound<'py, PyDict>> {
-    call(py, &DRAG_FLAT_TO_INPUT, &[jet, params, drag])
-}
-
-#[doc = include_str!(concat!(env!("OUT_DIR"), "/docs/drag_state_to_flat.txt"))]
-#[pyfunction]
-#[pyo3(signature = (chi, xi, xi_dot, params, drag))]
-fn drag_state_to_flat<'py>(
-    py: Python<'py>,
-    chi: &Bound<'py, PyAny>,
-    xi: &Bound<'py, PyAny>,
-    xi_dot: &Bound<'py, PyAny>,
-    params: &Bound<'py, PyAny>,
-    drag: &Bound<'py, PyAny>,
-) -> PyResult<Bound<'py, PyDict>> {
-    call(py, &DRAG_STATE_TO_FLAT, &[chi, xi, xi_dot, params, drag])
-}
-
-#[doc = include_str!(concat!(env!("OUT_DIR"), "/docs/drag_linearizing_law.txt"))]
-#[pyfunction]
-#[pyo3(signature = (z, v, params, drag))]
-fn drag_linearizing_law<'py>(
-    py: Python<'py>,
-    z: &Bound<'py, PyAny>,
-    v: &Bound<'py, PyAny>,
-    params: &Bound<'py, PyAny>,
-    drag: &Bound<'py, PyAny>,
-) -> PyResult<Bound<'py, PyDict>> {
-    call(py, &DRAG_LINEARIZING_LAW, &[z, v, params, drag])
-}
+map_function!(flat_to_state, FLAT_TO_STATE, jet, params);
+map_function!(flat_to_input, FLAT_TO_INPUT, jet, params);
+map_function!(state_to_flat, STATE_TO_FLAT, chi, xi, xi_dot, params);
+map_function!(linearizing_law, LINEARIZING_LAW, z, v, params);
+map_function!(drag_flat_to_state, DRAG_FLAT_TO_STATE, jet, params, drag);
+map_function!(drag_flat_to_input, DRAG_FLAT_TO_INPUT, jet, params, drag);
+map_function!(
+    drag_state_to_flat,
+    DRAG_STATE_TO_FLAT,
+    chi,
+    xi,
+    xi_dot,
+    params,
+    drag
+);
+map_function!(
+    drag_linearizing_law,
+    DRAG_LINEARIZING_LAW,
+    z,
+    v,
+    params,
+    drag
+);
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(flat_to_state, m)?)?;
