@@ -1184,20 +1184,12 @@ fn resolve_controller(
             horizontal,
             vertical,
         });
-    let model_input = c.differentiator_input == Some(DifferentiatorInput::Model);
     let disturbance_bandwidth = c
         .disturbance_bandwidth
         .map(|w| positive("controller.disturbance_bandwidth", w))
         .transpose()?;
     let mut config = match (c.design, vehicle) {
-        (None, None) => {
-            let mut config = resolve_explicit(c, nominal, nominal_drag, allocation)?;
-            config.disturbance_bandwidth = disturbance_bandwidth;
-            if let DerivativeSource::Differentiator(d) = &mut config.derivative_source {
-                d.model_input = model_input;
-            }
-            config
-        }
+        (None, None) => resolve_explicit(c, nominal, disturbance_bandwidth)?,
         (None, Some(_)) => {
             return Err(invalid(
                 "vehicle",
@@ -1262,6 +1254,7 @@ fn resolve_controller(
     };
     config.nominal_drag = nominal_drag;
     config.allocation = allocation;
+    // The controller validates the rest (and the combination) itself.
     config.validate()?;
     Ok(config)
 }
@@ -1281,18 +1274,17 @@ fn differentiator_input_without_differentiator(
     )
 }
 
-/// The `[controller]` table without a design rule: each key or the paper's value.
+/// The `[controller]` table without a design rule: each key or the paper's value (the model's
+/// drag, the allocation and the validation are the caller's, as for the rule).
 fn resolve_explicit(
     c: ControllerSection,
     nominal: Params,
-    nominal_drag: Option<RotorDrag>,
-    allocation: Option<AllocationConfig>,
+    disturbance_bandwidth: Option<f64>,
 ) -> Result<ControllerConfig, ScenarioError> {
     let mut config = ControllerConfig::paper(c.linearization.unwrap_or(Linearization::Feedback));
     config.sample_time = positive("controller.sample_time", c.sample_time.unwrap_or(1e-4))?;
     config.nominal = nominal;
-    config.nominal_drag = nominal_drag;
-    config.allocation = allocation;
+    config.disturbance_bandwidth = disturbance_bandwidth;
     if let Some(law) = c.position_law {
         config.hosm.position_law = law;
     }
@@ -1328,6 +1320,7 @@ fn resolve_explicit(
         }
         (DerivativeSourceName::Differentiator, lipschitz) => {
             let mut d = DifferentiatorConfig::PAPER;
+            d.model_input = c.differentiator_input == Some(DifferentiatorInput::Model);
             if let Some(l) = lipschitz {
                 for (i, v) in l.iter().enumerate() {
                     positive(&format!("controller.differentiator_lipschitz[{i}]"), *v)?;
@@ -1337,8 +1330,6 @@ fn resolve_explicit(
             DerivativeSource::Differentiator(d)
         }
     };
-    // The controller validates the rest (and the combination) itself.
-    config.validate()?;
     Ok(config)
 }
 

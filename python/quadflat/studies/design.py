@@ -751,7 +751,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--doc", default="docs/ROTORPY.md", help="document whose marked tables are rewritten ('' to skip)"
     )
-    parser.add_argument("--groups", default="causes,remedies,noise,minsnap_end,goal")
+    parser.add_argument("--groups", default="causes,remedies,noise,noise_scale,minsnap_end,goal")
     parser.add_argument("--duration", type=float, default=10.0, help="goal flights' time [s]")
     parser.add_argument("--settle", type=float, default=3.0)
     parser.add_argument("--jobs", type=int, default=2)
