@@ -2,6 +2,8 @@
 use core::fmt;
 
 use crate::differentiator::MAX_ORDER;
+use crate::feasibility::ReferenceBounds;
+use crate::lag::MotorLag;
 pub use quadflat::model::{Params, RotorDrag};
 
 /// Which state the linearizing law (7) is evaluated on.
@@ -196,6 +198,19 @@ pub struct ControllerConfig {
     pub feedforward: FeedforwardSource,
     pub allocation: Option<AllocationConfig>,
     pub guards: GuardConfig,
+    /// The actuators' first-order lag and the compensation the design assumes
+    /// ([`crate::lag`]): the commands are the inputs the law wants *applied*; whoever drives the
+    /// actuators applies a [`crate::lag::LagCompensator`] with it in the lagged variable (rotor
+    /// speeds in `quadflat.rotorpy`, the inputs in quadsim). `None`: no compensation (the paper).
+    pub motor_lag: Option<MotorLag>,
+    /// The collective thrust \[N\] the rotors can apply, `[min, max]`: the dynamic extension ξ
+    /// is kept within it (ξ̇ stopped at a limit), so it does not wind up against saturated rotors.
+    /// `None`: unbounded (the paper).
+    pub thrust_range: Option<[f64; 2]>,
+    /// What the design assumes of the reference ([`crate::feasibility`]): checked every sample
+    /// and reported in [`crate::Command::reference_excess`]; [`crate::Controller::check_reference`]
+    /// refuses a sample beyond them. `None`: no check (the paper).
+    pub reference_bounds: Option<ReferenceBounds>,
 }
 
 impl ControllerConfig {
@@ -213,6 +228,9 @@ impl ControllerConfig {
             feedforward: FeedforwardSource::Reference,
             allocation: None,
             guards: GuardConfig::DEFAULT,
+            motor_lag: None,
+            thrust_range: None,
+            reference_bounds: None,
         }
     }
 
@@ -333,6 +351,46 @@ impl ControllerConfig {
                     a.max_rotor_thrust,
                     "a finite value > allocation.min_rotor_thrust",
                 ));
+            }
+        }
+        if let Some(lag) = &self.motor_lag {
+            lag.validate()?;
+        }
+        if let Some([low, high]) = self.thrust_range {
+            non_negative("thrust_range[0]", low)?;
+            if !(high.is_finite() && high > low) {
+                return Err(invalid(
+                    "thrust_range[1]",
+                    high,
+                    "a finite value > thrust_range[0]",
+                ));
+            }
+        }
+        if let Some(b) = &self.reference_bounds {
+            positive("reference_bounds.snap", b.snap)?;
+            if let Some([low, high]) = b.rotor_thrust {
+                non_negative("reference_bounds.rotor_thrust[0]", low)?;
+                if !(high.is_finite() && high > low) {
+                    return Err(invalid(
+                        "reference_bounds.rotor_thrust[1]",
+                        high,
+                        "a finite value > reference_bounds.rotor_thrust[0]",
+                    ));
+                }
+            }
+            const ARM: [&str; 3] = [
+                "reference_bounds.torque_arm[0]",
+                "reference_bounds.torque_arm[1]",
+                "reference_bounds.torque_arm[2]",
+            ];
+            const RESERVE: [&str; 3] = [
+                "reference_bounds.torque_reserve[0]",
+                "reference_bounds.torque_reserve[1]",
+                "reference_bounds.torque_reserve[2]",
+            ];
+            for i in 0..3 {
+                positive(ARM[i], b.torque_arm[i])?;
+                non_negative(RESERVE[i], b.torque_reserve[i])?;
             }
         }
         positive("guards.min_thrust", self.guards.min_thrust)?;

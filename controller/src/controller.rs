@@ -16,6 +16,7 @@ use crate::config::{
 };
 use crate::differentiator::{Differentiator, MAX_ORDER};
 use crate::extension::Extension;
+use crate::feasibility::ReferenceExcess;
 use crate::guards::{finite, ControlError, Guards};
 use crate::hosm::SlidingLaw;
 use crate::observer::DisturbanceObserver;
@@ -31,6 +32,10 @@ pub struct Command {
     pub rotor_thrusts: Option<[f64; 4]>,
     /// Whether the allocation clipped the request.
     pub saturated: bool,
+    /// The first of the design's bounds the sample's reference exceeds
+    /// ([`ControllerConfig::reference_bounds`]; `None` within them or without bounds). The
+    /// sample is still computed: refusing is [`Controller::check_reference`]'s.
+    pub reference_excess: Option<ReferenceExcess>,
     pub diagnostics: Diagnostics,
 }
 
@@ -85,6 +90,8 @@ fn feedforward_rates(reference: &[f64; 18]) -> [f64; 4] {
 trait FlatModel {
     /// (u1, u̇1) of the reference jet (Eq. 5).
     fn thrust_and_rate(&self, jet: &[f64; jet::LEN], params: &[f64; params::LEN]) -> (f64, f64);
+    /// (u1, u2) of the reference jet (Eq. 5–6).
+    fn inputs(&self, jet: &[f64; jet::LEN], params: &[f64; params::LEN]) -> (f64, [f64; 3]);
     /// The inverse map: z from χ and the dynamic extension (ξ, ξ̇).
     fn flat_state(
         &self,
@@ -112,6 +119,11 @@ impl FlatModel for Paper {
     fn thrust_and_rate(&self, jet: &[f64; jet::LEN], params: &[f64; params::LEN]) -> (f64, f64) {
         let input = maps::flat_to_input(jet, params);
         (input.u1, input.u1_dot)
+    }
+    #[inline(always)]
+    fn inputs(&self, jet: &[f64; jet::LEN], params: &[f64; params::LEN]) -> (f64, [f64; 3]) {
+        let input = maps::flat_to_input(jet, params);
+        (input.u1, input.u2)
     }
     #[inline(always)]
     fn flat_state(
@@ -149,6 +161,11 @@ impl FlatModel for WithDrag {
     fn thrust_and_rate(&self, jet: &[f64; jet::LEN], params: &[f64; params::LEN]) -> (f64, f64) {
         let input = maps::drag_flat_to_input(jet, params, &self.array);
         (input.u1, input.u1_dot)
+    }
+    #[inline(always)]
+    fn inputs(&self, jet: &[f64; jet::LEN], params: &[f64; params::LEN]) -> (f64, [f64; 3]) {
+        let input = maps::drag_flat_to_input(jet, params, &self.array);
+        (input.u1, input.u2)
     }
     #[inline(always)]
     fn flat_state(
@@ -277,6 +294,51 @@ impl Controller {
         &self.config
     }
 
+    /// The extension within [`ControllerConfig::thrust_range`] (unchanged without one).
+    fn bounded(&self, extension: Extension) -> Extension {
+        match self.config.thrust_range {
+            Some(range) => extension.within(range),
+            None => extension,
+        }
+    }
+
+    /// Whether the controller can fly the reference sample `reference`: finite, within the flat
+    /// maps' domain (the reference guards of [`Controller::step`]) and within the design's
+    /// [`ControllerConfig::reference_bounds`] ([`ControlError::ReferenceBeyondBounds`]). For a
+    /// check over a whole reference before flying; it changes nothing.
+    pub fn check_reference(&self, reference: &[f64; 18]) -> Result<(), ControlError> {
+        finite("reference", reference)?;
+        match self.config.nominal_drag {
+            None => self.check_reference_with(&Paper, reference),
+            Some(drag) => self.check_reference_with(&with_drag(drag), reference),
+        }
+    }
+
+    fn check_reference_with(
+        &self,
+        model: &impl FlatModel,
+        reference: &[f64; 18],
+    ) -> Result<(), ControlError> {
+        model.guard_reference(&self.guards, reference)?;
+        match self.reference_excess(model, reference) {
+            Some(excess) => Err(ControlError::ReferenceBeyondBounds(excess)),
+            None => Ok(()),
+        }
+    }
+
+    /// The first design bound the (guarded) reference exceeds ([`crate::feasibility`]).
+    #[inline(always)]
+    fn reference_excess(
+        &self,
+        model: &impl FlatModel,
+        reference: &[f64; 18],
+    ) -> Option<ReferenceExcess> {
+        let bounds = self.config.reference_bounds.as_ref()?;
+        let snap = [jet::X_D4, jet::Y_D4, jet::Z_D4].map(|i| reference[i]);
+        let (u1, u2) = model.inputs(reference, &self.params);
+        bounds.excess(&snap, u1, &u2)
+    }
+
     /// Initialise the dynamic extension from the reference's thrust and its rate
     /// (`ξ = u1*`, `ξ̇ = u̇1*`, Eq. 5 via `flat_to_input`) and, with the differentiator source, the
     /// estimates from the inverse map at the measured state (orders beyond z: the reference's
@@ -307,7 +369,7 @@ impl Controller {
         finite("reference", reference)?;
         model.guard_reference(&self.guards, reference)?;
         let (xi, xi_dot) = model.thrust_and_rate(reference, &self.params);
-        let extension = Extension { xi, xi_dot };
+        let extension = self.bounded(Extension { xi, xi_dot });
         finite("initial estimate", &[extension.xi, extension.xi_dot])?;
         self.guards.state(chi, extension.xi)?;
         let estimators = match &self.config.derivative_source {
@@ -414,6 +476,7 @@ impl Controller {
         model.guard_reference(&self.guards, reference)?;
         let ext = memory.extension;
         self.guards.state(chi, ext.xi)?;
+        command.reference_excess = self.reference_excess(model, reference);
 
         let feedback = self.config.linearization == Linearization::Feedback;
         // Built in place: the z the law uses, the sliding vectors, v, and the extension's ξ̈
@@ -487,7 +550,10 @@ impl Controller {
         // Commit (nothing failed): advance the extension exactly over Ts, feed the differentiators.
         let ts = self.config.sample_time;
         if let Some(memory) = &mut self.memory {
-            memory.extension = ext.advanced(law.xi_ddot, ts);
+            memory.extension = match self.config.thrust_range {
+                Some(range) => ext.advanced(law.xi_ddot, ts).within(range),
+                None => ext.advanced(law.xi_ddot, ts),
+            };
             memory.previous_rates = Some(rates);
             if let Some(observers) = &mut memory.observers {
                 for ((o, index), a) in observers.iter_mut().zip(POSITION).zip(model_acceleration) {

@@ -7,18 +7,36 @@
 //! 1. **Authority.** `α_i = τ_i / I_i` per body axis from the hover torque authority τ
 //!    ([`VehicleAuthority::torque`]); since x⁗ ≈ g θ̈ near hover (Eq. 1 differentiated twice),
 //!    the snap authority of the horizontal channels is `g · min(α_x, α_y)`.
-//! 2. **Amplitude.** `A = γ λ⁴` of x, y, z is the smaller of `authority_fraction` of the snap
-//!    authority and `lag_accuracy / τ_m⁴` (a sign-based 4-SMC behind a lag τ_m chatters with an
-//!    amplitude of order `A τ_m⁴` in s). Yaw: `γ_4` (λ_4 = 1) is the smaller of
+//! 2. **Amplitude and motor lag.** `A = γ λ⁴` of x, y, z is the smaller of `authority_fraction`
+//!    of the snap authority and `lag_accuracy / τ_m⁴` (a sign-based 4-SMC behind a lag τ_m
+//!    chatters with an amplitude of order `A τ_m⁴` in s). Yaw: `γ_4` (λ_4 = 1) is the smaller of
 //!    `yaw_authority_fraction · α_z` and `yaw_lag_accuracy / τ_m²` (ρ = 2). With τ_m = 0 only
 //!    the authority bounds apply.
+//!
+//!    With [`DesignRule::lag_compensation`] (the default) the actuators are driven through
+//!    [`crate::lag`]'s compensator, which makes them respond with `τ_c ≤ τ_m` at the price of
+//!    multiplying the law's switching by `τ_m / τ_c` on its way to the rotors. Both prices are
+//!    bounded by the constants above: the lag chattering `A τ_c⁴ ≤ lag_accuracy`, and the
+//!    amplified switching `A τ_m / τ_c ≤ authority_fraction · snap authority` (what the rotors
+//!    see stays within the fraction of their authority the law is given). The largest A under
+//!    both is at `τ_c⁵ = lag_accuracy · τ_m / (authority_fraction · snap)` when that is below
+//!    τ_m (else `τ_c = τ_m`: no compensation, and A as without it), so
+//!    `A = min(authority_fraction · snap · τ_c / τ_m, lag_accuracy / τ_c⁴)` in every case; yaw
+//!    `γ_4 = min(yaw_authority_fraction · α_z · τ_c / τ_m, yaw_lag_accuracy / τ_c²)`. The
+//!    configuration's [`ControllerConfig::motor_lag`] carries (τ_m, τ_c) when τ_c < τ_m.
 //! 3. **Time scale.** `λ = (A / normalized_gain)^(1/4)`, with γ = `normalized_gain` on x, y, z.
 //! 4. **Differentiator.** Levant's differentiator of order 3 on x, y, z (order 1 on ψ) with
 //!    `L = 2 A + snap_bound` (`L_ψ = γ_4`); model-aided ([`DesignRule::model_aided`]: told the
 //!    law's v as the known x⁗, ψ̈) with `L = unmodelled_snap` instead, a bound of `|x⁗ − v|`.
 //! 5. **Law.** The position law of [`DesignRule::position_law`] (quasi-continuous by default), the
 //!    SOSM of Eq. (11) on ψ.
-//! 6. **Feedforward.** v* of Eq. (10) from [`DesignRule::feedforward`]: by default
+//! 6. **Bounds.** With the rotors' thrust range ([`VehicleAuthority::rotor_thrust`]) the
+//!    extension ξ is kept within the collective range `4 [F_min, F_max]`
+//!    ([`ControllerConfig::thrust_range`]) and the reference is checked every sample against
+//!    `|x*⁗| ≤ A + snap_bound` (so that the real `|x⁗| ≤ |x*⁗| + A` stays within the
+//!    differentiator's `L = 2A + snap_bound`) and the torque left after the sliding term's share
+//!    (`authority_fraction · τ_i`, [`crate::feasibility`]); without it, the snap only.
+//! 7. **Feedforward.** v* of Eq. (10) from [`DesignRule::feedforward`]: by default
 //!    [`FeedforwardSource::ReferenceRate`], the rate of the reference's x⃛*, ψ̇* over the last
 //!    sample, which follows the reference's own snap within `Ts/2 · max|x*⁽⁵⁾|` on a consistent
 //!    reference and is 0 where a reference holds still (x⃛* ≡ 0) but reports a snap (RotorPy's
@@ -29,6 +47,8 @@ use crate::config::{
     ControllerConfig, DerivativeSource, DifferentiatorConfig, FeedforwardSource, GuardConfig,
     HosmConfig, Linearization, Params, PositionLaw,
 };
+use crate::feasibility::ReferenceBounds;
+use crate::lag::MotorLag;
 
 /// What the rule needs to know of a vehicle.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -40,6 +60,10 @@ pub struct VehicleAuthority {
     pub torque: [f64; 3],
     /// Motor time constant τ_m \[s\] (0: no lag bound).
     pub motor_time_constant: f64,
+    /// Per-rotor thrust range [F_min, F_max] \[N\] of the four rotors (RotorPy: `k_eta ·
+    /// rotor_speed_{min,max}²`), from which `torque` was computed; `None`: unknown (no thrust
+    /// range and no thrust or torque bounds of the reference, rule step 6).
+    pub rotor_thrust: Option<[f64; 2]>,
 }
 
 impl VehicleAuthority {
@@ -91,6 +115,8 @@ pub struct DesignRule {
     pub normalized_gain: f64,
     /// Bound \[m/s⁴\] of the reference's |x*⁗|.
     pub snap_bound: f64,
+    /// Drive the lagged actuators through [`crate::lag`]'s compensator (rule step 2).
+    pub lag_compensation: bool,
 }
 
 impl DesignRule {
@@ -98,7 +124,8 @@ impl DesignRule {
     /// the measured positions (the configuration that meets the goal on every noise-free flight
     /// of the study, held-out vehicles included; with position noise it fails, where
     /// `differentiator: false` with a drag model holds), quasi-continuous law, reference-rate
-    /// feedforward, 0.15, 0.1, 1.5 mm, 10 mrad, γ = 50, 20 m/s⁴.
+    /// feedforward, 0.15, 0.1, 1.5 mm, 10 mrad, γ = 50, 20 m/s⁴, lag compensation
+    /// (docs/VEHICLES.md).
     pub const DEFAULT: DesignRule = DesignRule {
         sample_time: 1e-3,
         linearization: Linearization::Feedback,
@@ -114,6 +141,7 @@ impl DesignRule {
         yaw_lag_accuracy: 1e-2,
         normalized_gain: 50.0,
         snap_bound: 20.0,
+        lag_compensation: true,
     };
 
     fn validate(&self) -> Result<(), DesignError> {
@@ -207,11 +235,43 @@ pub fn design(
         tau.is_finite() && tau >= 0.0,
         "a finite value >= 0",
     )?;
-    let mut amplitude = rule.authority_fraction * vehicle.snap();
-    let mut yaw_amplitude = rule.yaw_authority_fraction * vehicle.angular_acceleration()[2];
+    if let Some([low, high]) = vehicle.rotor_thrust {
+        check(
+            "rotor_thrust[0]",
+            low,
+            low.is_finite() && low >= 0.0,
+            "a finite value >= 0",
+        )?;
+        let hover = 0.25 * vehicle.params.mass * vehicle.params.gravity;
+        check(
+            "rotor_thrust[1]",
+            high,
+            high.is_finite() && high > hover && low < hover,
+            "a finite value above the hover thrust per rotor, with rotor_thrust[0] below it",
+        )?;
+    }
+    let authority = rule.authority_fraction * vehicle.snap();
+    let yaw_authority = rule.yaw_authority_fraction * vehicle.angular_acceleration()[2];
+    let mut amplitude = authority;
+    let mut yaw_amplitude = yaw_authority;
+    let mut motor_lag = None;
     if tau > 0.0 {
-        amplitude = amplitude.min(rule.lag_accuracy / libm::pow(tau, 4.0));
-        yaw_amplitude = yaw_amplitude.min(rule.yaw_lag_accuracy / (tau * tau));
+        // Step 2: τ_c at the intersection of the two bounds, at most τ_m (no compensation).
+        let compensated = if rule.lag_compensation {
+            libm::pow(rule.lag_accuracy * tau / authority, 0.2).min(tau)
+        } else {
+            tau
+        };
+        let ratio = compensated / tau;
+        amplitude = (authority * ratio).min(rule.lag_accuracy / libm::pow(compensated, 4.0));
+        yaw_amplitude =
+            (yaw_authority * ratio).min(rule.yaw_lag_accuracy / (compensated * compensated));
+        if compensated < tau {
+            motor_lag = Some(MotorLag {
+                time_constant: tau,
+                compensated_time_constant: compensated,
+            });
+        }
     }
     positive("amplitude", amplitude)?;
     positive("yaw_amplitude", yaw_amplitude)?;
@@ -234,6 +294,26 @@ pub fn design(
     } else {
         DerivativeSource::Model
     };
+    let torque = vehicle.torque;
+    let reference_bounds = ReferenceBounds {
+        // L = 2A + snap_bound bounds |x⁗| ≤ |x*⁗| + A while |x*⁗| ≤ A + snap_bound.
+        snap: amplitude + rule.snap_bound,
+        rotor_thrust: vehicle.rotor_thrust,
+        // τ_i was computed at the hover margin ΔF_h: arm_i = τ_i / ΔF_h.
+        torque_arm: match vehicle.rotor_thrust {
+            Some([low, high]) => {
+                let hover = 0.25 * vehicle.params.mass * vehicle.params.gravity;
+                let margin = (high - hover).min(hover - low);
+                torque.map(|t| t / margin)
+            }
+            None => [1.0; 3],
+        },
+        torque_reserve: [
+            rule.authority_fraction * torque[0],
+            rule.authority_fraction * torque[1],
+            rule.yaw_authority_fraction * torque[2],
+        ],
+    };
     Ok(ControllerConfig {
         linearization: rule.linearization,
         sample_time: rule.sample_time,
@@ -250,6 +330,11 @@ pub fn design(
         feedforward: rule.feedforward,
         allocation: None,
         guards: GuardConfig::DEFAULT,
+        motor_lag,
+        thrust_range: vehicle
+            .rotor_thrust
+            .map(|[low, high]| [4.0 * low, 4.0 * high]),
+        reference_bounds: Some(reference_bounds),
     })
 }
 
@@ -268,6 +353,7 @@ mod tests {
             },
             torque: [0.02, 0.02, 0.01],
             motor_time_constant,
+            rotor_thrust: None,
         }
     }
 
@@ -328,8 +414,14 @@ mod tests {
 
     #[test]
     fn motor_lag_limited() {
-        // τ_m = 0.5 s: A = min(7.5, 1.5e-3 / 0.0625 = 0.024), γ_4 = min(0.1, 1e-2 / 0.25 = 0.04).
-        let c = design(&vehicle(0.5), &DesignRule::DEFAULT).unwrap();
+        // τ_m = 0.5 s without compensation: A = min(7.5, 1.5e-3 / 0.0625 = 0.024),
+        // γ_4 = min(0.1, 1e-2 / 0.25 = 0.04).
+        let uncompensated = DesignRule {
+            lag_compensation: false,
+            ..DesignRule::DEFAULT
+        };
+        let c = design(&vehicle(0.5), &uncompensated).unwrap();
+        assert_eq!(c.motor_lag, None);
         // λ = (0.024 / 50)^(1/4) = √√4.8e-4 = 0.14801656089845705.
         assert!(close(c.hosm.time_scales[0], 0.148_016_560_898_457_05));
         assert!(close(c.hosm.gains[3], 0.04));
@@ -339,6 +431,60 @@ mod tests {
         // Without lag only the authority binds.
         let free = design(&vehicle(0.0), &DesignRule::DEFAULT).unwrap();
         assert!(close(free.hosm.time_scales[0], 0.622_332_977_288_478_4));
+        assert_eq!(free.motor_lag, None);
+    }
+
+    /// Rule step 2 with the compensation: τ_c⁵ = 1.5e-3 · 0.5 / 7.5 = 1e-4, τ_c = 10^(−0.8);
+    /// then both bounds hold with equality, A τ_c⁴ = lag_accuracy and A τ_m / τ_c = 7.5, and
+    /// γ_4 = min(0.1 · 1 · τ_c / τ_m, 1e-2 / τ_c² = 0.398) = 0.2 τ_c.
+    #[test]
+    fn motor_lag_compensated() {
+        let c = design(&vehicle(0.5), &DesignRule::DEFAULT).unwrap();
+        let lag = c.motor_lag.expect("compensated");
+        let tau_c = libm::pow(10.0, -0.8);
+        assert_eq!(lag.time_constant, 0.5);
+        assert!(close(lag.compensated_time_constant, tau_c));
+        let amplitude = 50.0 * libm::pow(c.hosm.time_scales[0], 4.0);
+        assert!((amplitude * libm::pow(tau_c, 4.0) - 1.5e-3).abs() < 1e-15);
+        assert!((amplitude * 0.5 / tau_c - 7.5).abs() < 1e-12);
+        assert!(close(c.hosm.gains[3], 0.2 * tau_c));
+        assert!(close(lipschitz(&c)[0], 2.0 * 15.0 * tau_c + 20.0));
+        // A fast motor (the bounds' intersection beyond τ_m) is not compensated, and the
+        // configuration is the uncompensated rule's, bit for bit.
+        let fast = design(&vehicle(0.01), &DesignRule::DEFAULT).unwrap();
+        let without = DesignRule {
+            lag_compensation: false,
+            ..DesignRule::DEFAULT
+        };
+        assert_eq!(fast, design(&vehicle(0.01), &without).unwrap());
+        assert_eq!(fast.motor_lag, None);
+    }
+
+    /// With the rotors' thrust range: the extension's range is four rotors', the reference
+    /// bounds carry the torque per unit margin (τ_i / ΔF_h) and the sliding term's reserve.
+    #[test]
+    fn rotor_thrust_range_bounds() {
+        let mut v = vehicle(0.01);
+        // Hover 1.25 N per rotor; margin min(3 − 1.25, 1.25 − 0.25) = 1 N.
+        v.rotor_thrust = Some([0.25, 3.0]);
+        let c = design(&v, &DesignRule::DEFAULT).unwrap();
+        assert_eq!(c.thrust_range, Some([1.0, 12.0]));
+        let b = c.reference_bounds.unwrap();
+        // A + snap_bound = 0.15 · 50 + 20 (L − A: the reference snap the differentiator covers).
+        assert!(close(b.snap, 7.5 + 20.0));
+        assert_eq!(b.torque_arm, [0.02, 0.02, 0.01]);
+        assert!(close(b.torque_reserve[0], 0.15 * 0.02) && close(b.torque_reserve[2], 0.1 * 0.01));
+        assert!(Controller::new(c).is_ok());
+        v.rotor_thrust = Some([1.5, 3.0]);
+        assert_eq!(
+            design(&v, &DesignRule::DEFAULT).unwrap_err().field,
+            "rotor_thrust[1]"
+        );
+        v.rotor_thrust = Some([-1.0, 3.0]);
+        assert_eq!(
+            design(&v, &DesignRule::DEFAULT).unwrap_err().field,
+            "rotor_thrust[0]"
+        );
     }
 
     #[test]
@@ -395,7 +541,10 @@ mod tests {
         no_inertia.params.inertia[2] = f64::NAN;
         assert_eq!(field(&no_inertia, &d), "inertia[2]");
         // A lag so long that τ_m⁴ overflows: the bound underflows to 0, an error, not λ = 0.
-        assert_eq!(field(&vehicle(1e100), &d), "amplitude");
+        let uncompensated = rule(|r| r.lag_compensation = false);
+        assert_eq!(field(&vehicle(1e100), &uncompensated), "amplitude");
+        // Compensated, A = 7.5 τ_c / τ_m stays positive (a vanishing but valid λ).
+        assert!(design(&vehicle(1e100), &d).is_ok());
         let e = design(&v, &rule(|r| r.authority_fraction = 1.5)).unwrap_err();
         assert_eq!(
             std::format!("{e}"),

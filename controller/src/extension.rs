@@ -18,6 +18,25 @@ impl Extension {
             xi_dot: self.xi_dot + xi_ddot * ts,
         }
     }
+
+    /// The extension kept within the thrust the rotors can apply, `[low, high]`: at a limit ξ
+    /// stays there and ξ̇ keeps only its component back into the range (no wind-up: the
+    /// extension never integrates a thrust the rotors do not give).
+    pub fn within(self, [low, high]: [f64; 2]) -> Extension {
+        if self.xi > high {
+            Extension {
+                xi: high,
+                xi_dot: self.xi_dot.min(0.0),
+            }
+        } else if self.xi < low {
+            Extension {
+                xi: low,
+                xi_dot: self.xi_dot.max(0.0),
+            }
+        } else {
+            self
+        }
+    }
 }
 
 #[cfg(test)]
@@ -37,5 +56,34 @@ mod tests {
         }
         approx::assert_abs_diff_eq!(e.xi, 3.12, epsilon = 1e-14);
         approx::assert_abs_diff_eq!(e.xi_dot, 0.2, epsilon = 1e-14);
+    }
+
+    /// Pushed beyond a limit, ξ stops there and ξ̇ no longer points outward; inside, nothing
+    /// changes; it leaves the limit as soon as ξ̈ points back.
+    #[test]
+    fn a_limit_stops_the_extension_without_wind_up() {
+        let range = [0.0, 1.0];
+        let mut e = Extension {
+            xi: 0.9,
+            xi_dot: 0.0,
+        };
+        for _ in 0..100 {
+            e = e.advanced(10.0, 0.01).within(range);
+        }
+        assert_eq!(e.xi, 1.0);
+        assert_eq!(e.xi_dot, 0.0);
+        e = e.advanced(-10.0, 0.01).within(range);
+        assert!(e.xi < 1.0 && e.xi_dot < 0.0, "{e:?}");
+        let inside = Extension {
+            xi: 0.5,
+            xi_dot: 3.0,
+        };
+        assert_eq!(inside.within(range), inside);
+        let below = Extension {
+            xi: -0.1,
+            xi_dot: -2.0,
+        }
+        .within(range);
+        assert_eq!((below.xi, below.xi_dot), (0.0, 0.0));
     }
 }

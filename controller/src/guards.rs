@@ -4,6 +4,7 @@
 use core::fmt;
 
 use crate::config::{GuardConfig, Params, RotorDrag};
+use crate::feasibility::ReferenceExcess;
 use quadflat::maps::layout::{chi, jet};
 
 /// What a domain error is about.
@@ -46,6 +47,9 @@ pub enum ControlError {
         angle: f64,
         limit: f64,
     },
+    /// The reference is beyond the design's bounds ([`crate::feasibility`]; from
+    /// [`crate::Controller::check_reference`] only: a step reports it instead).
+    ReferenceBeyondBounds(ReferenceExcess),
 }
 
 impl fmt::Display for ControlError {
@@ -74,6 +78,7 @@ impl fmt::Display for ControlError {
                 angle.to_degrees(),
                 limit.to_degrees()
             ),
+            ControlError::ReferenceBeyondBounds(excess) => write!(f, "{excess}"),
         }
     }
 }

@@ -20,7 +20,9 @@
 //! configuration rule from a vehicle's authority), [`hosm`] (Eq. 11 laws and the
 //! time scale λ), [`differentiator`] (discrete Levant differentiator), [`extension`] (ξ),
 //! [`allocation`] (u ↔ F1..F4 with clipping), [`guards`] (domain checks and [`ControlError`]),
-//! [`controller`] (the step).
+//! [`feasibility`] (the reference against the design's bounds), [`lag`] (motor-lag
+//! compensation of the actuators), [`thrust_curve`] (rotor thrust ↔ speed), [`controller`]
+//! (the step).
 //!
 //! # Example: new → reset → step
 //!
@@ -68,9 +70,12 @@ pub mod controller;
 pub mod design;
 pub mod differentiator;
 pub mod extension;
+pub mod feasibility;
 pub mod guards;
 pub mod hosm;
+pub mod lag;
 pub mod observer;
+pub mod thrust_curve;
 
 pub use config::{
     AllocationConfig, ConfigError, ControllerConfig, DerivativeSource, DifferentiatorConfig,
@@ -78,4 +83,7 @@ pub use config::{
 };
 pub use controller::{Command, Controller, Diagnostics};
 pub use design::{design, DesignError, DesignRule, VehicleAuthority};
+pub use feasibility::{Bound, ReferenceBounds, ReferenceExcess};
 pub use guards::{ControlError, Subject, Tilt};
+pub use lag::{LagCommand, LagCompensator, MotorLag};
+pub use thrust_curve::{SpeedCommand, ThrustCurve};

@@ -41,6 +41,11 @@ fn step_into_a_dirty_buffer_equals_step() {
                     u2: [f64::NAN; 3],
                     rotor_thrusts: Some([f64::NAN; 4]),
                     saturated: true,
+                    reference_excess: Some(quad_controller::ReferenceExcess {
+                        bound: quad_controller::Bound::Thrust,
+                        value: f64::NAN,
+                        limit: f64::NAN,
+                    }),
                     diagnostics: Default::default(),
                 };
                 buffer.diagnostics.z = [f64::NAN; 14];

@@ -269,6 +269,10 @@ fn check_error(seed: u64, call: &str, error: &ControlError) {
                 "seed {seed}: {call}: {error:?}"
             );
         }
+        // Only `check_reference` refuses a reference beyond the design's bounds.
+        ControlError::ReferenceBeyondBounds(_) => {
+            panic!("seed {seed}: {call} refused a reference by the design's bounds: {error}")
+        }
     }
 }
 

@@ -169,6 +169,17 @@ impl PyController {
         self.inner.reset(t, &chi, &jet).map_err(control_error)
     }
 
+    /// Whether the controller can fly the reference sample ``jet`` (18): raises ControlError
+    /// when it is outside the flat maps' domain or beyond the design's ``reference_bounds``
+    /// (``quad_controller::feasibility``: snap, thrust, torque), with the quantity, its value and
+    /// its limit in the message. Changes nothing; for a check over a whole reference before
+    /// flying.
+    #[pyo3(signature = (jet))]
+    fn check_reference(&self, jet: &Bound<'_, PyAny>) -> PyResult<()> {
+        let jet = point::<18>("jet", jet)?;
+        self.inner.check_reference(&jet).map_err(control_error)
+    }
+
     /// One sample at time t [s]: measured state chi (12), reference jet (18) -> Command (apply it
     /// during the next sample_time). On ControlError the controller's state is unchanged.
     #[pyo3(signature = (t, chi, jet))]
@@ -221,6 +232,13 @@ impl PyCommand {
     #[getter]
     fn saturated(&self) -> bool {
         self.command.saturated
+    }
+
+    /// The first of the design's reference bounds the sample's reference exceeds, as the
+    /// message ``check_reference`` would raise, or None (within them, or no bounds).
+    #[getter]
+    fn reference_excess(&self) -> Option<String> {
+        self.command.reference_excess.map(|e| e.to_string())
     }
 
     /// Internal signals of the sample.

@@ -33,6 +33,7 @@ fn authority_rates(gravity: f64, inertia: [f64; 3], torque: [f64; 3]) -> ([f64; 
         },
         torque,
         motor_time_constant: 0.0,
+        rotor_thrust: None,
     };
     (v.angular_acceleration(), v.snap())
 }
@@ -43,7 +44,7 @@ fn authority_rates(gravity: f64, inertia: [f64; 3], torque: [f64; 3]) -> ([f64; 
     *, mass, gravity, inertia, torque, motor_time_constant, sample_time, linearization,
     derivative_source, position_law, feedforward, authority_fraction, yaw_authority_fraction,
     lag_accuracy, yaw_lag_accuracy, normalized_gain, snap_bound, differentiator_input,
-    unmodelled_snap, disturbance_bandwidth = None
+    unmodelled_snap, lag_compensation, rotor_thrust = None, disturbance_bandwidth = None
 ))]
 #[allow(clippy::too_many_arguments)]
 fn design_config<'py>(
@@ -66,6 +67,8 @@ fn design_config<'py>(
     snap_bound: f64,
     differentiator_input: &str,
     unmodelled_snap: f64,
+    lag_compensation: bool,
+    rotor_thrust: Option<[f64; 2]>,
     disturbance_bandwidth: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let rule = DesignRule {
@@ -112,6 +115,7 @@ fn design_config<'py>(
         yaw_lag_accuracy,
         normalized_gain,
         snap_bound,
+        lag_compensation,
     };
     let vehicle = VehicleAuthority {
         params: Params {
@@ -121,6 +125,7 @@ fn design_config<'py>(
         },
         torque,
         motor_time_constant,
+        rotor_thrust,
     };
     let c = design(&vehicle, &rule).map_err(|e| PyValueError::new_err(e.to_string()))?;
     let table = PyDict::new(py);
@@ -140,6 +145,25 @@ fn design_config<'py>(
         table.set_item("disturbance_bandwidth", w)?;
     }
     table.set_item("feedforward", c.feedforward.name())?;
+    if let Some(lag) = c.motor_lag {
+        table.set_item(
+            "motor_lag",
+            vec![lag.time_constant, lag.compensated_time_constant],
+        )?;
+    }
+    if let Some(range) = c.thrust_range {
+        table.set_item("thrust_range", range.to_vec())?;
+    }
+    if let Some(b) = c.reference_bounds {
+        let bounds = PyDict::new(py);
+        bounds.set_item("snap", b.snap)?;
+        if let Some(range) = b.rotor_thrust {
+            bounds.set_item("rotor_thrust", range.to_vec())?;
+        }
+        bounds.set_item("torque_arm", b.torque_arm.to_vec())?;
+        bounds.set_item("torque_reserve", b.torque_reserve.to_vec())?;
+        table.set_item("reference_bounds", bounds)?;
+    }
     Ok(table)
 }
 

@@ -10,6 +10,8 @@
 //! - [`Hover`]: a constant pose.
 //! - [`SmoothHelix`]: the same helix reached from rest through a C⁴ degree-9 polynomial blend, so
 //!   the effect of the paper's discontinuities can be separated from the controller's.
+//! - [`SmoothStep`]: a rest-to-rest move along the same degree-9 polynomial (velocity to snap zero
+//!   at both ends), the aggressive step of issue 20 (0.5 m in x and z in 1 s: 4.7 m/s², 311 m/s⁴).
 
 /// Number of entries of a reference jet (`quadflat::maps::layout::jet`).
 pub use quadflat::maps::layout::jet::LEN as JET_LEN;
@@ -125,6 +127,69 @@ impl SmoothHelix {
             let offset = CHAIN_OFFSETS[channel];
             let len = quadflat::maps::layout::jet::CHAIN_LEN[channel];
             jet[offset..offset + len].copy_from_slice(&d[..len]);
+        }
+        jet
+    }
+}
+
+/// Rest at `start`, then from `start_time` a degree-9 polynomial per axis to `target`, reached at
+/// rest after `duration` (velocity, acceleration, jerk and snap zero at both ends: the reference is
+/// C⁴), then rest there; the yaw is held. Per axis of displacement D the profile is
+/// `D (126 s⁵ − 420 s⁶ + 540 s⁷ − 315 s⁸ + 70 s⁹)`, s = (t − start_time)/T, with peak
+/// acceleration ≈ 9.37 D/T² and peak snap ≈ 622.5 D/T⁴.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SmoothStep {
+    /// Rest position before the step \[m\].
+    pub start: [f64; 3],
+    /// Rest position after it \[m\].
+    pub target: [f64; 3],
+    /// Start of the move \[s\].
+    pub start_time: f64,
+    /// Its duration T \[s\] (> 0: the scenario validation's).
+    pub duration: f64,
+    /// Yaw held throughout \[rad\].
+    pub yaw: f64,
+    blends: [NonicBlend; 3],
+}
+
+impl SmoothStep {
+    /// The step; `duration > 0` is the caller's (the scenario validation's) responsibility.
+    pub fn new(
+        start: [f64; 3],
+        target: [f64; 3],
+        start_time: f64,
+        duration: f64,
+        yaw: f64,
+    ) -> Self {
+        let blends = core::array::from_fn(|axis| {
+            let mut from = [0.0; 5];
+            let mut to = [0.0; 5];
+            from[0] = start[axis];
+            to[0] = target[axis];
+            NonicBlend::new(&from, &to, duration)
+        });
+        SmoothStep {
+            start,
+            target,
+            start_time,
+            duration,
+            yaw,
+            blends,
+        }
+    }
+
+    /// The jet at time `t`.
+    pub fn jet(&self, t: f64) -> [f64; JET_LEN] {
+        if t < self.start_time {
+            return constant_jet(self.start, self.yaw);
+        }
+        if t >= self.start_time + self.duration {
+            return constant_jet(self.target, self.yaw);
+        }
+        let mut jet = constant_jet(self.start, self.yaw);
+        for (axis, blend) in self.blends.iter().enumerate() {
+            let offset = CHAIN_OFFSETS[axis];
+            jet[offset..offset + 5].copy_from_slice(&blend.derivatives(t - self.start_time));
         }
         jet
     }
@@ -246,6 +311,8 @@ pub enum Reference {
     Hover(Hover),
     /// A C⁴ blend from rest into the helix.
     SmoothHelix(SmoothHelix),
+    /// A C⁴ rest-to-rest move.
+    SmoothStep(SmoothStep),
 }
 
 impl Reference {
@@ -258,6 +325,7 @@ impl Reference {
             Reference::StepHelix(r) => r.jet(t),
             Reference::Hover(h) => constant_jet(h.position, h.yaw),
             Reference::SmoothHelix(r) => r.jet(t),
+            Reference::SmoothStep(r) => r.jet(t),
         }
     }
 }
@@ -348,6 +416,37 @@ mod tests {
                 assert_relative_eq!(start_value, rest, epsilon = 1e-12);
             }
         }
+    }
+
+    /// The step of issue 20, 0.5 m in x and z in 1 s: the closed-form degree-9 profile (module
+    /// doc) at s = 1/2 (half way, at the peak speed 0.5 · 315/128 m/s), its peak acceleration
+    /// 4.686 m/s² and snap 311.3 m/s⁴ (found on a fine grid of the closed form), rest at both
+    /// ends, derivatives consistent.
+    #[test]
+    fn smooth_step_is_the_degree_9_rest_to_rest_profile() {
+        let step = SmoothStep::new([0.0, 1.0, 0.0], [0.5, 1.0, 0.5], 0.5, 1.0, 0.2);
+        let reference = Reference::SmoothStep(step);
+        let mid = reference.jet(1.0);
+        assert_relative_eq!(mid[CHAIN_OFFSETS[0]], 0.25, epsilon = 1e-12);
+        assert_relative_eq!(
+            mid[CHAIN_OFFSETS[0] + 1],
+            0.5 * 315.0 / 128.0,
+            epsilon = 1e-12
+        );
+        assert_relative_eq!(mid[CHAIN_OFFSETS[2]], 0.25, epsilon = 1e-12);
+        assert_eq!(mid[CHAIN_OFFSETS[1]], 1.0);
+        assert_eq!(mid[CHAIN_OFFSETS[3]], 0.2);
+        let (mut acceleration, mut snap) = (0.0_f64, 0.0_f64);
+        for k in 0..=10_000 {
+            let jet = reference.jet(0.5 + k as f64 * 1e-4);
+            acceleration = acceleration.max(jet[CHAIN_OFFSETS[0] + 2].abs());
+            snap = snap.max(jet[CHAIN_OFFSETS[0] + 4].abs());
+        }
+        assert_relative_eq!(acceleration, 4.686, epsilon = 1e-3);
+        assert_relative_eq!(snap, 311.27, epsilon = 1e-2);
+        assert_eq!(reference.jet(0.2), constant_jet([0.0, 1.0, 0.0], 0.2));
+        assert_eq!(reference.jet(1.5), constant_jet([0.5, 1.0, 0.5], 0.2));
+        check_jet_derivatives(&reference, &[0.6, 0.9, 1.2, 1.45]);
     }
 
     #[test]

@@ -9,7 +9,8 @@ use crate::disturbance::NoiseSource;
 use crate::metrics::{DegenerateWindow, Metrics, MetricsAccumulator};
 use crate::plant::Plant;
 use crate::scenario::{DivergenceLimits, InitialState, Scenario};
-use quad_controller::{Command, ConfigError, Controller};
+use quad_controller::allocation::allocate;
+use quad_controller::{Command, ConfigError, Controller, LagCompensator};
 use quadflat::maps::layout;
 use std::fmt;
 
@@ -210,6 +211,14 @@ pub fn simulate_observed(
         );
         [u.u1, u.u2[0], u.u2[1], u.u2[2]]
     };
+    // The design's motor-lag compensation of the lagged inputs (`[controller] motor_lag`):
+    // the command that makes the applied input follow the controller's with τ_c, re-clipped by
+    // the allocation (if any) so that the prediction follows what is applied.
+    let mut compensator = scenario
+        .controller()
+        .motor_lag
+        .map(|lag| LagCompensator::new(&lag, ts, applied));
+    let allocation = scenario.controller().allocation;
     let mut saturated_steps = 0u64;
     let mut divergence = None;
     let mut measure = |chi: &[f64; 12]| match noise.as_mut() {
@@ -245,8 +254,20 @@ pub fn simulate_observed(
             });
             break;
         }
-        let input = [command.u1, command.u2[0], command.u2[1], command.u2[2]];
-        saturated_steps += u64::from(command.saturated);
+        let mut input = [command.u1, command.u2[0], command.u2[1], command.u2[2]];
+        let mut saturated = command.saturated;
+        if let Some(c) = compensator.as_mut() {
+            let sent = c.command_with(&input, None, |wanted| match &allocation {
+                None => *wanted,
+                Some(a) => {
+                    let clipped = allocate(wanted[0], &[wanted[1], wanted[2], wanted[3]], a);
+                    [clipped.u1, clipped.u2[0], clipped.u2[1], clipped.u2[2]]
+                }
+            });
+            input = sent.command;
+            saturated |= sent.any_saturated();
+        }
+        saturated_steps += u64::from(saturated);
         if until_recorded == 0 {
             until_recorded = decimation;
             samples.push(Sample {
@@ -256,7 +277,7 @@ pub fn simulate_observed(
                 error,
                 input,
                 rotor_thrusts: command.rotor_thrusts,
-                saturated: command.saturated,
+                saturated,
             });
         }
         until_recorded -= 1;
@@ -280,8 +301,8 @@ pub fn simulate_observed(
             plant.advance(
                 t,
                 &mut chi,
-                command.u1,
-                &command.u2,
+                input[0],
+                &[input[1], input[2], input[3]],
                 ts,
                 scenario.substeps(),
             );

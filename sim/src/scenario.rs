@@ -13,11 +13,11 @@ use crate::disturbance::{
 };
 use crate::name::{NameError, ScenarioName};
 use crate::plant::PlantTerms;
-use crate::reference::{Helix, Hover, Reference, SmoothHelix, StepHelix};
+use crate::reference::{Helix, Hover, Reference, SmoothHelix, SmoothStep, StepHelix};
 use quad_controller::{
     design, AllocationConfig, ConfigError, ControllerConfig, DerivativeSource, DesignError,
-    DesignRule, DifferentiatorConfig, FeedforwardSource, Linearization, Params, PositionLaw,
-    RotorDrag, VehicleAuthority,
+    DesignRule, DifferentiatorConfig, FeedforwardSource, Linearization, MotorLag, Params,
+    PositionLaw, ReferenceBounds, RotorDrag, VehicleAuthority,
 };
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -506,6 +506,42 @@ struct ControllerSection {
     /// With `derivative_source = "model"`: the disturbance observer's bandwidth [rad/s]
     /// ([`ControllerConfig::disturbance_bandwidth`]).
     disturbance_bandwidth: Option<f64>,
+    /// The actuators' lag and its compensation [τ, τ_c] [s] ([`ControllerConfig::motor_lag`]:
+    /// quadsim compensates the lagged inputs of `[plant] motor_time_constant` with it); absent:
+    /// none. Set by the rule with `design = "authority"`.
+    motor_lag: Option<[f64; 2]>,
+    /// The collective thrust range [min, max] [N] the extension ξ is kept within
+    /// ([`ControllerConfig::thrust_range`]). Set by the rule with `design = "authority"`.
+    thrust_range: Option<[f64; 2]>,
+    /// The design's bounds of the reference ([`ControllerConfig::reference_bounds`]). Set by the
+    /// rule with `design = "authority"`.
+    reference_bounds: Option<ReferenceBoundsSection>,
+    /// With `design = "authority"`: compensate the motor lag (`DesignRule::lag_compensation`,
+    /// default true).
+    lag_compensation: Option<bool>,
+    /// With `design = "authority"`: the bound of the reference's |x*⁗| [m/s⁴]
+    /// (`DesignRule::snap_bound`, default 20).
+    snap_bound: Option<f64>,
+}
+
+/// `[controller.reference_bounds]`: [`ReferenceBounds`] (quad_controller::feasibility).
+#[derive(Debug, Deserialize, Clone, Copy)]
+#[serde(deny_unknown_fields)]
+struct ReferenceBoundsSection {
+    /// Largest |x*⁗|, |y*⁗|, |z*⁗| [m/s⁴].
+    snap: f64,
+    /// Per-rotor thrust range [F_min, F_max] [N]; absent: no thrust and torque bounds.
+    rotor_thrust: Option<[f64; 2]>,
+    /// Torque per unit of per-rotor thrust margin about body x, y, z [m].
+    #[serde(default = "unit_arm")]
+    torque_arm: [f64; 3],
+    /// Torque kept for the sliding term about body x, y, z [N m].
+    #[serde(default)]
+    torque_reserve: [f64; 3],
+}
+
+fn unit_arm() -> [f64; 3] {
+    [1.0; 3]
 }
 
 /// The authority inputs of the design rule ([`VehicleAuthority`]; m, g, I from `[nominal]`).
@@ -516,6 +552,9 @@ struct VehicleSection {
     torque: [f64; 3],
     /// Motor time constant τ_m [s] (0: no lag bound).
     motor_time_constant: f64,
+    /// Per-rotor thrust range [F_min, F_max] [N] (`VehicleAuthority::rotor_thrust`); absent:
+    /// unknown.
+    rotor_thrust: Option<[f64; 2]>,
 }
 
 #[derive(Debug, Deserialize, Clone, Copy)]
@@ -600,6 +639,16 @@ enum ReferenceSection {
         yaw: Option<f64>,
         blend_start: Option<f64>,
         helix: Option<HelixSection>,
+    },
+    SmoothStep {
+        #[serde(default)]
+        start: [f64; 3],
+        target: [f64; 3],
+        #[serde(default)]
+        start_time: f64,
+        duration: f64,
+        #[serde(default)]
+        yaw: f64,
     },
 }
 
@@ -1092,6 +1141,19 @@ fn resolve_reference(section: Option<ReferenceSection>) -> Result<Reference, Sce
             }
             Reference::SmoothHelix(SmoothHelix::new(start, yaw, blend_start, helix))
         }
+        ReferenceSection::SmoothStep {
+            start,
+            target,
+            start_time,
+            duration,
+            yaw,
+        } => Reference::SmoothStep(SmoothStep::new(
+            finite("reference.start", start)?,
+            finite("reference.target", target)?,
+            non_negative("reference.start_time", start_time)?,
+            positive("reference.duration", duration)?,
+            finite1("reference.yaw", yaw)?,
+        )),
     })
 }
 
@@ -1212,6 +1274,9 @@ fn resolve_controller(
                     "controller.differentiator_lipschitz",
                     c.differentiator_lipschitz.is_some(),
                 ),
+                ("controller.motor_lag", c.motor_lag.is_some()),
+                ("controller.thrust_range", c.thrust_range.is_some()),
+                ("controller.reference_bounds", c.reference_bounds.is_some()),
             ] {
                 if given {
                     return Err(invalid(
@@ -1237,6 +1302,12 @@ fn resolve_controller(
                     .differentiator_input
                     .map_or(d.model_aided, |i| i == DifferentiatorInput::Model),
                 disturbance_bandwidth: disturbance_bandwidth.or(d.disturbance_bandwidth),
+                lag_compensation: c.lag_compensation.unwrap_or(d.lag_compensation),
+                snap_bound: c
+                    .snap_bound
+                    .map(|b| positive("controller.snap_bound", b))
+                    .transpose()?
+                    .unwrap_or(d.snap_bound),
                 ..d
             };
             if c.differentiator_input.is_some() && !rule.differentiator {
@@ -1248,6 +1319,7 @@ fn resolve_controller(
                 params: nominal,
                 torque: v.torque,
                 motor_time_constant: v.motor_time_constant,
+                rotor_thrust: v.rotor_thrust,
             };
             design(&authority, &rule)?
         }
@@ -1281,10 +1353,36 @@ fn resolve_explicit(
     nominal: Params,
     disturbance_bandwidth: Option<f64>,
 ) -> Result<ControllerConfig, ScenarioError> {
+    for (key, given) in [
+        ("controller.lag_compensation", c.lag_compensation.is_some()),
+        ("controller.snap_bound", c.snap_bound.is_some()),
+    ] {
+        if given {
+            return Err(invalid(
+                key,
+                "a value",
+                "no value unless controller.design = \"authority\" (an option of the rule)",
+            ));
+        }
+    }
     let mut config = ControllerConfig::paper(c.linearization.unwrap_or(Linearization::Feedback));
     config.sample_time = positive("controller.sample_time", c.sample_time.unwrap_or(1e-4))?;
     config.nominal = nominal;
     config.disturbance_bandwidth = disturbance_bandwidth;
+    // Checked by the controller's validation (the error names the field).
+    config.motor_lag = c
+        .motor_lag
+        .map(|[time_constant, compensated_time_constant]| MotorLag {
+            time_constant,
+            compensated_time_constant,
+        });
+    config.thrust_range = c.thrust_range;
+    config.reference_bounds = c.reference_bounds.map(|b| ReferenceBounds {
+        snap: b.snap,
+        rotor_thrust: b.rotor_thrust,
+        torque_arm: b.torque_arm,
+        torque_reserve: b.torque_reserve,
+    });
     if let Some(law) = c.position_law {
         config.hosm.position_law = law;
     }

@@ -129,6 +129,12 @@ fn case(what: &'static str, command: Command, kind: &'static str, says: &'static
 
 const CUSTOM_ACTUATORS: &str = "[actuators]\npreset = \"custom\"\narm_length = 0.1\n";
 
+/// The design rule on a Crazyflie-like vehicle (scenarios/aggressive_step.toml's), its
+/// `[controller]` table open for one more key.
+const RULE: &str = "[nominal]\nmass = 0.03\ninertia = [1.43e-5, 1.43e-5, 2.89e-5]\n\
+[vehicle]\ntorque = [0.0085, 0.0085, 0.0095]\nmotor_time_constant = 0.072\nrotor_thrust = [0.0, 0.14375]\n\
+[controller]\ndesign = \"authority\"\n";
+
 fn corpus() -> Vec<Case> {
     let long_name = format!("name = \"{}\"", "a".repeat(49));
     let huge = format!("# {}\n", "x".repeat(1 << 20));
@@ -242,6 +248,18 @@ fn corpus() -> Vec<Case> {
         case("unknown differentiator input", run("[controller]\nderivative_source = \"differentiator\"\ndifferentiator_input = \"kalman\""), "parse", "expected `none` or `model`"),
         case("negative disturbance bandwidth", run("[controller]\ndisturbance_bandwidth = -3.0"), "invalid:controller.disturbance_bandwidth", "-3"),
         case("NaN disturbance bandwidth", run_set("", &["controller.disturbance_bandwidth=nan"]), "set>invalid:controller.disturbance_bandwidth", "NaN"),
+        // Issue 20: the motor-lag compensation, the thrust range, the reference bounds, the rule's options.
+        case("compensated lag above the lag", run("[controller]\nmotor_lag = [0.05, 0.06]"), "controller", "motor_lag.compensated_time_constant"),
+        case("zero motor lag", run("[controller]\nmotor_lag = [0.0, 0.0]"), "controller", "motor_lag.time_constant"),
+        case("thrust range crossed", run("[controller]\nthrust_range = [1.0, 0.5]"), "controller", "thrust_range[1]"),
+        case("zero reference snap bound", run("[controller.reference_bounds]\nsnap = 0.0"), "controller", "reference_bounds.snap"),
+        case("unknown reference bound", run("[controller.reference_bounds]\nsnap = 10.0\njerk = 1.0"), "parse", "unknown field `jerk`"),
+        case("snap bound without the rule", run("[controller]\nsnap_bound = 100.0"), "invalid:controller.snap_bound", "design"),
+        case("lag compensation without the rule", run("[controller]\nlag_compensation = false"), "invalid:controller.lag_compensation", "design"),
+        case("the rule and an explicit motor lag", run(&format!("{RULE}motor_lag = [0.072, 0.04]")), "invalid:controller.motor_lag", "the rule sets it"),
+        case("the rule with a zero snap bound", run(&format!("{RULE}snap_bound = 0.0")), "invalid:controller.snap_bound", "0"),
+        case("rotors that cannot hover", run(&RULE.replace("rotor_thrust = [0.0, 0.14375]", "rotor_thrust = [0.0, 0.05]")), "design", "rotor_thrust[1]"),
+        case("zero-length smooth step", run("[reference]\nkind = \"smooth_step\"\ntarget = [0.5, 0.0, 0.5]\nduration = 0.0"), "invalid:reference.duration", "0"),
         // Too many elements in a file (the direct TOML parse would keep the first ones).
         case("five gains", run("[controller]\ngains = [800.0, 800.0, 800.0, 400.0, 1.0]"), "parse", "expected fewer elements"),
         case("three model drags", run("[controller]\nrotor_drag = [0.1, 0.1, 0.1]"), "parse", "expected fewer elements"),

@@ -272,3 +272,53 @@ fn the_disturbance_observer_removes_a_constant_bias_of_the_model_based_design() 
     assert!(plain > 0.5, "{plain}");
     assert!(observed < 1e-6, "{observed}");
 }
+
+/// `scenarios/aggressive_step.toml` with the `--set` overrides `overrides`.
+fn aggressive_step(overrides: &[&str]) -> scenario::Scenario {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../scenarios/aggressive_step.toml"
+    ))
+    .unwrap();
+    let overrides: Vec<String> = overrides.iter().map(|o| o.to_string()).collect();
+    scenario::parse_with_overrides(&text, "aggressive_step", &overrides).unwrap()
+}
+
+/// Issue 20 in quadsim: the 1-s, 0.5 m step in x and z on a Crazyflie-like vehicle with 72 ms
+/// motors and rotor drag. The design rule with its motor-lag compensation tracks it to
+/// centimetres (measured: 26 mm max); without the compensation (the same rule otherwise, its
+/// amplitude then lag-bound at 1.5 mm / τ⁴ = 56 m/s⁴) the applied snap lags the law's by the
+/// 72 ms, a lag times the reference's rate of snap far beyond 56 m/s⁴, and x runs away after the
+/// step (measured: 10.6 m) — the mechanism of RotorPy's divergence, without RotorPy.
+#[test]
+fn the_aggressive_step_needs_the_lag_compensation() {
+    let compensated = aggressive_step(&[]);
+    let lag = compensated
+        .controller()
+        .motor_lag
+        .expect("the rule compensates 72 ms");
+    // Rule step 2: τ_c⁵ = lag_accuracy τ / (0.15 g min(τ_x / I_x, τ_y / I_y)).
+    let snap: f64 = 9.81 * 0.008534849559520719 / 1.43e-5;
+    let expected = (1.5e-3 * 0.072 / (0.15 * snap)).powf(0.2);
+    approx::assert_relative_eq!(
+        lag.compensated_time_constant,
+        expected,
+        max_relative = 1e-12
+    );
+    assert_eq!(lag.time_constant, 0.072);
+    let run = simulate(&compensated).unwrap();
+    assert!(run.divergence.is_none(), "{:?}", run.divergence);
+    let m = run.metrics.expect("completed");
+    for (axis, e) in [("x", m.max_abs.x), ("z", m.max_abs.z)] {
+        assert!(e < 0.05, "compensated, {axis}: max error {e} m");
+    }
+    let uncompensated = aggressive_step(&["controller.lag_compensation=false"]);
+    assert_eq!(uncompensated.controller().motor_lag, None);
+    let run = simulate(&uncompensated).unwrap();
+    let worst = match (&run.metrics, &run.divergence) {
+        (Some(m), None) => m.max_abs.x,
+        (_, Some(_)) => f64::INFINITY,
+        (None, None) => unreachable!(),
+    };
+    assert!(worst > 1.0, "uncompensated: max x error {worst} m");
+}
