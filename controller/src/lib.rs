@@ -16,13 +16,14 @@
 //!   ξ, ξ̇ advanced exactly over Ts for the held ξ̈; optional allocation to F1..F4
 //! ```
 //!
-//! Modules: [`config`] (configuration, paper defaults, validation), [`design`](mod@design) (issue 8's
-//! configuration rule from a vehicle's authority), [`hosm`] (Eq. 11 laws and the
+//! Modules: [`config`] (configuration, paper defaults, validation), [`vehicle`] (the vehicle
+//! description), [`design`](mod@design) (issue 8's configuration rule from a vehicle's
+//! authority), `schema` (feature `schema`: the `[controller]` table and its resolution, shared by
+//! quadsim and Python), [`hosm`] (Eq. 11 laws and the
 //! time scale λ), [`differentiator`] (discrete Levant differentiator), [`extension`] (ξ),
 //! [`allocation`] (u ↔ F1..F4 with clipping), [`guards`] (domain checks and [`ControlError`]),
 //! [`feasibility`] (the reference against the design's bounds), [`lag`] (motor-lag
-//! compensation of the actuators), [`thrust_curve`] (rotor thrust ↔ speed), [`controller`]
-//! (the step).
+//! compensation of the actuators), [`controller`] (the step).
 //!
 //! # Example: new → reset → step
 //!
@@ -75,7 +76,9 @@ pub mod guards;
 pub mod hosm;
 pub mod lag;
 pub mod observer;
-pub mod thrust_curve;
+#[cfg(feature = "schema")]
+pub mod schema;
+pub mod vehicle;
 
 pub use config::{
     AllocationConfig, ConfigError, ControllerConfig, DerivativeSource, DifferentiatorConfig,
@@ -86,4 +89,4 @@ pub use design::{design, DesignError, DesignRule, VehicleAuthority};
 pub use feasibility::{Bound, ReferenceBounds, ReferenceExcess};
 pub use guards::{ControlError, Subject, Tilt};
 pub use lag::{LagCommand, LagCompensator, MotorLag};
-pub use thrust_curve::{SpeedCommand, ThrustCurve};
+pub use vehicle::{SpeedCommand, SpeedCurve, Vehicle, VehicleError};

@@ -1,12 +1,12 @@
-//! `quadflat._native.LagCompensator` and `rotor_speeds`: the actuator stage of issue 20
-//! (`quad_controller::lag`, `quad_controller::thrust_curve`) for `quadflat.rotorpy`, which reads
-//! RotorPy's rotor geometry and limits and drives the rotor speeds through them.
+//! `quadflat._native.LagCompensator`: the motor-lag compensator of issue 20
+//! (`quad_controller::lag`) for `quadflat.rotorpy`, which drives RotorPy's rotor speeds through
+//! it.
 
 use numpy::PyArray1;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use quad_controller::lag::CHANNELS;
-use quad_controller::{LagCompensator, MotorLag, ThrustCurve};
+use quad_controller::{LagCompensator, MotorLag};
 
 /// The motor-lag compensator of `quad_controller::lag` on four actuator channels (rotor speeds).
 ///
@@ -98,49 +98,6 @@ impl PyLagCompensator {
     }
 }
 
-/// Rotor speeds [rad/s] for rotor thrusts [N] through the thrust curve F = k2 w^2 + k1 w
-/// (``quad_controller::thrust_curve``: the exact inverse; RotorPy's signed square root for
-/// k1 = 0), clipped to [speed_min, speed_max] (infinite limits: unclipped): ``(speeds (4,),
-/// saturated (4 bools))``.
-#[pyfunction]
-#[pyo3(signature = (thrusts, quadratic, speed_min, speed_max, linear = 0.0))]
-fn rotor_speeds<'py>(
-    py: Python<'py>,
-    thrusts: Vec<f64>,
-    quadratic: f64,
-    speed_min: f64,
-    speed_max: f64,
-    linear: f64,
-) -> PyResult<(Bound<'py, PyArray1<f64>>, Vec<bool>)> {
-    if !(quadratic.is_finite() && quadratic > 0.0) {
-        return Err(PyValueError::new_err(format!(
-            "quadratic = {quadratic}: expected a finite value > 0"
-        )));
-    }
-    if !(linear.is_finite() && linear >= 0.0) {
-        return Err(PyValueError::new_err(format!(
-            "linear = {linear}: expected a finite value >= 0"
-        )));
-    }
-    if speed_min.is_nan() || speed_max.is_nan() || speed_min > speed_max {
-        return Err(PyValueError::new_err(format!(
-            "speed limits [{speed_min}, {speed_max}]: expected min <= max (infinite: unclipped)"
-        )));
-    }
-    let thrusts = four("thrusts", thrusts)?;
-    if thrusts.iter().any(|f| f.is_nan()) {
-        return Err(PyValueError::new_err("rotor_speeds: NaN thrust"));
-    }
-    let curve = ThrustCurve { quadratic, linear };
-    let commands = thrusts.map(|f| curve.speed_within(f, [speed_min, speed_max]));
-    Ok((
-        PyArray1::from_slice(py, &commands.map(|c| c.speed)),
-        commands.iter().map(|c| c.saturated).collect(),
-    ))
-}
-
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_class::<PyLagCompensator>()?;
-    m.add_function(wrap_pyfunction!(rotor_speeds, m)?)?;
-    Ok(())
+    m.add_class::<PyLagCompensator>()
 }

@@ -297,8 +297,13 @@ fn the_aggressive_step_needs_the_lag_compensation() {
         .controller()
         .motor_lag
         .expect("the rule compensates 72 ms");
-    // Rule step 2: τ_c⁵ = lag_accuracy τ / (0.15 g min(τ_x / I_x, τ_y / I_y)).
-    let snap: f64 = 9.81 * 0.008534849559520719 / 1.43e-5;
+    // Rule step 2: τ_c⁵ = lag_accuracy τ / (0.15 g τ_x / I_x), the roll torque of the X layout
+    // at the upper hover margin, τ_x = 4 d (F_max − F_h), d the arm's y.
+    // RotorPy's arm factor as its file writes it (scenarios/aggressive_step.toml's positions).
+    #[allow(clippy::approx_constant)]
+    let arm = 0.043 * 0.707_106_781_18;
+    let torque = 4.0 * arm * (2.3e-8 * 2500.0 * 2500.0 - 0.03 * 9.81 / 4.0);
+    let snap: f64 = 9.81 * torque / 1.43e-5;
     let expected = (1.5e-3 * 0.072 / (0.15 * snap)).powf(0.2);
     approx::assert_relative_eq!(
         lag.compensated_time_constant,

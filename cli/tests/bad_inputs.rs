@@ -3,11 +3,12 @@
 //! created, changed or removed outside `--out` (the whole temporary root is compared before and
 //! after), and that no `results.json` and no temporary file is left in `--out`.
 
+use quad_controller::schema::SchemaError;
 use quadsim::bounds::BoundError;
-use quadsim::commands::{self, CommandError, RunOptions};
 use quadsim::name::NameError;
-use quadsim::output_dir::{OutputError, MANIFEST, TEMP_PREFIX};
 use quadsim::scenario::ScenarioError;
+use quadsim_cli::commands::{self, CommandError, RunOptions};
+use quadsim_cli::output_dir::{OutputError, MANIFEST, TEMP_PREFIX};
 use std::collections::BTreeMap;
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -34,7 +35,7 @@ fn scenario_kind(e: &ScenarioError) -> String {
         ScenarioError::Parse(_) => "parse".into(),
         ScenarioError::Read { .. } => "read".into(),
         ScenarioError::TooLarge { .. } => "too-large".into(),
-        ScenarioError::Invalid { key, .. } => format!("invalid:{key}"),
+        ScenarioError::Schema(SchemaError::Invalid { key, .. }) => format!("invalid:{key}"),
         ScenarioError::Bound(BoundError { key, .. }) => format!("bound:{key}"),
         ScenarioError::Name { source, .. } => match source {
             NameError::Empty => "name:empty".into(),
@@ -42,8 +43,9 @@ fn scenario_kind(e: &ScenarioError) -> String {
             NameError::Character { .. } => "name:character".into(),
             NameError::Reserved(_) => "name:reserved".into(),
         },
-        ScenarioError::Controller(_) => "controller".into(),
-        ScenarioError::Design(_) => "design".into(),
+        ScenarioError::Schema(SchemaError::Controller(_)) => "controller".into(),
+        ScenarioError::Schema(SchemaError::Design(_)) => "design".into(),
+        ScenarioError::Schema(SchemaError::Vehicle(_)) => "vehicle".into(),
         ScenarioError::OverrideSyntax { .. } => "set-syntax".into(),
         ScenarioError::Override { source, .. } => format!("set>{}", scenario_kind(source)),
         ScenarioError::DuplicateName(_) => "duplicate-name".into(),
@@ -129,10 +131,12 @@ fn case(what: &'static str, command: Command, kind: &'static str, says: &'static
 
 const CUSTOM_ACTUATORS: &str = "[actuators]\npreset = \"custom\"\narm_length = 0.1\n";
 
-/// The design rule on a Crazyflie-like vehicle (scenarios/aggressive_step.toml's), its
-/// `[controller]` table open for one more key.
-const RULE: &str = "[nominal]\nmass = 0.03\ninertia = [1.43e-5, 1.43e-5, 2.89e-5]\n\
-[vehicle]\ntorque = [0.0085, 0.0085, 0.0095]\nmotor_time_constant = 0.072\nrotor_thrust = [0.0, 0.14375]\n\
+/// The design rule on RotorPy's Crazyflie (scenarios/aggressive_step.toml's), its `[controller]`
+/// table open for one more key.
+const RULE: &str = "[vehicle]\nmass = 0.03\ninertia = [1.43e-5, 1.43e-5, 2.89e-5]\n\
+rotor_positions = [[0.0304, 0.0304, 0.0], [0.0304, -0.0304, 0.0], [-0.0304, -0.0304, 0.0], [-0.0304, 0.0304, 0.0]]\n\
+rotor_directions = [1, -1, 1, -1]\nthrust_curve = [2.3e-8, 0.0]\nmoment_curve = [7.8e-10, 0.0]\n\
+rotor_speed_range = [0.0, 2500.0]\nmotor_time_constant = 0.072\n\
 [controller]\ndesign = \"authority\"\n";
 
 fn corpus() -> Vec<Case> {
@@ -257,8 +261,7 @@ fn corpus() -> Vec<Case> {
         case("snap bound without the rule", run("[controller]\nsnap_bound = 100.0"), "invalid:controller.snap_bound", "design"),
         case("lag compensation without the rule", run("[controller]\nlag_compensation = false"), "invalid:controller.lag_compensation", "design"),
         case("the rule and an explicit motor lag", run(&format!("{RULE}motor_lag = [0.072, 0.04]")), "invalid:controller.motor_lag", "the rule sets it"),
-        case("the rule with a zero snap bound", run(&format!("{RULE}snap_bound = 0.0")), "invalid:controller.snap_bound", "0"),
-        case("rotors that cannot hover", run(&RULE.replace("rotor_thrust = [0.0, 0.14375]", "rotor_thrust = [0.0, 0.05]")), "design", "rotor_thrust[1]"),
+        case("the rule with a lag compensation that is not a bool", run(&format!("{RULE}lag_compensation = 1")), "parse", "lag_compensation"),
         case("zero-length smooth step", run("[reference]\nkind = \"smooth_step\"\ntarget = [0.5, 0.0, 0.5]\nduration = 0.0"), "invalid:reference.duration", "0"),
         // Too many elements in a file (the direct TOML parse would keep the first ones).
         case("five gains", run("[controller]\ngains = [800.0, 800.0, 800.0, 400.0, 1.0]"), "parse", "expected fewer elements"),
