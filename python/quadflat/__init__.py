@@ -9,7 +9,8 @@ Rust crate ``quad-controller``; this package calls them through the extension ``
   the maps, on one point or a batch (numpy arrays); ``drag_flat_to_state`` and the three other
   ``drag_*``: the same for the model with linear rotor drag (one more input, ``drag``).
 - :class:`Controller`, :class:`Command`, :class:`Diagnostics`, :class:`ControlError`: the controller;
-  :class:`Vehicle`: the vehicle description its design rule reads.
+  :class:`Vehicle`: the vehicle description its design rule reads; :class:`LagCompensator`: the
+  motor-lag compensation of the actuators (``quad_controller::lag``).
 - :mod:`quadflat.rotorpy`: a RotorPy controller (``pip install ./python[rotorpy]``).
 - :mod:`quadflat.campaign`: ``quadsim`` Monte Carlo campaigns on Ray, one task per shard
   (``pip install ./python[ray]``).
@@ -25,6 +26,7 @@ from ._native import (
     ControlError,
     Controller,
     Diagnostics,
+    LagCompensator,
     Vehicle,
     drag_flat_to_input,
     drag_flat_to_state,
@@ -41,6 +43,7 @@ __all__ = [
     "ControlError",
     "Controller",
     "Diagnostics",
+    "LagCompensator",
     "Vehicle",
     "drag_flat_to_input",
     "drag_flat_to_state",

@@ -83,6 +83,9 @@ class Command:
     def saturated(self) -> bool:
         """Whether the allocation clipped the request."""
     @property
+    def reference_excess(self) -> Optional[str]:
+        """The design bound the sample's reference exceeds, or None."""
+    @property
     def diagnostics(self) -> Diagnostics: ...
 
 class Vehicle:
@@ -112,6 +115,38 @@ class Vehicle:
     @property
     def rotor_drag(self) -> tuple[float, float]:
         """(d_xy, d_z) [1/s] at the hover rotor speed."""
+    @property
+    def rotor_speed_range(self) -> tuple[float, float]:
+        """[w_min, w_max] [rad/s]."""
+    @property
+    def motor_time_constant(self) -> float:
+        """The slower of the spin-up and spin-down time constants [s]."""
+    def rotor_speed_commands(self, thrusts: Sequence[float]) -> tuple[FloatArray, list[bool]]:
+        """(4,) speeds [rad/s] for rotor thrusts [N] within the range, and which were clipped."""
+    def rotor_thrusts_at(self, speeds: Sequence[float]) -> FloatArray:
+        """(4,) thrusts [N] of rotor speeds [rad/s]."""
+
+class LagCompensator:
+    """The motor-lag compensator (``quad_controller::lag``) on four actuator channels."""
+
+    def __init__(
+        self,
+        time_constant: float,
+        compensated_time_constant: float,
+        sample_time: float,
+        applied: Sequence[float],
+    ) -> None: ...
+    @property
+    def predicted(self) -> FloatArray:
+        """(4,) the actuators' predicted values now."""
+    def command(
+        self,
+        desired: Sequence[float],
+        low: Sequence[float],
+        high: Sequence[float],
+        measured: Optional[Sequence[float]] = None,
+    ) -> tuple[FloatArray, list[bool]]:
+        """(command (4,), saturated (4 bools)) for the next sample."""
 
 class Controller:
     def __init__(
@@ -134,6 +169,9 @@ class Controller:
     def allocation(self) -> bool:
         """Whether the rotor allocation is on."""
     def reset(self, t: float, chi: ArrayLike, jet: ArrayLike) -> None: ...
+    def check_reference(self, jet: ArrayLike) -> None:
+        """Raises ControlError for a reference sample outside the maps' domain or beyond the
+        design's reference_bounds."""
     def step(self, t: float, chi: ArrayLike, jet: ArrayLike) -> Command: ...
 
 def campaign_shard(

@@ -27,6 +27,15 @@ crate docs of ``hosm``; ``U ∈ [-1, 1]``):
    ``yaw_authority_fraction`` (0.1) of ``α_z`` and ``yaw_lag_accuracy / τ_m^2`` (ρ = 2; 10 mrad).
    Measured (docs/ROTORPY.md): a yaw gain beyond the yaw authority chatters the rotor pairs
    against each other, and through the lagged, quadratic rotors that costs thrust (the z error).
+   **Slow motors** (issue 20, docs/VEHICLES.md): with ``lag_compensation`` (default True) the
+   rotors are driven through ``quad_controller::lag``'s compensator (in
+   :class:`quadflat.rotorpy.HosmController`), which makes them respond with ``τ_c ≤ τ_m`` but
+   multiplies the law's switching by ``τ_m / τ_c`` on its way to them; the rule bounds both, the
+   lag chattering ``A τ_c^4 ≤ lag_accuracy`` and the amplified switching ``A τ_m / τ_c ≤
+   authority_fraction · snap``, and takes the largest A: ``τ_c^5 = lag_accuracy τ_m /
+   (authority_fraction · snap)`` when that is below τ_m (the Crazyflie's 72 ms: τ_c = 41.5 ms,
+   A = 506 m/s^4 instead of 56), else no compensation and the A above (the Hummingbird's 5 ms).
+   The table then carries ``motor_lag = [τ_m, τ_c]``.
 3. **Time scale.** ``λ = (A / normalized_gain)^(1/4)``: the law runs, in the time ``λ t``, with
    the fixed normalized gain ``γ = normalized_gain`` (50: the gain that works on both vehicles at
    λ = 1, issue 7), i.e. the same closed-loop shape on every vehicle, faster where the authority
@@ -127,7 +136,12 @@ def design_config(quad_params: Mapping[str, Any], **options: Any) -> dict[str, A
     ``rotor_drag`` of the table; zero drag for a vehicle without ``k_d``, ``k_z``);
     ``differentiator_input`` ("none"/"model"), ``unmodelled_snap`` [m/s^4] (with
     ``differentiator_input = "model"`` only); ``disturbance_bandwidth`` [rad/s] or None (module
-    doc, step 4). Unknown options and values outside these sets raise ValueError naming them.
+    doc, step 4); ``lag_compensation`` (True/False: drive slow motors through the lag
+    compensation, module doc step 2). Unknown options and values outside these sets raise
+    ValueError naming them. Besides the rule's gains the table carries ``thrust_range`` (the
+    collective range of the rotors: the extension stays within it), ``reference_bounds`` (what
+    the design assumes of the reference, checked every sample: ``quad_controller::feasibility``)
+    and, with the compensation, ``motor_lag``.
     """
     from .rotorpy import vehicle_from_rotorpy
 

@@ -22,11 +22,26 @@ Conventions, taken from RotorPy's own code (``rotorpy/vehicles/multirotor.py``,
   ``rotor_directions`` (Hummingbird and Crazyflie: X layout, r1 front-left, directions
   [1, -1, 1, -1]). The controller's own plus-layout allocation is not used here.
 
-``control_abstraction`` is ``"cmd_ctbm"``; the returned dict also carries ``cmd_motor_thrusts``
-and ``cmd_motor_speeds`` computed from (u1, u2) with that allocation, exactly as RotorPy's
-``Multirotor`` would for ``cmd_ctbm``, so the controller can drive a Multirotor built with any of
-the three abstractions with the same result, and ``cmd_q``, ``cmd_w``: the attitude and body
-rates of the reference (Eq. 3-4), which RotorPy's plotter reads (the simulator does not).
+Actuators (issue 20, docs/VEHICLES.md): the controller's (u1, u2) is the input it wants
+*applied*; :class:`HosmController` turns it into rotor speeds through RotorPy's allocation and
+the vehicle's thrust curve (``F = k_eta w^2``, inverted exactly by
+``quad_controller::Vehicle::rotor_speed_command``), within ``[rotor_speed_min,
+rotor_speed_max]``, and, when the design compensates the motor lag (``motor_lag`` in the
+configuration, the rule's default for slow motors), drives the speeds through
+``quad_controller::lag``'s compensator, from its own prediction of the rotor speeds or, with
+``rotor_speed_feedback=True``, from RotorPy's measured ``state["rotor_speeds"]``. Its
+``control_abstraction`` is then ``"cmd_motor_speeds"``, else ``"cmd_ctbm"``. The returned dict
+carries ``cmd_motor_speeds`` (within the limits), ``cmd_motor_thrusts`` (their thrusts) and
+``cmd_thrust``, ``cmd_moment`` (with compensation: the wrench of those thrusts; without: (u1,
+u2), which RotorPy allocates and clips to the same speeds), so a Multirotor built with any of the
+three abstractions turns the same speeds; ``rotor_saturated``, per rotor whether the limits
+clipped its speed command; and ``cmd_q``, ``cmd_w``: the attitude and body rates of the
+reference (Eq. 3-4), which RotorPy's plotter reads (the simulator does not).
+
+:func:`check_reference` samples a RotorPy trajectory before flying and refuses one beyond the
+vehicle's authority or not a derivative chain (:class:`ReferenceInfeasible`), and
+:meth:`HosmController.for_reference` builds the controller for it (the design's ``snap_bound``
+raised to the reference's snap where the design does not cover it).
 """
 
 from __future__ import annotations
@@ -37,7 +52,7 @@ from typing import Any, Optional
 
 import numpy as np
 
-from ._native import Command, ControlError, Controller, Vehicle, flat_to_state
+from ._native import Command, ControlError, Controller, LagCompensator, Vehicle, flat_to_input, flat_to_state
 
 #: RotorPy's gravitational acceleration (``Multirotor.g``), m/s^2.
 GRAVITY = 9.81
@@ -249,21 +264,26 @@ class StateConverter:
 class HosmController:
     """The flatness-based HOSM controller (``quadflat.Controller``) as a RotorPy controller.
 
-    HosmController(quad_params, config=None, **options)
+    HosmController(quad_params, config=None, rotor_speed_feedback=False, **options)
 
     quad_params: RotorPy's vehicle dict (e.g. ``rotorpy.vehicles.hummingbird_params.quad_params``):
         mass, Ixx, Iyy, Izz (products of inertia must be 0), rotor_pos, rotor_directions, k_eta,
-        k_m, rotor_speed_min/max. The controller's model is [mass, 9.81, Ixx, Iyy, Izz].
+        k_m, rotor_speed_min/max, tau_m (all required, :func:`vehicle_from_rotorpy`). The
+        controller's model is [mass, 9.81, Ixx, Iyy, Izz].
     config: the keys of a scenario file's ``[controller]`` table (see ``quadflat.Controller``);
         missing keys take the paper's values, including sample_time = 1e-4 s.
     options: without ``config``, the options of the design rule of issue 8
         (:func:`quadflat.design.design_config`: sample_time, derivative_source, position_law,
-        feedforward, authority_fraction, ...); with neither, the rule's defaults, i.e. the study's best
-        configuration derived from ``quad_params`` for the true state, which RotorPy's
-        ``Environment`` feeds by default (differentiators on the measured positions). **With
+        feedforward, authority_fraction, lag_compensation, ...); with neither, the rule's
+        defaults, i.e. the study's best configuration derived from ``quad_params`` for the true
+        state, which RotorPy's ``Environment`` feeds by default (differentiators on the measured
+        positions, the motor lag compensated where the rule finds the motors slow). **With
         measured, noisy positions** (``use_mocap=True``, a real vehicle) use
         ``derivative_source="model", model="rotor_drag"``: the default fails from 0.1 mm of
         position noise on (docs/ROTORPY_DESIGN.md). Giving both is an error.
+    rotor_speed_feedback: with the lag compensation, start each sample's compensation from
+        RotorPy's measured ``state["rotor_speeds"]`` (an inner rotor-speed loop) instead of the
+        compensator's prediction.
 
     Sample time: the controller runs at its own Ts = ``config["sample_time"]``, on the samples
     t0, t0 + Ts, ... (t0 = the first update's t). Each ``update(t, ...)`` runs every sample that
@@ -275,40 +295,97 @@ class HosmController:
     and only the last command reaches the vehicle, for RotorPy's whole step. That last case is
     refused (ValueError) with ``feedforward = "reference_rate"`` (the design rule's default): its
     v* is the rate of the reference between samples, which one reference for several samples
-    would make 0.
+    would make 0; and with the lag compensation, whose prediction assumes each sample's command
+    is held for Ts.
 
     ``update`` raises ``quadflat.ControlError`` when the controller refuses the sample (thrust or
     tilt outside the flat maps' domain, non-finite values); the sample's time is in the message.
-    ``last_command`` is the latest :class:`quadflat.Command` (diagnostics included).
+    ``last_command`` is the latest :class:`quadflat.Command` (diagnostics included; its
+    ``reference_excess`` names a design bound the reference exceeds), ``saturated_samples`` the
+    number of samples with a rotor speed command clipped at a limit.
     """
 
-    #: The RotorPy control abstraction of ``update``'s output (``cmd_thrust``, ``cmd_moment``).
-    control_abstraction = "cmd_ctbm"
-
     def __init__(
-        self, quad_params: Mapping[str, Any], config: Optional[Mapping[str, Any]] = None, **options: Any
+        self,
+        quad_params: Mapping[str, Any],
+        config: Optional[Mapping[str, Any]] = None,
+        rotor_speed_feedback: bool = False,
+        **options: Any,
     ):
         if config is not None and options:
             raise ValueError(f"give either config or design options, not both (options: {sorted(options)})")
         self.params = params_from_rotorpy(quad_params)
         self.geometry = RotorGeometry(quad_params)
+        #: The vehicle description (:func:`vehicle_from_rotorpy`): the rule's input and the thrust
+        #: curve and speed range the rotor commands go through.
+        self.vehicle = vehicle_from_rotorpy(quad_params)
         if config is None:
             # The rule's table: the options and the vehicle cross to Rust once.
             table = {"design": "authority", **options}
-            self.controller = Controller(table, vehicle=vehicle_from_rotorpy(quad_params))
+            self.controller = Controller(table, vehicle=self.vehicle)
         else:
             self.controller = Controller(dict(config), self.params)
         self.sample_time = self.controller.sample_time
         #: The resolved configuration as an explicit ``[controller]`` table.
         self.config = self.controller.explicit_config()
+        resolved = self.config or {}
         # The reference-rate feedforward differences the references of consecutive samples, so
         # it needs a new reference every sample (see update).
-        self._needs_fresh_reference = (self.config or {}).get("feedforward") == "reference_rate"
+        self._needs_fresh_reference = resolved.get("feedforward") == "reference_rate"
+        lag = resolved.get("motor_lag")
+        #: (tau, tau_c) [s] of the lag compensation, or None.
+        self.motor_lag: Optional[tuple[float, float]] = (
+            None if lag is None else (float(lag[0]), float(lag[1]))
+        )
+        if self.motor_lag is not None and self.motor_lag[0] != self.vehicle.motor_time_constant:
+            raise ValueError(
+                f"config motor_lag time constant {self.motor_lag[0]} s is not the vehicle's "
+                f"{self.vehicle.motor_time_constant} s"
+            )
+        self.rotor_speed_feedback = bool(rotor_speed_feedback)
+        #: The RotorPy control abstraction of ``update``'s output: rotor speeds when the lag is
+        #: compensated (the compensation is in the rotor speeds), else thrust and moments.
+        self.control_abstraction = "cmd_ctbm" if self.motor_lag is None else "cmd_motor_speeds"
         self._state = StateConverter()
         self._t0: Optional[float] = None
         self._samples = 0
         self._output: Optional[dict[str, Any]] = None
+        self._compensator: Optional[LagCompensator] = None
         self.last_command: Optional[Command] = None
+        self.saturated_samples = 0
+
+    @classmethod
+    def for_reference(
+        cls,
+        quad_params: Mapping[str, Any],
+        trajectory: Any,
+        t_final: float,
+        rotor_speed_feedback: bool = False,
+        **options: Any,
+    ) -> "HosmController":
+        """The design rule's controller for one reference, or :class:`ReferenceInfeasible` before
+        flying. The reference is sampled over [0, t_final] at the rule's Ts; where
+        :data:`REFERENCE_SNAP_MARGIN` times its largest |x*⁗| exceeds what the design covers,
+        the differentiators' L = 2 A + snap_bound, ``snap_bound`` is raised by the difference;
+        then every sample is checked (:func:`check_jets`). ``trajectory.update`` must not depend
+        on being called in order (RotorPy's circle, Lissajous, MinSnap; not ForwardYaw)."""
+        if "config" in options:
+            raise ValueError("for_reference designs the controller: give design options, not config")
+        from .design import DEFAULTS, design_config
+
+        sample_time = float(options.get("sample_time", DEFAULTS["sample_time"]))
+        jets = sample_reference(trajectory, t_final, sample_time)
+        needed = REFERENCE_SNAP_MARGIN * float(np.abs(jets[:, [4, 9, 14]]).max())
+        # The design covers |x*⁗| <= 2 A + snap_bound, its differentiators' L (its
+        # reference_bounds' snap): raise snap_bound by what is missing.
+        covered = float(design_config(quad_params, **options)["reference_bounds"]["snap"])
+        if needed > covered:
+            bound = float(options.get("snap_bound", DEFAULTS["snap_bound"]))
+            options = dict(options, snap_bound=bound + needed - covered)
+        controller = cls(quad_params, rotor_speed_feedback=rotor_speed_feedback, **options)
+        fraction = float(options.get("authority_fraction", DEFAULTS["authority_fraction"]))
+        check_jets(quad_params, jets, sample_time, controller, fraction)
+        return controller
 
     def reset(self) -> None:
         """Forget the past: the next update re-initialises the controller at its t."""
@@ -316,23 +393,38 @@ class HosmController:
         self._t0 = None
         self._samples = 0
         self._output = None
+        self._compensator = None
         self.last_command = None
+        self.saturated_samples = 0
 
     def update(self, t: float, state: Mapping[str, Any], flat_output: Mapping[str, Any]) -> dict[str, Any]:
         """RotorPy's controller interface: the command for time t (see the class doc)."""
         jet = jet_from_flat_output(flat_output)
         chi = self._state(state, reference_yaw=jet[15])
+        measured = None
+        if self.motor_lag is not None and (self._t0 is None or self.rotor_speed_feedback):
+            try:
+                measured = np.asarray(state["rotor_speeds"], float)
+            except KeyError:
+                raise ValueError(
+                    "state: missing key 'rotor_speeds' (the lag compensation starts from the rotors' speeds)"
+                ) from None
+            if measured.shape != (4,) or not np.all(np.isfinite(measured)):
+                raise ValueError(f"state['rotor_speeds']: expected 4 finite values, got {measured!r}")
         if self._t0 is None:
             self.controller.reset(t, chi, jet)
             self._t0 = t
+            if self.motor_lag is not None:
+                tau, tau_c = self.motor_lag
+                self._compensator = LagCompensator(tau, tau_c, self.sample_time, measured.tolist())
         due = math.floor((t - self._t0) / self.sample_time + 1e-6) + 1
-        if self._needs_fresh_reference and due - self._samples > 1:
+        if due - self._samples > 1 and (self._needs_fresh_reference or self.motor_lag is not None):
+            why = 'feedforward = "reference_rate"' if self._needs_fresh_reference else "the lag compensation"
             raise ValueError(
-                f"update at t = {t:.6f} s: {due - self._samples} controller samples on one reference; "
-                'feedforward = "reference_rate" needs one update per sample (RotorPy\'s step <= '
-                f'sample_time = {self.sample_time} s), or use feedforward = "reference"'
+                f"update at t = {t:.6f} s: {due - self._samples} controller samples on one update; "
+                f"{why} needs one update per sample (RotorPy's step <= sample_time = "
+                f'{self.sample_time} s), or use feedforward = "reference" and lag_compensation = False'
             )
-        stepped = False
         while self._samples < due:
             t_k = self._t0 + self._samples * self.sample_time
             try:
@@ -340,24 +432,150 @@ class HosmController:
             except ControlError as e:
                 raise ControlError(f"t = {t_k:.6f} s: {e}") from None
             self._samples += 1
-            stepped = True
-        if stepped or self._output is None:
-            self._output = self._rotorpy_output(self.last_command, jet)
+            # One actuation per sample: the compensator's prediction advances by Ts each time.
+            self._output = self._rotorpy_output(self.last_command, jet, measured)
+            self.saturated_samples += any(self._output["rotor_saturated"])
+        if self._output is None:
+            raise ValueError(f"update: t is before the controller's first sample t0 = {self._t0}")
         return self._output
 
-    def _rotorpy_output(self, command: Optional[Command], jet: np.ndarray) -> dict[str, Any]:
-        if command is None:
-            raise ValueError(f"update: t is before the controller's first sample t0 = {self._t0}")
-        u2 = command.u2
-        thrusts = self.geometry.rotor_thrusts(command.u1, u2)
+    def _rotorpy_output(
+        self, command: Command, jet: np.ndarray, measured: Optional[np.ndarray]
+    ) -> dict[str, Any]:
+        g, v = self.geometry, self.vehicle
+        speeds, saturated = v.rotor_speed_commands(g.rotor_thrusts(command.u1, command.u2).tolist())
+        if self._compensator is None:
+            # RotorPy allocates (u1, u2) and clips the speeds itself: the same speeds.
+            cmd_thrust, cmd_moment = command.u1, command.u2
+        else:
+            feedback = measured.tolist() if self.rotor_speed_feedback else None
+            low, high = v.rotor_speed_range
+            speeds, clipped = self._compensator.command(speeds.tolist(), [low] * 4, [high] * 4, feedback)
+            saturated = [a or b for a, b in zip(saturated, clipped)]
+        thrusts = v.rotor_thrusts_at(speeds.tolist())
+        if self._compensator is not None:
+            wrench = g.f_to_tm @ thrusts
+            cmd_thrust, cmd_moment = float(wrench[0]), wrench[1:]
         # The reference's attitude and body rates (Eq. 3-4): RotorPy's plots read them; the
         # simulator does not use them with cmd_ctbm.
         reference = flat_to_state(jet, self.params)["chi"]
         return {
-            "cmd_thrust": command.u1,
-            "cmd_moment": u2,
+            "cmd_thrust": cmd_thrust,
+            "cmd_moment": cmd_moment,
             "cmd_motor_thrusts": thrusts,
-            "cmd_motor_speeds": self.geometry.motor_speeds(thrusts),
+            "cmd_motor_speeds": speeds,
+            "rotor_saturated": saturated,
             "cmd_q": quaternion_from_euler_zxy(*reference[3:6]),
             "cmd_w": reference[9:12],
         }
+
+
+#: :meth:`HosmController.for_reference`'s margin on the reference's largest snap.
+REFERENCE_SNAP_MARGIN = 1.1
+
+#: Relative tolerance of the derivative-chain check of :func:`check_jets` (on top of the
+#: trapezoid rule's own error).
+CHAIN_TOLERANCE = 1e-2
+
+
+class ReferenceInfeasible(ValueError):
+    """A reference the vehicle cannot fly with the design, found before flying: ``t`` [s], the
+    first sample that fails, and ``reason``."""
+
+    def __init__(self, t: float, reason: str):
+        super().__init__(f"reference at t = {t:.4f} s: {reason}")
+        self.t = t
+        self.reason = reason
+
+
+def sample_reference(trajectory: Any, t_final: float, sample_time: float) -> np.ndarray:
+    """The jets (N, 18) of ``trajectory.update(t)`` at t = 0, Ts, ..., t_final."""
+    if not (np.isfinite(t_final) and t_final > 0 and np.isfinite(sample_time) and sample_time > 0):
+        raise ValueError(f"t_final = {t_final!r}, sample_time = {sample_time!r}: expected finite values > 0")
+    steps = int(round(t_final / sample_time))
+    return np.array([jet_from_flat_output(trajectory.update(k * sample_time)) for k in range(steps + 1)])
+
+
+def check_jets(
+    quad_params: Mapping[str, Any],
+    jets: np.ndarray,
+    sample_time: float,
+    controller: HosmController,
+    authority_fraction: float,
+) -> None:
+    """Raises :class:`ReferenceInfeasible` at the first sample (t = k * sample_time) of ``jets``
+    that fails, the checks in this order:
+
+    1. **a derivative chain**: per axis, the rate over each sample of x*, x*', x*'' equals the
+       mean of the next derivative (the trapezoid rule) within the rule's own error (estimated
+       from the change of the derivative after next) and :data:`CHAIN_TOLERANCE` of the next
+       derivative's size (what the law and the
+       reference-rate feedforward rely on; RotorPy's ``ThreeDCircularTraj`` with a z radius
+       reports z*''' with the wrong sign);
+    2. the controller's own check (``Controller.check_reference``): the flat maps' domain and
+       the design's ``reference_bounds`` (snap, thrust, torque per axis);
+    3. **every rotor within authority**: the rotor thrusts of the reference's inputs (Eq. 5-6,
+       RotorPy's allocation), led by the motor lag as the compensation drives them (speeds
+       w* + tau_m dw*/dt), within [F_min + r, F_max - r], r = ``authority_fraction`` of the
+       hover margin (the share of the rotors kept for the sliding term).
+    """
+    ts = sample_time
+    rate = np.diff(jets, axis=0) / ts
+    mean = 0.5 * (jets[1:] + jets[:-1])
+    change = np.abs(np.diff(jets, axis=0))
+    for axis in range(3):
+        for order in range(3):
+            i = 5 * axis + order
+            # The trapezoid rule's own error, Ts^2/12 times the third derivative of x^(order),
+            # about Ts/12 times the change of x^(order+2) over the sample (twice, for margin),
+            # and the relative tolerance on the next derivative.
+            size = np.maximum(np.abs(jets[1:, i + 1]), np.abs(jets[:-1, i + 1]))
+            tolerance = change[:, i + 2] / 6 + CHAIN_TOLERANCE * size + 1e-9
+            bad = np.nonzero(np.abs(rate[:, i] - mean[:, i + 1]) > tolerance)[0]
+            if len(bad):
+                k = int(bad[0])
+                name = "xyz"[axis] + "'" * order
+                raise ReferenceInfeasible(
+                    (k + 1) * ts,
+                    f"not a derivative chain: the rate of {name}* over the sample is {rate[k, i]:.6g}, "
+                    f"the mean of its next derivative {mean[k, i + 1]:.6g}",
+                )
+    for k, jet in enumerate(jets):
+        try:
+            controller.controller.check_reference(jet)
+        except ControlError as e:
+            raise ReferenceInfeasible(k * ts, str(e)) from None
+    g = controller.geometry
+    tau = controller.vehicle.motor_time_constant
+    inputs = flat_to_input(jets, controller.params)
+    thrusts = np.column_stack([inputs["u1"], inputs["u2"]]) @ g.tm_to_f.T
+    hover = float(controller.params[0]) * GRAVITY / 4
+    reserve = authority_fraction * min(g.max_thrust - hover, hover - g.min_thrust)
+    low, high = g.min_thrust + reserve, g.max_thrust - reserve
+    speeds = np.sqrt(np.maximum(thrusts, 0.0) / g.k_eta)
+    led = speeds.copy()
+    led[1:] += tau * np.diff(speeds, axis=0) / ts
+    led_thrusts = np.where(thrusts < 0, thrusts, g.k_eta * np.sign(led) * led * led)
+    excess = np.maximum(low - led_thrusts, led_thrusts - high)
+    bad = np.nonzero((excess > 0).any(axis=1))[0]
+    if len(bad):
+        k = int(bad[0])
+        rotor = int(np.argmax(excess[k]))
+        raise ReferenceInfeasible(
+            k * ts,
+            f"rotor {rotor + 1} needs {led_thrusts[k, rotor]:.4g} N "
+            f"(its thrust {thrusts[k, rotor]:.4g} N led by "
+            f"the motor lag tau_m = {tau} s), outside [{low:.4g}, {high:.4g}] N: the rotors' range less "
+            f"the share authority_fraction = {authority_fraction} of the hover margin kept for the law",
+        )
+
+
+def check_reference(
+    quad_params: Mapping[str, Any], trajectory: Any, t_final: float, controller: HosmController
+) -> None:
+    """:func:`check_jets` on ``trajectory`` sampled at ``controller``'s Ts over [0, t_final]
+    (:func:`sample_reference`), with the design rule's default authority fraction."""
+    from .design import DEFAULTS
+
+    jets = sample_reference(trajectory, t_final, controller.sample_time)
+    check_jets(quad_params, jets, controller.sample_time, controller, float(DEFAULTS["authority_fraction"]))

@@ -60,10 +60,19 @@ def test_rule_values():
     assert c["time_scales"][0] == pytest.approx((amplitude / 50) ** 0.25, rel=1e-12)
     assert c["gains"][:3] == [50.0, 50.0, 50.0]
     assert c["differentiator_lipschitz"][0] == pytest.approx(2 * amplitude + 20, rel=1e-12)
-    # Crazyflie: tau_m = 72 ms, so the lag bound A = 1.5e-3 / tau^4 binds, and yaw 1e-2 / tau^2.
-    c = design_config(crazyflie)
+    assert "motor_lag" not in c  # 5 ms: the compensation's tau_c would be above tau_m
+    # Crazyflie without the compensation: tau_m = 72 ms, so the lag bound A = 1.5e-3 / tau^4
+    # binds, and yaw 1e-2 / tau^2.
+    c = design_config(crazyflie, lag_compensation=False)
     assert c["time_scales"][0] == pytest.approx((1.5e-3 / 0.072**4 / 50) ** 0.25, rel=1e-12)
     assert c["gains"][3] == pytest.approx(1e-2 / 0.072**2, rel=1e-12)
+    # With it (the default): tau_c^5 = 1.5e-3 * 0.072 / (0.15 snap), A = 1.5e-3 / tau_c^4, yaw
+    # 1e-2 / tau_c^2 (below 0.1 alpha_z tau_c / tau_m).
+    c = design_config(crazyflie)
+    tau_c = (1.5e-3 * 0.072 / (0.15 * authority(crazyflie).snap)) ** 0.2
+    assert c["motor_lag"] == [0.072, pytest.approx(tau_c, rel=1e-12)]
+    assert c["time_scales"][0] == pytest.approx((1.5e-3 / tau_c**4 / 50) ** 0.25, rel=1e-12)
+    assert c["gains"][3] == pytest.approx(1e-2 / tau_c**2, rel=1e-12)
     assert design_config(crazyflie, derivative_source="model").get("differentiator_lipschitz") is None
 
 
@@ -141,7 +150,7 @@ def test_model_drag_holds_under_mocap_noise_where_the_default_diverges():
     assert flight(HosmController(hummingbird)).diverged_at is not None
 
 
-def _pre_port_rule(quad_params, gravity=9.81):
+def _pre_port_rule(quad_params, gravity=9.81, compensation=True):
     """The rule as design.py computed it in Python before it moved to Rust
     (``quad_controller::design``), kept verbatim as an independent oracle: a port error (a
     swapped axis, a lost branch, a different exponent) shows as a mismatch on a real vehicle."""
@@ -156,12 +165,31 @@ def _pre_port_rule(quad_params, gravity=9.81):
     amplitude = 0.15 * gravity * min(alpha[0], alpha[1])
     yaw_amplitude = 0.1 * alpha[2]
     tau = float(quad_params.get("tau_m", 0.0))
-    if tau > 0:
+    motor_lag = None
+    if tau > 0 and not compensation:
         amplitude = min(amplitude, 1.5e-3 / tau**4)
         yaw_amplitude = min(yaw_amplitude, 1e-2 / tau**2)
+    elif tau > 0:
+        # Added after the port (issue 20): the motor-lag compensation's tau_c and its bounds.
+        tau_c = min(tau, (1.5e-3 * tau / amplitude) ** 0.2)
+        amplitude = min(amplitude * tau_c / tau, 1.5e-3 / tau_c**4)
+        yaw_amplitude = min(yaw_amplitude * tau_c / tau, 1e-2 / tau_c**2)
+        motor_lag = [tau, tau_c] if tau_c < tau else None
     scale = (amplitude / 50.0) ** 0.25
     lip = 2 * amplitude + 20.0
-    return {
+    # Added after the port (issue 20): the rotors' range and the reference's bounds.
+    extras = {
+        "thrust_range": [4 * geometry.min_thrust, 4 * geometry.max_thrust],
+        "reference_bounds": {
+            "snap": lip,
+            "rotor_thrust": [geometry.min_thrust, geometry.max_thrust],
+            "torque_arm": [t / margin for t in torque],
+            "torque_reserve": [0.15 * torque[0], 0.15 * torque[1], 0.1 * torque[2]],
+        },
+    }
+    if motor_lag is not None:
+        extras["motor_lag"] = motor_lag
+    return extras | {
         "linearization": "feedback",
         "sample_time": 1e-3,
         "position_law": "quasi_continuous",
@@ -180,14 +208,19 @@ def _pre_port_rule(quad_params, gravity=9.81):
     ids=["hummingbird", "crazyflie", "crazyflie_brushless", "px4_sihsim"],
 )
 def test_rust_rule_equals_the_pre_port_python_rule(quad_params):
-    ours = design_config(quad_params)
-    oracle = _pre_port_rule(quad_params)
-    assert ours.keys() == oracle.keys()
-    for key, value in oracle.items():
-        if isinstance(value, list):
-            np.testing.assert_allclose(ours[key], value, rtol=1e-14, atol=0, err_msg=key)
-        else:
-            assert ours[key] == value, key
+    for compensation in (True, False):
+        ours = design_config(quad_params, lag_compensation=compensation)
+        oracle = _pre_port_rule(quad_params, compensation=compensation)
+        assert ours.keys() == oracle.keys()
+        for key, value in oracle.items():
+            if isinstance(value, dict):
+                assert ours[key].keys() == value.keys(), key
+                for k, v in value.items():
+                    np.testing.assert_allclose(ours[key][k], v, rtol=1e-14, atol=0, err_msg=f"{key}.{k}")
+            elif isinstance(value, list):
+                np.testing.assert_allclose(ours[key], value, rtol=1e-14, atol=0, err_msg=key)
+            else:
+                assert ours[key] == value, key
 
 
 @pytest.mark.parametrize(
@@ -254,7 +287,8 @@ def test_rotor_drag_model_flies():
 
 
 def test_reference_rate_feedforward_holds_after_a_minimum_snap_path_ends():
-    """Crazyflie (the rule with differentiators, A = 56 m/s^4), drag on, 1 kHz: RotorPy's MinSnap over one
+    """Crazyflie (the rule with differentiators without the lag compensation, A = 56 m/s^4; with
+    it A = 506 m/s^4 holds the end point either way), drag on, 1 kHz: RotorPy's MinSnap over one
     segment from the origin to (0.2, 0.2, 0.1) m in 1.5 s, flown for 3 s. After the path's end
     MinSnap reports x, x', x'', x''' = 0 but the last segment's end snap, (-33, -33, -17) m/s^4,
     forever. The largest position error after the end (t > 1.5 s) must stay below 0.05 m with
@@ -281,8 +315,8 @@ def test_reference_rate_feedforward_holds_after_a_minimum_snap_path_ends():
         error = np.linalg.norm(flight.position - flight.reference, axis=1)
         return float(error[flight.t > end].max())
 
-    rate = worst_after_end(HosmController(crazyflie, feedforward="reference_rate"))
-    reference = worst_after_end(HosmController(crazyflie, feedforward="reference"))
+    rate = worst_after_end(HosmController(crazyflie, feedforward="reference_rate", lag_compensation=False))
+    reference = worst_after_end(HosmController(crazyflie, feedforward="reference", lag_compensation=False))
     assert rate < 0.05 < reference, (rate, reference)
 
 
@@ -309,9 +343,15 @@ def test_held_out_vehicles_design_config_is_valid_and_takes_both_branches():
     (tau_m = 50 ms, weak: snap authority 654 m/s^4, yaw 6.5 rad/s^2): 0.15 * 654 = 98 m/s^4 <
     1.5e-3 / 0.05^4 = 240, so its amplitude is authority-bound, and yaw 0.1 * 6.5 < 1e-2 /
     0.05^2 = 4 too. Crazyflie Brushless (tau_m = 50 ms, 3576 m/s^4, 141 rad/s^2): 536 > 240 and
-    14 > 4, both lag-bound."""
+    14 > 4, both lag-bound without the lag compensation (with it, the default: tau_c^5 =
+    1.5e-3 * 0.05 / 536, A = 536 tau_c / tau_m = 1.5e-3 / tau_c^4 = 457 m/s^4)."""
     px4 = design_config(px4_sihsim)
-    brushless = design_config(crazyflie_brushless)
+    brushless = design_config(crazyflie_brushless, lag_compensation=False)
+    tau_c = (1.5e-3 * 0.05 / (0.15 * authority(crazyflie_brushless).snap)) ** 0.2
+    compensated = design_config(crazyflie_brushless)
+    assert compensated["motor_lag"] == [0.05, pytest.approx(tau_c, rel=1e-12)]
+    assert compensated["gains"][0] * compensated["time_scales"][0] ** 4 == pytest.approx(1.5e-3 / tau_c**4)
+    assert "motor_lag" not in px4  # tau_c would be 60 ms, above its 50 ms
     for quad_params, c in ((px4_sihsim, px4), (crazyflie_brushless, brushless)):
         for key in ("gains", "time_scales", "differentiator_lipschitz"):
             values = np.asarray(c[key], float)

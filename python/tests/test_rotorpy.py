@@ -176,7 +176,7 @@ def test_sample_time_runs_every_due_sample():
     rate = HosmController(hummingbird, {"sample_time": 1e-4, "feedforward": "reference_rate"})
     rate.update(0.0, start, flat)
     with pytest.raises(
-        ValueError, match=r'10 controller samples on one reference; feedforward = "reference_rate"'
+        ValueError, match=r'10 controller samples on one update; feedforward = "reference_rate"'
     ):
         rate.update(1e-3, start, flat)
     assert rate._samples == 1

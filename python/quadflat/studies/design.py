@@ -47,8 +47,17 @@ from .rotorpy import (
 
 #: The default with ``feedforward = "reference_rate"`` (quad_controller::FeedforwardSource).
 RATE_LABEL = "rule + differentiator + QC, reference-rate feedforward"
+#: Issue 20's default: the same with the motor-lag compensation (docs/VEHICLES.md).
+LAG_LABEL = f"{RATE_LABEL}, lag compensation"
 #: The design rule's default (``HosmController(quad_params)``), as its goal rows are labelled.
-DEFAULT_LABEL = RATE_LABEL
+DEFAULT_LABEL = LAG_LABEL
+#: Its options spelled out, so that its rows fly again as stored.
+LAG_DEFAULT = {
+    "derivative_source": "differentiator",
+    "model": "rigid_body",
+    "feedforward": "reference_rate",
+    "lag_compensation": True,
+}
 
 #: The seed of every noisy flight: ours and SE3Control see the same noise sequence.
 MOCAP_SEED = 8
@@ -99,7 +108,9 @@ def options(**kw: Any) -> tuple:
 
 #: The rule's choices of the default before the mocap-noise study (differentiators on the
 #: measured positions, model (1)): the rows flown with it keep them, so they fly again as stored.
-DIFFERENTIATOR = {"derivative_source": "differentiator", "model": "rigid_body"}
+#: Pinned without the motor-lag compensation of issue 20 (``lag_compensation = False``), the
+#: rule as these rows were flown.
+DIFFERENTIATOR = {"derivative_source": "differentiator", "model": "rigid_body", "lag_compensation": False}
 
 
 def rule_differentiator(**kw: Any) -> tuple:
@@ -234,7 +245,7 @@ def remedy_runs() -> list[Run]:
     runs = []
     for v in vehicles():
         c = dict(group="remedies", vehicle=v)
-        rule = design_config(vehicles()[v])
+        rule = design_config(vehicles()[v], lag_compensation=False)
         runs += [
             Run(label="plain", options=options(**PLAIN), **c),
             Run(
@@ -379,6 +390,7 @@ def goal_runs(t_final: float, settle: float) -> list[Run]:
                         )
                     )
     runs += drag_model_goal_runs()
+    runs += lag_default_goal_runs()
     # The default's 10-s grid at 500 Hz (RotorPy's step and the controller's sample time 2 ms).
     for v in vehicles():
         for traj in ("circle", "lissajous", "minsnap"):
@@ -401,7 +413,12 @@ def goal_runs(t_final: float, settle: float) -> list[Run]:
 #: through the rotor-drag flat maps (no differentiator on the noisy positions), quasi-continuous
 #: law, reference-rate feedforward (its options spelled out, so its rows fly again as stored).
 DRAG_MODEL_LABEL = "rule + model derivatives + rotor-drag model"
-DRAG_MODEL = {"derivative_source": "model", "model": "rotor_drag", "feedforward": "reference_rate"}
+DRAG_MODEL = {
+    "derivative_source": "model",
+    "model": "rotor_drag",
+    "feedforward": "reference_rate",
+    "lag_compensation": False,
+}
 
 
 def drag_model_goal_runs() -> list[Run]:
@@ -422,6 +439,32 @@ def drag_model_goal_runs() -> list[Run]:
                         Run(
                             label=f"{DRAG_MODEL_LABEL}, {condition}10 s",
                             options=options(**DRAG_MODEL),
+                            **base,
+                        )
+                    )
+    return runs
+
+
+def lag_default_goal_runs() -> list[Run]:
+    """Issue 20's default (the motor-lag compensation) on the 10-s grids it must keep: noise-free,
+    held-out vehicles, 500 Hz."""
+    runs = []
+    for vehicle_set, condition, extra in (
+        (vehicles(), "", {}),
+        (held_out_vehicles(), "held-out, ", {}),
+        (vehicles(), "500 Hz, ", {"rate": 500.0}),
+    ):
+        for v in vehicle_set:
+            for traj in ("circle", "lissajous", "minsnap"):
+                for w in ("none", "sinusoid"):
+                    base = dict(
+                        group="goal", vehicle=v, trajectory=traj, wind=w, t_final=10.0, settle=3.0, **extra
+                    )
+                    sample = {"sample_time": 2e-3} if extra.get("rate") == 500.0 else {}
+                    runs.append(
+                        Run(
+                            label=f"{LAG_LABEL}, {condition}10 s",
+                            options=options(**LAG_DEFAULT, **sample),
                             **base,
                         )
                     )
@@ -691,7 +734,7 @@ def figures(results: list[dict[str, Any]], out: str) -> None:
         r
         for r in results
         if grid(r["run"]) in ("noise-free", "held-out")
-        and family(r["run"]["label"]) in ("SE3", DRAG_MODEL_LABEL, RATE_LABEL)
+        and family(r["run"]["label"]) in ("SE3", DRAG_MODEL_LABEL, DEFAULT_LABEL)
         and "trace" in r
     ]
     # One colour and one legend position per controller across every panel and vehicle:

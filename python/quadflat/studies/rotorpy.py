@@ -189,12 +189,14 @@ def fly(
     rate: float = 1000.0,
     aero: bool = True,
     start_offset: Optional[np.ndarray] = None,
+    start_velocity_offset: Optional[np.ndarray] = None,
     mocap_seed: Optional[int] = None,
     mocap_quantities: tuple[str, ...] = MOCAP_QUANTITIES,
     mocap_noise_scale: float = 1.0,
 ) -> Flight:
     """RotorPy's simulate loop (see the module doc), ``cmd_ctbm``, until t_final or divergence;
-    the vehicle starts on the reference, displaced by ``start_offset`` [m] if given.
+    the vehicle starts on the reference, displaced by ``start_offset`` [m] and
+    ``start_velocity_offset`` [m/s] if given.
 
     The controller sees the true state, or with ``mocap_seed`` RotorPy's motion capture of it
     (:class:`SeededMocap` at ``rate``, seeded with it) in the ``mocap_quantities`` (some of
@@ -214,7 +216,12 @@ def fly(
     state = initial_state(quad_params, flat)
     if start_offset is not None:
         state["x"] = state["x"] + start_offset
-    vehicle = Multirotor(quad_params, initial_state=state, control_abstraction="cmd_ctbm", aero=aero)
+    if start_velocity_offset is not None:
+        state["v"] = state["v"] + start_velocity_offset
+    # The controller's abstraction (HosmController's: rotor speeds when it compensates the motor
+    # lag); SE3Control and the like, cmd_ctbm.
+    abstraction = getattr(controller, "control_abstraction", "cmd_ctbm")
+    vehicle = Multirotor(quad_params, initial_state=state, control_abstraction=abstraction, aero=aero)
     geometry = RotorGeometry(quad_params)
     sensor = None if mocap_seed is None else SeededMocap(rate, mocap_seed, mocap_noise_scale)
     steps = int(round(t_final * rate))
@@ -233,7 +240,12 @@ def fly(
         except ControlError as e:
             diverged_at, cause = t, f"controller: {e}"
             break
-        speeds = geometry.motor_speeds(geometry.rotor_thrusts(control["cmd_thrust"], control["cmd_moment"]))
+        if abstraction == "cmd_motor_speeds":
+            speeds = np.asarray(control["cmd_motor_speeds"], float)
+        else:
+            speeds = geometry.motor_speeds(
+                geometry.rotor_thrusts(control["cmd_thrust"], control["cmd_moment"])
+            )
         yaw = euler_zxy_from_quaternion(state["q"])[2]
         rows.append((t, state["x"].copy(), flat["x"].copy(), yaw, float(flat["yaw"]), speeds))
         error = np.linalg.norm(state["x"] - flat["x"])
