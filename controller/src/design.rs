@@ -33,8 +33,10 @@
 //! 6. **Bounds.** With the rotors' thrust range ([`VehicleAuthority::rotor_thrust`]) the
 //!    extension ξ is kept within the collective range `4 [F_min, F_max]`
 //!    ([`ControllerConfig::thrust_range`]) and the reference is checked every sample against
-//!    `|x*⁗| ≤ A + snap_bound` (so that the real `|x⁗| ≤ |x*⁗| + A` stays within the
-//!    differentiator's `L = 2A + snap_bound`) and the torque left after the sliding term's share
+//!    `|x*⁗| ≤ 2A + snap_bound`, the differentiator's L (a reference snap beyond it, e.g. 311 m/s⁴
+//!    against the 132 of a lag-bound A = 56, makes the estimates lag: docs/VEHICLES.md; the
+//!    worst case `|x*⁗| + A ≤ L` is not required: raising L to it made the Hummingbird's 1-s step
+//!    worse, 33 → 160 mm RMS) and the torque left after the sliding term's share
 //!    (`authority_fraction · τ_i`, [`crate::feasibility`]); without it, the snap only.
 //! 7. **Feedforward.** v* of Eq. (10) from [`DesignRule::feedforward`]: by default
 //!    [`FeedforwardSource::ReferenceRate`], the rate of the reference's x⃛*, ψ̇* over the last
@@ -296,8 +298,8 @@ pub fn design(
     };
     let torque = vehicle.torque;
     let reference_bounds = ReferenceBounds {
-        // L = 2A + snap_bound bounds |x⁗| ≤ |x*⁗| + A while |x*⁗| ≤ A + snap_bound.
-        snap: amplitude + rule.snap_bound,
+        // The reference's own snap within the differentiator's L = 2A + snap_bound.
+        snap: 2.0 * amplitude + rule.snap_bound,
         rotor_thrust: vehicle.rotor_thrust,
         // τ_i was computed at the hover margin ΔF_h: arm_i = τ_i / ΔF_h.
         torque_arm: match vehicle.rotor_thrust {
@@ -470,8 +472,9 @@ mod tests {
         let c = design(&v, &DesignRule::DEFAULT).unwrap();
         assert_eq!(c.thrust_range, Some([1.0, 12.0]));
         let b = c.reference_bounds.unwrap();
-        // A + snap_bound = 0.15 · 50 + 20 (L − A: the reference snap the differentiator covers).
-        assert!(close(b.snap, 7.5 + 20.0));
+        // L = 2A + snap_bound = 2 · 0.15 · 50 + 20.
+        assert!(close(b.snap, 2.0 * 7.5 + 20.0));
+        assert_eq!(b.snap, lipschitz(&c)[0]);
         assert_eq!(b.torque_arm, [0.02, 0.02, 0.01]);
         assert!(close(b.torque_reserve[0], 0.15 * 0.02) && close(b.torque_reserve[2], 0.1 * 0.01));
         assert!(Controller::new(c).is_ok());

@@ -2,9 +2,9 @@
 //! jet, checked at every sample.
 //!
 //! The design rule ([`crate::design`]) sizes the law for references within the vehicle's
-//! authority: the differentiator's Lipschitz constant `L = 2A + snap_bound` bounds the real
-//! `|x⁗| ≤ |x*⁗| + A` only while `|x*⁗| ≤ A + snap_bound` (beyond, the estimates lag:
-//! docs/VEHICLES.md), and the law's amplitude assumes the reference's own thrust and torques
+//! authority: the differentiator's Lipschitz constant `L = 2A + snap_bound` must at least bound
+//! the reference's own snap (beyond, the estimates lag: docs/VEHICLES.md), and the law's
+//! amplitude assumes the reference's own thrust and torques
 //! leave it the authority fraction it was given. With per-rotor thrusts `F ∈ [F_min, F_max]`
 //! and the reference's inputs (u1*, u2*) of Eq. (5)–(6), the rotors' mean thrust is u1*/4 and
 //! the margin each has on both sides `m = min(F_max − u1*/4, u1*/4 − F_min)`; a torque about
@@ -25,7 +25,7 @@ use core::fmt;
 /// What the design assumes of the reference (see the module doc).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ReferenceBounds {
-    /// Largest |x*⁗|, |y*⁗|, |z*⁗| \[m/s⁴\] (the rule's `A + snap_bound`).
+    /// Largest |x*⁗|, |y*⁗|, |z*⁗| \[m/s⁴\] (the rule's `2A + snap_bound`, its differentiators' L).
     pub snap: f64,
     /// Per-rotor thrust range [F_min, F_max] \[N\], or None: no thrust and torque bounds.
     pub rotor_thrust: Option<[f64; 2]>,
@@ -64,7 +64,7 @@ impl fmt::Display for ReferenceExcess {
             Bound::Snap(i) => write!(
                 f,
                 "reference snap |{}*⁗| = {value:.4} m/s⁴ exceeds the design's bound {limit:.4} m/s⁴ \
-                 (A + snap_bound)",
+                 (2A + snap_bound)",
                 AXES[i]
             ),
             Bound::Thrust => write!(
@@ -179,7 +179,7 @@ mod tests {
         assert_eq!(
             std::format!("{e}"),
             "reference snap |z*⁗| = 311.3000 m/s⁴ exceeds the design's bound 50.0000 m/s⁴ \
-             (A + snap_bound)"
+             (2A + snap_bound)"
         );
     }
 }
