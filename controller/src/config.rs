@@ -156,20 +156,38 @@ pub struct AllocationConfig {
     pub max_rotor_thrust: f64,
 }
 
-/// Domain guards of the flat maps (see [`crate::guards`]).
+/// Domain guards of the flat maps and bounds of the measured state (see [`crate::guards`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GuardConfig {
     /// Smallest admissible thrust \[N\], for the reference's `m|α*|` and for ξ.
     pub min_thrust: f64,
     /// Largest admissible |φ|, |θ| \[rad\], of the measured state and of the reference.
     pub max_tilt: f64,
+    /// Largest admissible distance \[m\] of the measured position from the reference's, per
+    /// axis: beyond it the measurement is an error, not a (saturated) command.
+    pub max_position_error: f64,
+    /// Largest admissible |v − v*| \[m/s\] per axis of the measured velocity.
+    pub max_velocity_error: f64,
+    /// Largest admissible |p|, |q|, |r| \[rad/s\] of the measured body rates.
+    pub max_body_rate: f64,
 }
 
 impl GuardConfig {
-    /// 1 % of the paper's hover thrust (0.049 N) and 85°.
+    /// 1 % of the paper's hover thrust (0.049 N) and 85°; and, for the measured state, bounds
+    /// an order of magnitude beyond anything a quadrotor does, so a value beyond them is a
+    /// broken sensor, a unit or frame mix-up or an already diverged simulation, never a state to
+    /// command from: 10 km from the reference (a motion-capture volume is metres, a local GNSS
+    /// frame kilometres), 1000 m/s from the reference's velocity (three times the speed of
+    /// sound; racing quadrotors reach 50 m/s), 1000 rad/s of body rate (ten times RotorPy's own
+    /// safety exit, `simulate.safety_exit`; a flip peaks at 20–30 rad/s). They are not
+    /// divergence detectors: the paper's diverging runs pass 100 m/s before their 20 m
+    /// tracking bound, and are reported by the simulator, as before.
     pub const DEFAULT: GuardConfig = GuardConfig {
         min_thrust: 0.01 * 0.5 * 9.81,
         max_tilt: 85.0 * core::f64::consts::PI / 180.0,
+        max_position_error: 1e4,
+        max_velocity_error: 1e3,
+        max_body_rate: 1e3,
     };
 }
 
@@ -336,6 +354,9 @@ impl ControllerConfig {
             }
         }
         positive("guards.min_thrust", self.guards.min_thrust)?;
+        positive("guards.max_position_error", self.guards.max_position_error)?;
+        positive("guards.max_velocity_error", self.guards.max_velocity_error)?;
+        positive("guards.max_body_rate", self.guards.max_body_rate)?;
         let t = self.guards.max_tilt;
         if !(t > 0.0 && t < core::f64::consts::FRAC_PI_2) {
             return Err(invalid("guards.max_tilt", t, "an angle in (0, π/2) rad"));

@@ -373,7 +373,7 @@ impl<R: Real> Controller<R> {
         let (xi, xi_dot) = model.thrust_and_rate(reference, &self.params);
         let extension = Extension { xi, xi_dot };
         finite("initial estimate", &[extension.xi, extension.xi_dot])?;
-        self.guards.state(chi, extension.xi)?;
+        self.guards.state(chi, reference, extension.xi)?;
         let estimators = match &self.config.derivative_source {
             DerivativeSource::Model => None,
             DerivativeSource::Differentiator(d) => {
@@ -500,7 +500,7 @@ impl<R: Real> Controller<R> {
         finite("reference", reference)?;
         model.guard_reference(&self.guards, reference)?;
         let ext = memory.extension;
-        self.guards.state(chi, ext.xi)?;
+        self.guards.state(chi, reference, ext.xi)?;
 
         let feedback = self.config.linearization == Linearization::Feedback;
         // Built in place: the z the law uses, the sliding vectors, v, and the extension's ξ̈

@@ -1,6 +1,8 @@
 //! Domain checks: the flat maps are valid only for positive thrust and |φ|, |θ| < 90° (Section
 //! III), and contain no guards themselves. Every check here turns a would-be NaN command into a
-//! typed [`ControlError`]. The checks run in the controller's scalar [`Real`]; an error reports
+//! typed [`ControlError`]; so does a measured state beyond the bounds of [`GuardConfig`] (a
+//! position or velocity absurdly far from the reference's, a body rate no vehicle reaches),
+//! which the sliding laws would otherwise answer with a finite, saturated command. The checks run in the controller's scalar [`Real`]; an error reports
 //! its values as `f64` (exactly) and its limits as configured.
 use core::fmt;
 
@@ -17,6 +19,17 @@ pub enum Subject {
     State,
     /// The dynamic extension ξ (the thrust command u1 = ξ).
     Extension,
+}
+
+/// A measured quantity beyond its bound ([`GuardConfig`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Measured {
+    /// |x − x*|, |y − y*|, |z − z*| \[m\] (`guards.max_position_error`).
+    PositionError,
+    /// |ẋ − ẋ*|, … \[m/s\] (`guards.max_velocity_error`).
+    VelocityError,
+    /// |p|, |q|, |r| \[rad/s\] (`guards.max_body_rate`).
+    BodyRate,
 }
 
 /// Which Euler angle left the domain.
@@ -48,6 +61,12 @@ pub enum ControlError {
         angle: f64,
         limit: f64,
     },
+    /// A measured quantity beyond its bound (its largest component, signed).
+    MeasurementOutOfRange {
+        quantity: Measured,
+        value: f64,
+        limit: f64,
+    },
 }
 
 impl fmt::Display for ControlError {
@@ -76,6 +95,24 @@ impl fmt::Display for ControlError {
                 angle.to_degrees(),
                 limit.to_degrees()
             ),
+            ControlError::MeasurementOutOfRange {
+                quantity,
+                value,
+                limit,
+            } => {
+                let (what, unit, key) = match quantity {
+                    Measured::PositionError => ("position error", "m", "guards.max_position_error"),
+                    Measured::VelocityError => {
+                        ("velocity error", "m/s", "guards.max_velocity_error")
+                    }
+                    Measured::BodyRate => ("body rate", "rad/s", "guards.max_body_rate"),
+                };
+                write!(
+                    f,
+                    "measured {what} {value:e} {unit} is beyond ±{limit} {unit} ({key}): not a \
+                     state to command from"
+                )
+            }
         }
     }
 }
@@ -102,6 +139,9 @@ pub struct Guards<R = f64> {
     max_tilt: R,
     tan_max_tilt: R,
     tan_max_tilt_squared: R,
+    max_position_error: R,
+    max_velocity_error: R,
+    max_body_rate: R,
     mass: R,
     gravity: R,
 }
@@ -115,6 +155,9 @@ impl<R: Real> Guards<R> {
             max_tilt: R::from_f64(limits.max_tilt),
             tan_max_tilt: R::from_f64(tan_max_tilt),
             tan_max_tilt_squared: R::from_f64(tan_max_tilt * tan_max_tilt),
+            max_position_error: R::from_f64(limits.max_position_error),
+            max_velocity_error: R::from_f64(limits.max_velocity_error),
+            max_body_rate: R::from_f64(limits.max_body_rate),
             mass: R::from_f64(nominal.mass),
             gravity: R::from_f64(nominal.gravity),
         }
@@ -141,14 +184,58 @@ impl<R: Real> Guards<R> {
         }
     }
 
-    /// The measured attitude (roll φ, pitch θ of χ) and the extension's thrust ξ.
-    pub fn state(&self, chi: &[R; 12], xi: R) -> Result<(), ControlError> {
+    /// The measured state χ against the reference jet (position and velocity errors, body
+    /// rates within their bounds; attitude: roll φ, pitch θ within the domain) and the
+    /// extension's thrust ξ.
+    pub fn state(&self, chi: &[R; 12], reference: &[R; 18], xi: R) -> Result<(), ControlError> {
+        let position = [chi::X, chi::Y, chi::Z].map(|i| chi[i]);
+        let velocity = [chi::X_D1, chi::Y_D1, chi::Z_D1].map(|i| chi[i]);
+        let rates = [chi::P, chi::Q, chi::R].map(|i| chi[i]);
+        let wanted = [jet::X, jet::Y, jet::Z].map(|i| reference[i]);
+        let wanted_velocity = [jet::X_D1, jet::Y_D1, jet::Z_D1].map(|i| reference[i]);
+        for (quantity, values, limit) in [
+            (
+                Measured::PositionError,
+                core::array::from_fn(|k| position[k] - wanted[k]),
+                self.max_position_error,
+            ),
+            (
+                Measured::VelocityError,
+                core::array::from_fn(|k| velocity[k] - wanted_velocity[k]),
+                self.max_velocity_error,
+            ),
+            (Measured::BodyRate, rates, self.max_body_rate),
+        ] {
+            self.within(quantity, values, limit)?;
+        }
         for (tilt, angle) in [(Tilt::Roll, chi[chi::PHI]), (Tilt::Pitch, chi[chi::THETA])] {
             if angle.abs() >= self.max_tilt {
                 return Err(self.tilt_error(Subject::State, tilt, angle));
             }
         }
         self.thrust_above(Subject::Extension, xi)
+    }
+
+    /// `|values[k]| ≤ limit` for every k (finite inputs: their differences may overflow to ±∞,
+    /// which is beyond any limit).
+    #[inline(always)]
+    fn within(&self, quantity: Measured, values: [R; 3], limit: R) -> Result<(), ControlError> {
+        // Accepted only when |v| ≤ limit holds (a NaN difference fails it too).
+        match values
+            .iter()
+            .find(|v| v.abs().partial_cmp(&limit).is_none_or(|o| o.is_gt()))
+        {
+            None => Ok(()),
+            Some(v) => Err(ControlError::MeasurementOutOfRange {
+                quantity,
+                value: v.to_f64(),
+                limit: match quantity {
+                    Measured::PositionError => self.limits.max_position_error,
+                    Measured::VelocityError => self.limits.max_velocity_error,
+                    Measured::BodyRate => self.limits.max_body_rate,
+                },
+            }),
+        }
     }
 
     /// The reference's thrust `m|α*|` (Eq. 5) and attitude (Eq. 4), α* = [ẍ*, ÿ*, z̈* + g].

@@ -92,6 +92,6 @@ pub use config::{
 };
 pub use controller::{Command, Controller, Diagnostics};
 pub use design::{design, DesignError, DesignRule, VehicleAuthority};
-pub use guards::{ControlError, Subject, Tilt};
+pub use guards::{ControlError, Measured, Subject, Tilt};
 pub use real::Real;
 pub use vehicle::{SpeedCurve, Vehicle, VehicleError};

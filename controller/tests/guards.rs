@@ -166,3 +166,64 @@ fn non_finite_inputs_are_rejected() {
         assert!(ctl.step(0.0, &hover_state(), &hover()).is_ok());
     }
 }
+
+/// A measured state absurdly far from the reference (issue 19: 1e300 m got the hover command, the
+/// saturated law's answer) is an error naming the quantity and its bound; just inside the bound
+/// the controller commands, and the failed sample leaves it as it was (the next good one gives
+/// what it would have given).
+#[test]
+fn absurd_measurements_are_errors_and_the_bounds_are_inclusive() {
+    use quad_controller::{GuardConfig, Measured};
+    let g = GuardConfig::DEFAULT;
+    for (index, reference_value, limit, quantity) in [
+        (chi::X, 0.0, g.max_position_error, Measured::PositionError),
+        (chi::Z, 1.0, g.max_position_error, Measured::PositionError),
+        (
+            chi::Y_D1,
+            0.0,
+            g.max_velocity_error,
+            Measured::VelocityError,
+        ),
+        (chi::R, 0.0, g.max_body_rate, Measured::BodyRate),
+    ] {
+        for sign in [1.0, -1.0] {
+            for mut ctl in controllers() {
+                let mut reference_run = ctl.clone();
+                for far in [1e300, 2.0 * limit, limit * (1.0 + 1e-12)] {
+                    let mut chi = hover_state();
+                    chi[index] = reference_value + sign * far;
+                    let err = ctl.step(0.0, &chi, &hover()).unwrap_err();
+                    let ControlError::MeasurementOutOfRange {
+                        quantity: q,
+                        value,
+                        limit: l,
+                    } = err
+                    else {
+                        panic!("{index}: {err:?}");
+                    };
+                    assert_eq!((q, l), (quantity, limit));
+                    assert_eq!(value.signum(), sign);
+                    assert!(err.to_string().contains("guards.max_"), "{err}");
+                }
+                // Unchanged by the refused samples.
+                assert_eq!(
+                    ctl.step(0.0, &hover_state(), &hover()),
+                    reference_run.step(0.0, &hover_state(), &hover())
+                );
+                let mut chi = hover_state();
+                chi[index] = reference_value + sign * limit;
+                assert!(
+                    ctl.step(0.0, &chi, &hover()).is_ok(),
+                    "{index} at the bound"
+                );
+            }
+        }
+    }
+    // The bounds are checked where they are configured.
+    let mut c = ControllerConfig::paper(Linearization::Feedback);
+    c.guards.max_body_rate = 0.0;
+    assert!(Controller::new(c)
+        .unwrap_err()
+        .to_string()
+        .contains("guards.max_body_rate"));
+}

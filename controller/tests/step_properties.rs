@@ -287,6 +287,13 @@ fn check_error<R: Real>(seed: u64, call: &str, error: &ControlError) {
                 "seed {seed}: {call}: {error:?}"
             );
         }
+        // A difference of finite values may overflow to ±∞ (beyond any bound), never NaN.
+        ControlError::MeasurementOutOfRange { value, limit, .. } => {
+            assert!(
+                !value.is_nan() && value.abs() > R::from_f64(limit).to_f64(),
+                "seed {seed}: {call}: {error:?}"
+            );
+        }
     }
 }
 

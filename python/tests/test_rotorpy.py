@@ -323,3 +323,34 @@ def test_the_f32_controller_flies_as_the_f64_one():
 
     single, double = rms("f32"), rms("f64")
     assert abs(single - double) <= 0.01 * double, (single, double)
+
+
+@pytest.mark.parametrize(
+    "key, index, value, message",
+    [
+        ("x", 0, 1e300, "position error"),
+        ("v", 2, -1e300, "velocity error"),
+        ("w", 1, 5e3, "body rate"),
+        ("x", 1, float("nan"), "non-finite state"),
+    ],
+)
+def test_an_absurd_measured_state_is_an_error_not_a_hover_command(key, index, value, message):
+    """Issue 19: a position or velocity of 1e300 got exactly the hover command (the saturated
+    law's answer). The controller's guards (quad_controller::GuardConfig: 10 km, 1000 m/s,
+    1000 rad/s) refuse it, with the sample's time, and the controller is unchanged: the next good
+    state gets the command a controller that never saw the bad one gives."""
+    reference = HoverTraj(x0=np.array([0.0, 0.0, 1.0]))
+    state = initial_state(hummingbird, reference.update(0.0))
+    ours, twin = HosmController(hummingbird), HosmController(hummingbird)
+    ours.update(0.0, state, reference.update(0.0))
+    twin.update(0.0, state, reference.update(0.0))
+    bad = {k: np.array(v, float) for k, v in state.items()}
+    bad[key][index] = value
+    with pytest.raises(quadflat.ControlError, match=message):
+        ours.update(1e-3, bad, reference.update(1e-3))
+    # The refused sample left the Rust controller unchanged: on a good state it commands what the
+    # twin's, which never saw the bad one, does.
+    chi = quadflat.rotorpy.StateConverter()(state)
+    jet = quadflat.rotorpy.jet_from_flat_output(reference.update(1e-3))
+    a, b = ours.controller.step(1e-3, chi, jet), twin.controller.step(1e-3, chi, jet)
+    assert (a.u1, list(a.u2)) == (b.u1, list(b.u2))
