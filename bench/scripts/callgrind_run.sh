@@ -2,15 +2,22 @@
 # Instructions per controller sample of a simulator run, under callgrind (noise-free): the
 # difference between a run of END2 and one of END1 seconds, divided by the samples in between,
 # cancels start-up and the take-off transient; only quadsim::run::simulate is counted (no file output). Broken down into the inclusive cost of
-# Controller::step and Plant::advance; the rest is the loop (reference jet, checks, metrics).
+# Controller::step (the outermost quad_controller function named step*) and Plant::advance;
+# the rest is the loop (reference jet, checks, metrics).
 # Usage: bench/scripts/callgrind_run.sh [SCENARIO] [--set KEY=VALUE ...]
 #   default scenario scenarios/fb_nominal.toml; END1 = 6 s, END2 = 10 s (on the helix), Ts = 1e-4.
+#   QUADSIM_BIN=path: profile that quadsim binary (e.g. main's, built elsewhere) instead of
+#   building this tree's.
 set -euo pipefail
 scenario="${1:-scenarios/fb_nominal.toml}"
 shift || true
 target="${CARGO_TARGET_DIR:-target}"
-cargo build --release -p quadsim-cli >/dev/null 2>&1
-bin="$target/release/quadsim"
+if [ -n "${QUADSIM_BIN:-}" ]; then
+  bin="$QUADSIM_BIN"
+else
+  cargo build --release -p quadsim-cli >/dev/null 2>&1
+  bin="$target/release/quadsim"
+fi
 out="$(mktemp -d)"
 trap 'rm -rf "$out"' EXIT
 profile() { # END [--set KEY=VALUE ...] -> writes $out/cg.END
@@ -34,5 +41,5 @@ per_sample() {
 }
 echo "scenario $scenario $*"
 echo "run::simulate per sample:    $(per_sample "$(inclusive $end1 'run::simulate')" "$(inclusive $end2 'run::simulate')")"
-echo "Controller::step per sample: $(per_sample "$(inclusive $end1 'Controller>::step|Controller::step')" "$(inclusive $end2 'Controller>::step|Controller::step')")"
+echo "Controller::step per sample: $(per_sample "$(inclusive $end1 'quad_controller::.*::step')" "$(inclusive $end2 'quad_controller::.*::step')")"
 echo "Plant::advance per sample:   $(per_sample "$(inclusive $end1 'Plant>::advance|Plant::advance')" "$(inclusive $end2 'Plant>::advance|Plant::advance')")"

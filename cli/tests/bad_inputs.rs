@@ -263,6 +263,8 @@ fn corpus() -> Vec<Case> {
         case("the rule and an explicit motor lag", run(&format!("{RULE}motor_lag = [0.072, 0.04]")), "invalid:controller.motor_lag", "the rule sets it"),
         case("the rule with a lag compensation that is not a bool", run(&format!("{RULE}lag_compensation = 1")), "parse", "lag_compensation"),
         case("zero-length smooth step", run("[reference]\nkind = \"smooth_step\"\ntarget = [0.5, 0.0, 0.5]\nduration = 0.0"), "invalid:reference.duration", "0"),
+        case("unknown controller scalar", run("[controller]\nscalar = \"f16\""), "parse", "expected `f64` or `f32`"),
+        case("f32 controller on f64 inputs", run("[controller]\nscalar = \"f32\"\n[simulation]\ncontroller_inputs = \"f64\""), "invalid:simulation.controller_inputs", "f32"),
         // Too many elements in a file (the direct TOML parse would keep the first ones).
         case("five gains", run("[controller]\ngains = [800.0, 800.0, 800.0, 400.0, 1.0]"), "parse", "expected fewer elements"),
         case("three model drags", run("[controller]\nrotor_drag = [0.1, 0.1, 0.1]"), "parse", "expected fewer elements"),

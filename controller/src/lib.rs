@@ -23,7 +23,16 @@
 //! time scale λ), [`differentiator`] (discrete Levant differentiator), [`extension`] (ξ),
 //! [`allocation`] (u ↔ F1..F4 with clipping), [`guards`] (domain checks and [`ControlError`]),
 //! [`feasibility`] (the reference against the design's bounds), [`lag`] (motor-lag
-//! compensation of the actuators), [`controller`] (the step).
+//! compensation of the actuators), [`controller`] (the step), [`real`] (the scalar it computes
+//! in).
+//!
+//! # Scalar
+//!
+//! [`Controller<R>`] computes in `R` = `f64` (the default: `Controller::new(config)`) or `f32`
+//! (`Controller::<f32>::try_from(config)`, for a flight computer with a single-precision FPU):
+//! its inputs, command and state are `R`, its maps quadflat's maps of that scalar. The
+//! configuration is `f64` in both; what the step needs of it is rounded to `R` once, when the
+//! controller is built. The `f64` controller computes exactly what it did before it was generic.
 //!
 //! # Example: new → reset → step
 //!
@@ -76,6 +85,7 @@ pub mod guards;
 pub mod hosm;
 pub mod lag;
 pub mod observer;
+pub mod real;
 #[cfg(feature = "schema")]
 pub mod schema;
 pub mod vehicle;
@@ -87,6 +97,7 @@ pub use config::{
 pub use controller::{Command, Controller, Diagnostics};
 pub use design::{design, DesignError, DesignRule, VehicleAuthority};
 pub use feasibility::{Bound, ReferenceBounds, ReferenceExcess};
-pub use guards::{ControlError, Subject, Tilt};
+pub use guards::{ControlError, Measured, Subject, Tilt};
 pub use lag::{LagCommand, LagCompensator, MotorLag};
+pub use real::Real;
 pub use vehicle::{SpeedCommand, SpeedCurve, Vehicle, VehicleError};

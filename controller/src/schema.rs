@@ -4,7 +4,7 @@
 //! [`ControllerConfig`]. The `[vehicle]` table is [`Vehicle`] itself.
 //!
 //! A table is *explicit* (each key or the paper's value, [`ControllerConfig::paper`]) or, with
-//! `design = "authority"`, the design rule's ([`crate::design`]) from a [`Vehicle`]: its unset
+//! `design = "authority"`, the design rule's ([`crate::design()`]) from a [`Vehicle`]: its unset
 //! keys take [`DesignRule::DEFAULT`], and the keys the rule sets (`gains`, `time_scales`,
 //! `differentiator_lipschitz`, `rotor_drag`, `motor_lag`, `thrust_range`, `reference_bounds`)
 //! are refused. [`ControllerTable::explicit`] writes any
@@ -64,7 +64,7 @@ impl DifferentiatorInput {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum DesignName {
-    /// [`crate::design`] from the vehicle description.
+    /// [`crate::design()`] from the vehicle description.
     Authority,
 }
 
@@ -77,6 +77,35 @@ pub enum ModelName {
     /// Model (1) with the vehicle's rotor drag at hover ([`Vehicle::rotor_drag`]), the `drag_*`
     /// maps.
     RotorDrag,
+}
+
+/// `scalar`: the floating-point type the controller computes in. Not part of
+/// [`ControllerConfig`] — one configuration builds `Controller<f64>` or `Controller<f32>` — so
+/// [`resolve`] does not read it: the caller does, and builds that controller (quadsim), or
+/// refuses what it cannot build.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ScalarName {
+    /// `Controller<f64>` (the default).
+    #[default]
+    F64,
+    /// `Controller<f32>`, for a single-precision FPU: its inputs rounded to `f32` by the caller.
+    F32,
+}
+
+impl ScalarName {
+    /// Its name in files (equal to the serde name).
+    pub const fn name(self) -> &'static str {
+        match self {
+            ScalarName::F64 => "f64",
+            ScalarName::F32 => "f32",
+        }
+    }
+
+    /// Whether it is the default, `f64`.
+    pub fn is_f64(&self) -> bool {
+        *self == ScalarName::F64
+    }
 }
 
 /// The `[controller]` table. Every key is optional (module doc for the defaults); unknown keys
@@ -164,6 +193,10 @@ pub struct ControllerTable {
     /// Rule only: [`DesignRule::lag_compensation`] (default true).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub lag_compensation: Option<bool>,
+    /// The controller's scalar (default `"f64"`; [`ScalarName`]: read by the caller, not by
+    /// [`resolve`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub scalar: Option<ScalarName>,
 }
 
 /// `[controller.reference_bounds]`: [`ReferenceBounds`] key for key.

@@ -92,6 +92,9 @@ class Vehicle:
     """The vehicle description (``quad_controller::Vehicle``, the ``[vehicle]`` table)."""
 
     def __init__(self, **keys: ConfigValue) -> None: ...
+    @staticmethod
+    def from_rotorpy(quad_params: Mapping[str, Any]) -> Vehicle:
+        """The description of RotorPy's ``quad_params`` (``quadflat.rotorpy.vehicle_from_rotorpy``)."""
     def to_dict(self) -> dict[str, Any]:
         """The description's keys (those left to their default absent)."""
     @property
@@ -156,6 +159,9 @@ class Controller:
         actuators: Optional[Mapping[str, ConfigValue]] = None,
         vehicle: Optional[Union[Vehicle, Mapping[str, ConfigValue]]] = None,
     ) -> None: ...
+    @property
+    def scalar(self) -> str:
+        """ "f64" or "f32" (Controller<f32>: inputs rounded to f32, command widened back)."""
     def explicit_config(self) -> Optional[dict[str, Any]]:
         """The resolved configuration as an explicit ``[controller]`` table (None if its keys
         cannot express it)."""
