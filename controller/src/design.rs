@@ -13,7 +13,9 @@
 //!    `yaw_authority_fraction · α_z` and `yaw_lag_accuracy / τ_m²` (ρ = 2). With τ_m = 0 only
 //!    the authority bounds apply.
 //!
-//!    With [`DesignRule::lag_compensation`] (the default) the actuators are driven through
+//!    With [`DesignRule::lag_compensation`] (an option, off by default: on RotorPy's Crazyflie
+//!    at 500 Hz it misses the design study's goal on one flight the default meets,
+//!    docs/ROTORPY_DESIGN.md; docs/VEHICLES.md) the actuators are driven through
 //!    [`crate::lag`]'s compensator, which makes them respond with `τ_c ≤ τ_m` at the price of
 //!    multiplying the law's switching by `τ_m / τ_c` on its way to the rotors. Both prices are
 //!    bounded by the constants above: the lag chattering `A τ_c⁴ ≤ lag_accuracy`, and the
@@ -117,7 +119,8 @@ pub struct DesignRule {
     pub normalized_gain: f64,
     /// Bound \[m/s⁴\] of the reference's |x*⁗|.
     pub snap_bound: f64,
-    /// Drive the lagged actuators through [`crate::lag`]'s compensator (rule step 2).
+    /// Drive the lagged actuators through [`crate::lag`]'s compensator (rule step 2; default
+    /// false).
     pub lag_compensation: bool,
 }
 
@@ -126,8 +129,8 @@ impl DesignRule {
     /// the measured positions (the configuration that meets the goal on every noise-free flight
     /// of the study, held-out vehicles included; with position noise it fails, where
     /// `differentiator: false` with a drag model holds), quasi-continuous law, reference-rate
-    /// feedforward, 0.15, 0.1, 1.5 mm, 10 mrad, γ = 50, 20 m/s⁴, lag compensation
-    /// (docs/VEHICLES.md).
+    /// feedforward, 0.15, 0.1, 1.5 mm, 10 mrad, γ = 50, 20 m/s⁴, no lag compensation (the
+    /// option of docs/VEHICLES.md; the default until it missed a goal flight at 500 Hz).
     pub const DEFAULT: DesignRule = DesignRule {
         sample_time: 1e-3,
         linearization: Linearization::Feedback,
@@ -143,7 +146,7 @@ impl DesignRule {
         yaw_lag_accuracy: 1e-2,
         normalized_gain: 50.0,
         snap_bound: 20.0,
-        lag_compensation: true,
+        lag_compensation: false,
     };
 
     fn validate(&self) -> Result<(), DesignError> {
@@ -416,13 +419,10 @@ mod tests {
 
     #[test]
     fn motor_lag_limited() {
-        // τ_m = 0.5 s without compensation: A = min(7.5, 1.5e-3 / 0.0625 = 0.024),
-        // γ_4 = min(0.1, 1e-2 / 0.25 = 0.04).
-        let uncompensated = DesignRule {
-            lag_compensation: false,
-            ..DesignRule::DEFAULT
-        };
-        let c = design(&vehicle(0.5), &uncompensated).unwrap();
+        // τ_m = 0.5 s without compensation (the default): A = min(7.5, 1.5e-3 / 0.0625 =
+        // 0.024), γ_4 = min(0.1, 1e-2 / 0.25 = 0.04).
+        const { assert!(!DesignRule::DEFAULT.lag_compensation) };
+        let c = design(&vehicle(0.5), &DesignRule::DEFAULT).unwrap();
         assert_eq!(c.motor_lag, None);
         // λ = (0.024 / 50)^(1/4) = √√4.8e-4 = 0.14801656089845705.
         assert!(close(c.hosm.time_scales[0], 0.148_016_560_898_457_05));
@@ -441,7 +441,11 @@ mod tests {
     /// γ_4 = min(0.1 · 1 · τ_c / τ_m, 1e-2 / τ_c² = 0.398) = 0.2 τ_c.
     #[test]
     fn motor_lag_compensated() {
-        let c = design(&vehicle(0.5), &DesignRule::DEFAULT).unwrap();
+        let compensated = DesignRule {
+            lag_compensation: true,
+            ..DesignRule::DEFAULT
+        };
+        let c = design(&vehicle(0.5), &compensated).unwrap();
         let lag = c.motor_lag.expect("compensated");
         let tau_c = libm::pow(10.0, -0.8);
         assert_eq!(lag.time_constant, 0.5);
@@ -453,12 +457,8 @@ mod tests {
         assert!(close(lipschitz(&c)[0], 2.0 * 15.0 * tau_c + 20.0));
         // A fast motor (the bounds' intersection beyond τ_m) is not compensated, and the
         // configuration is the uncompensated rule's, bit for bit.
-        let fast = design(&vehicle(0.01), &DesignRule::DEFAULT).unwrap();
-        let without = DesignRule {
-            lag_compensation: false,
-            ..DesignRule::DEFAULT
-        };
-        assert_eq!(fast, design(&vehicle(0.01), &without).unwrap());
+        let fast = design(&vehicle(0.01), &compensated).unwrap();
+        assert_eq!(fast, design(&vehicle(0.01), &DesignRule::DEFAULT).unwrap());
         assert_eq!(fast.motor_lag, None);
     }
 
@@ -544,10 +544,10 @@ mod tests {
         no_inertia.params.inertia[2] = f64::NAN;
         assert_eq!(field(&no_inertia, &d), "inertia[2]");
         // A lag so long that τ_m⁴ overflows: the bound underflows to 0, an error, not λ = 0.
-        let uncompensated = rule(|r| r.lag_compensation = false);
-        assert_eq!(field(&vehicle(1e100), &uncompensated), "amplitude");
+        assert_eq!(field(&vehicle(1e100), &d), "amplitude");
         // Compensated, A = 7.5 τ_c / τ_m stays positive (a vanishing but valid λ).
-        assert!(design(&vehicle(1e100), &d).is_ok());
+        let compensated = rule(|r| r.lag_compensation = true);
+        assert!(design(&vehicle(1e100), &compensated).is_ok());
         let e = design(&v, &rule(|r| r.authority_fraction = 1.5)).unwrap_err();
         assert_eq!(
             std::format!("{e}"),

@@ -190,7 +190,7 @@ pub struct ControllerTable {
     /// \[m/s⁴\].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub unmodelled_snap: Option<f64>,
-    /// Rule only: [`DesignRule::lag_compensation`] (default true).
+    /// Rule only: [`DesignRule::lag_compensation`] (default false).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub lag_compensation: Option<bool>,
     /// The controller's scalar (default `"f64"`; [`ScalarName`]: read by the caller, not by

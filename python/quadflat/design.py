@@ -27,7 +27,9 @@ crate docs of ``hosm``; ``U ∈ [-1, 1]``):
    ``yaw_authority_fraction`` (0.1) of ``α_z`` and ``yaw_lag_accuracy / τ_m^2`` (ρ = 2; 10 mrad).
    Measured (docs/ROTORPY.md): a yaw gain beyond the yaw authority chatters the rotor pairs
    against each other, and through the lagged, quadratic rotors that costs thrust (the z error).
-   **Slow motors** (issue 20, docs/VEHICLES.md): with ``lag_compensation`` (default True) the
+   **Slow motors** (issue 20, docs/VEHICLES.md): with ``lag_compensation=True`` (an option;
+   default False: on the Crazyflie at 500 Hz it misses a goal flight of docs/ROTORPY_DESIGN.md
+   that the default meets) the
    rotors are driven through ``quad_controller::lag``'s compensator (in
    :class:`quadflat.rotorpy.HosmController`), which makes them respond with ``τ_c ≤ τ_m`` but
    multiplies the law's switching by ``τ_m / τ_c`` on its way to them; the rule bounds both, the
@@ -136,7 +138,7 @@ def design_config(quad_params: Mapping[str, Any], **options: Any) -> dict[str, A
     ``rotor_drag`` of the table; zero drag for a vehicle without ``k_d``, ``k_z``);
     ``differentiator_input`` ("none"/"model"), ``unmodelled_snap`` [m/s^4] (with
     ``differentiator_input = "model"`` only); ``disturbance_bandwidth`` [rad/s] or None (module
-    doc, step 4); ``lag_compensation`` (True/False: drive slow motors through the lag
+    doc, step 4); ``lag_compensation`` (default False; True: drive slow motors through the lag
     compensation, module doc step 2). Unknown options and values outside these sets raise
     ValueError naming them. Besides the rule's gains the table carries ``thrust_range`` (the
     collective range of the rotors: the extension stays within it), ``reference_bounds`` (what

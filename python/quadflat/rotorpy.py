@@ -27,7 +27,7 @@ Actuators (issue 20, docs/VEHICLES.md): the controller's (u1, u2) is the input i
 the vehicle's thrust curve (``F = k_eta w^2``, inverted exactly by
 ``quad_controller::Vehicle::rotor_speed_command``), within ``[rotor_speed_min,
 rotor_speed_max]``, and, when the design compensates the motor lag (``motor_lag`` in the
-configuration, the rule's default for slow motors), drives the speeds through
+configuration: the rule's for slow motors with ``lag_compensation=True``), drives the speeds through
 ``quad_controller::lag``'s compensator, from its own prediction of the rotor speeds or, with
 ``rotor_speed_feedback=True``, from RotorPy's measured ``state["rotor_speeds"]``. Its
 ``control_abstraction`` is then ``"cmd_motor_speeds"``, else ``"cmd_ctbm"``. The returned dict
@@ -304,6 +304,10 @@ class HosmController:
     ``reference_excess`` names a design bound the reference exceeds), ``saturated_samples`` the
     number of samples with a rotor speed command clipped at a limit.
     """
+
+    #: The RotorPy control abstraction of ``update``'s output (``cmd_thrust``, ``cmd_moment``);
+    #: an instance whose design compensates the motor lag sets ``"cmd_motor_speeds"``.
+    control_abstraction = "cmd_ctbm"
 
     def __init__(
         self,

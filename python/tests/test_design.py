@@ -61,14 +61,15 @@ def test_rule_values():
     assert c["gains"][:3] == [50.0, 50.0, 50.0]
     assert c["differentiator_lipschitz"][0] == pytest.approx(2 * amplitude + 20, rel=1e-12)
     assert "motor_lag" not in c  # 5 ms: the compensation's tau_c would be above tau_m
-    # Crazyflie without the compensation: tau_m = 72 ms, so the lag bound A = 1.5e-3 / tau^4
-    # binds, and yaw 1e-2 / tau^2.
-    c = design_config(crazyflie, lag_compensation=False)
+    # Crazyflie without the compensation (the default): tau_m = 72 ms, so the lag bound
+    # A = 1.5e-3 / tau^4 binds, and yaw 1e-2 / tau^2.
+    c = design_config(crazyflie)
+    assert c == design_config(crazyflie, lag_compensation=False) and "motor_lag" not in c
     assert c["time_scales"][0] == pytest.approx((1.5e-3 / 0.072**4 / 50) ** 0.25, rel=1e-12)
     assert c["gains"][3] == pytest.approx(1e-2 / 0.072**2, rel=1e-12)
-    # With it (the default): tau_c^5 = 1.5e-3 * 0.072 / (0.15 snap), A = 1.5e-3 / tau_c^4, yaw
-    # 1e-2 / tau_c^2 (below 0.1 alpha_z tau_c / tau_m).
-    c = design_config(crazyflie)
+    # With it (lag_compensation=True): tau_c^5 = 1.5e-3 * 0.072 / (0.15 snap), A = 1.5e-3 /
+    # tau_c^4, yaw 1e-2 / tau_c^2 (below 0.1 alpha_z tau_c / tau_m).
+    c = design_config(crazyflie, lag_compensation=True)
     tau_c = (1.5e-3 * 0.072 / (0.15 * authority(crazyflie).snap)) ** 0.2
     assert c["motor_lag"] == [0.072, pytest.approx(tau_c, rel=1e-12)]
     assert c["time_scales"][0] == pytest.approx((1.5e-3 / tau_c**4 / 50) ** 0.25, rel=1e-12)
@@ -343,15 +344,16 @@ def test_held_out_vehicles_design_config_is_valid_and_takes_both_branches():
     (tau_m = 50 ms, weak: snap authority 654 m/s^4, yaw 6.5 rad/s^2): 0.15 * 654 = 98 m/s^4 <
     1.5e-3 / 0.05^4 = 240, so its amplitude is authority-bound, and yaw 0.1 * 6.5 < 1e-2 /
     0.05^2 = 4 too. Crazyflie Brushless (tau_m = 50 ms, 3576 m/s^4, 141 rad/s^2): 536 > 240 and
-    14 > 4, both lag-bound without the lag compensation (with it, the default: tau_c^5 =
+    14 > 4, both lag-bound without the lag compensation (with it, lag_compensation=True: tau_c^5 =
     1.5e-3 * 0.05 / 536, A = 536 tau_c / tau_m = 1.5e-3 / tau_c^4 = 457 m/s^4)."""
     px4 = design_config(px4_sihsim)
     brushless = design_config(crazyflie_brushless, lag_compensation=False)
     tau_c = (1.5e-3 * 0.05 / (0.15 * authority(crazyflie_brushless).snap)) ** 0.2
-    compensated = design_config(crazyflie_brushless)
+    compensated = design_config(crazyflie_brushless, lag_compensation=True)
     assert compensated["motor_lag"] == [0.05, pytest.approx(tau_c, rel=1e-12)]
     assert compensated["gains"][0] * compensated["time_scales"][0] ** 4 == pytest.approx(1.5e-3 / tau_c**4)
-    assert "motor_lag" not in px4  # tau_c would be 60 ms, above its 50 ms
+    # tau_c would be 60 ms, above its 50 ms: not compensated even when asked.
+    assert "motor_lag" not in design_config(px4_sihsim, lag_compensation=True)
     for quad_params, c in ((px4_sihsim, px4), (crazyflie_brushless, brushless)):
         for key in ("gains", "time_scales", "differentiator_lipschitz"):
             values = np.asarray(c[key], float)

@@ -59,15 +59,16 @@ def test_lag_compensator_makes_a_first_order_motor_respond_with_tau_c():
 
 
 def test_slow_motors_get_the_compensation_and_drive_rotor_speeds():
-    slow = HosmController(crazyflie)
+    slow = HosmController(crazyflie, lag_compensation=True)
     assert slow.motor_lag is not None and slow.motor_lag[0] == crazyflie["tau_m"]
     assert slow.control_abstraction == "cmd_motor_speeds"
     assert slow.config["motor_lag"] == list(slow.motor_lag)
     fast = HosmController(hummingbird)
     assert fast.motor_lag is None and fast.control_abstraction == "cmd_ctbm"
-    # Without the compensation the Crazyflie is the previous rule, bit for bit.
-    off = HosmController(crazyflie, lag_compensation=False)
+    # Without the compensation (the default) the Crazyflie is the previous rule, bit for bit.
+    off = HosmController(crazyflie)
     assert off.motor_lag is None and "motor_lag" not in off.config
+    assert off.config == HosmController(crazyflie, lag_compensation=False).config
     # The output: speeds within the limits, their thrusts, and the wrench of those thrusts, which
     # a cmd_ctbm Multirotor turns back into the same speeds.
     flat = ThreeDCircularTraj(radius=np.array([1.0, 1.0, 0.0]), freq=np.array([0.3, 0.3, 0.0])).update(0.0)
@@ -97,10 +98,10 @@ def test_the_reference_is_checked_before_flying():
     # The 1-s step is within the authority; without the compensation the design's A is small, so
     # for_reference raises snap_bound until A + snap_bound covers 1.1 x its 311 m/s^4.
     step = Reference("step", duration=1.0)
-    uncompensated = HosmController.for_reference(crazyflie, step.build(), 3.0, lag_compensation=False)
+    uncompensated = HosmController.for_reference(crazyflie, step.build(), 3.0)
     assert uncompensated.config["reference_bounds"]["snap"] == pytest.approx(1.1 * 311.27, rel=1e-3)
-    compensated = HosmController.for_reference(crazyflie, step.build(), 3.0)
-    assert compensated.config == HosmController(crazyflie).config
+    compensated = HosmController.for_reference(crazyflie, step.build(), 3.0, lag_compensation=True)
+    assert compensated.config == HosmController(crazyflie, lag_compensation=True).config
 
 
 def test_smooth_step_is_the_degree_9_profile():
@@ -117,7 +118,7 @@ def test_smooth_step_is_the_degree_9_profile():
 
 def test_the_aggressive_step_needs_the_lag_compensation():
     """Issue 20's step (0.5 m in x and z in 1 s) on RotorPy's Crazyflie: with the compensation
-    the default stays within centimetres (measured: 26.5 mm max over 3 s); without it the applied
+    (an option) the rule stays within centimetres (measured: 26.5 mm max over 3 s); without it the applied
     snap lags the law's by the 72 ms and the vehicle is metres off by 1.5 s (measured: 1.07 m)."""
     step = Reference("step", duration=1.0)
     errors = {}
@@ -135,9 +136,12 @@ def test_study_keys_criteria_and_tables():
     docs/VEHICLES.md defines them; the tables come from the stored records alone."""
     from quadflat.studies import vehicles as study
 
-    a = study.Flight("sweep", "crazyflie", "ours", Reference("step", duration=1.0), tau_m=0.1, label="x")
-    b = study.Flight("sweep", "crazyflie", "ours", Reference("step", duration=1.0), tau_m=0.1, label="y")
-    assert a.key() == b.key() and a.key() != study.Flight("sweep", "crazyflie", "SE3", a.reference, 0.1).key()
+    step = Reference("step", duration=1.0)
+    a = study.Flight("sweep", "crazyflie", "ours", step, tau_m=0.15, options=study.LAG, label="x")
+    b = study.Flight("sweep", "crazyflie", "ours", step, tau_m=0.15, options=study.LAG, label="y")
+    assert (
+        a.key() == b.key() and a.key() != study.Flight("sweep", "crazyflie", "SE3", a.reference, 0.15).key()
+    )
     ok = {"initial_error": 0.5, "max_norm": 0.7, "converged_at": 1.9, "rms_norm": 0.01}
     assert study.converged(ok, "offset")
     assert not study.converged({**ok, "max_norm": 0.76}, "offset")  # past 1.5 x 0.5 m
@@ -153,12 +157,12 @@ def test_study_keys_criteria_and_tables():
     assert study.ratio({"refused": "x"}, {"rms_norm": 0.02}) is None
     flights = {
         a.key(): {"flight": {}, "rms_norm": 0.002, "max_norm": 0.01},
-        study.Flight("sweep", "crazyflie", "SE3", a.reference, 0.1).key(): {"flight": {}, "rms_norm": 0.02},
+        study.Flight("sweep", "crazyflie", "SE3", a.reference, 0.15).key(): {"flight": {}, "rms_norm": 0.02},
     }
     row = [
-        r for r in study.sweep_table(flights).splitlines() if "| 100 | step 1 s |" in r and "crazyflie" in r
+        r for r in study.sweep_table(flights).splitlines() if "| 150 | step 1 s |" in r and "crazyflie" in r
     ]
-    assert row == ["| crazyflie | 100 | step 1 s | 2 | 20 | 0.1 | 10 | met |"]
+    assert row == ["| crazyflie | 150 | step 1 s | 2 | 20 | 0.1 | 10 | met |"]
 
 
 def test_the_documents_tables_are_the_stored_flights():

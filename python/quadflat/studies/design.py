@@ -47,11 +47,13 @@ from .rotorpy import (
 
 #: The default with ``feedforward = "reference_rate"`` (quad_controller::FeedforwardSource).
 RATE_LABEL = "rule + differentiator + QC, reference-rate feedforward"
-#: Issue 20's default: the same with the motor-lag compensation (docs/VEHICLES.md).
+#: Issue 20's option: the same with the motor-lag compensation (docs/VEHICLES.md). Flown as the
+#: candidate default; it missed the goal on one 500-Hz flight the default meets (Crazyflie
+#: circle), so ``lag_compensation`` stays off by default.
 LAG_LABEL = f"{RATE_LABEL}, lag compensation"
 #: The design rule's default (``HosmController(quad_params)``), as its goal rows are labelled.
-DEFAULT_LABEL = LAG_LABEL
-#: Its options spelled out, so that its rows fly again as stored.
+DEFAULT_LABEL = RATE_LABEL
+#: The option's rule spelled out, so that its rows fly again as stored.
 LAG_DEFAULT = {
     "derivative_source": "differentiator",
     "model": "rigid_body",
@@ -446,8 +448,8 @@ def drag_model_goal_runs() -> list[Run]:
 
 
 def lag_default_goal_runs() -> list[Run]:
-    """Issue 20's default (the motor-lag compensation) on the 10-s grids it must keep: noise-free,
-    held-out vehicles, 500 Hz."""
+    """Issue 20's motor-lag compensation, the candidate default, on the 10-s grids the default
+    must keep: noise-free, held-out vehicles, 500 Hz."""
     runs = []
     for vehicle_set, condition, extra in (
         (vehicles(), "", {}),

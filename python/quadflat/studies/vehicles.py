@@ -9,17 +9,19 @@ full options (:class:`Flight`, every field), so a stored flight is found again o
 of identical options, and an interrupted run keeps what it flew (a partial last line is
 ignored). Groups (``--groups``, default all):
 
-- ``sweep``: RotorPy's Hummingbird and Crazyflie with ``tau_m`` swept over :data:`TAUS`,
-  against references of growing aggressiveness (:data:`SWEEP_REFERENCES`: rest-to-rest steps of
-  0.5 m in x and z, 3 s down to 0.5 s; circles of 0.5 m at 0.25 to 1 Hz), ours and SE3Control,
-  the vehicle starting on the reference;
+- ``sweep``: RotorPy's Hummingbird and Crazyflie with ``tau_m`` at the ends of issue 20's range
+  (:data:`TAUS`: 20 and 150 ms), against references of growing aggressiveness
+  (:data:`SWEEP_REFERENCES`: rest-to-rest steps of 0.5 m in x and z in 2 s and 1 s; circles of
+  0.5 m at 0.5 and 1 Hz), ours and SE3Control, the vehicle starting on the reference;
 - ``convergence``: both vehicles as shipped, the trajectories of :data:`CONVERGENCE_REFERENCES`
   (circles 0.5-2 m at 0.1-0.5 Hz, ellipses, figure-eights), started on the reference or 0.5 m
   and 1 m/s off it (:data:`OFFSET`), ours and SE3Control.
 
-"Ours" is the default design rule for the vehicle flown (``tau_m`` included:
+"Ours" is issue 20's design: the design rule for the vehicle flown (``tau_m`` included) with the
+motor-lag compensation (``lag_compensation=True``, :data:`LAG`: an option, off by default since
+it missed a goal flight of docs/ROTORPY_DESIGN.md at 500 Hz), built by
 ``HosmController.for_reference``, which refuses a reference beyond the vehicle's authority
-before flying, ``quadflat.rotorpy.ReferenceInfeasible``; a refused flight is stored as such and
+before flying (``quadflat.rotorpy.ReferenceInfeasible``; a refused flight is stored as such and
 SE3Control is not flown against it).
 """
 
@@ -40,8 +42,14 @@ import numpy as np
 from ..rotorpy import HosmController, ReferenceInfeasible
 from .rotorpy import fly, replace_block, vehicles, wind
 
-#: Motor time constants of the sweep [s] (issue 20: 0.02-0.15 s).
-TAUS = (0.02, 0.05, 0.1, 0.15)
+#: The design options of "ours" in the sweep and convergence groups: the rule with issue 20's
+#: motor-lag compensation (an option; the default is without it).
+LAG = (("lag_compensation", True),)
+
+#: Motor time constants of the sweep [s]: the ends of issue 20's 0.02-0.15 s only (the grid
+#: 0.02, 0.05, 0.1, 0.15 with nine references, 144 flights, did not fit the time this study was
+#: flown in; the shrunk grid is what the tables show, nothing is interpolated).
+TAUS = (0.02, 0.15)
 
 #: Start of a step and the rest after it [s].
 STEP_START, STEP_HOLD = 0.5, 2.0
@@ -130,9 +138,11 @@ class SmoothStep:
         return out
 
 
-#: The sweep's references, least aggressive first within each kind.
-SWEEP_REFERENCES = tuple(Reference("step", duration=d) for d in (3.0, 2.0, 1.5, 1.0, 0.5)) + tuple(
-    Reference("circle", radius=0.5, frequency=f) for f in (0.25, 0.5, 0.75, 1.0)
+#: The sweep's references, least aggressive first within each kind: steps of 2 s and of the
+#: goal's 1 s, circles of 0.5 m at 0.5 and 1 Hz (shrunk from steps of 3-0.5 s and circles of
+#: 0.25-1 Hz for the same reason as :data:`TAUS`).
+SWEEP_REFERENCES = tuple(Reference("step", duration=d) for d in (2.0, 1.0)) + tuple(
+    Reference("circle", radius=0.5, frequency=f) for f in (0.5, 1.0)
 )
 
 #: The convergence table's trajectories.
@@ -262,7 +272,7 @@ def execute(flight: Flight) -> dict[str, Any]:
 
 def sweep_flights() -> list[Flight]:
     return [
-        Flight("sweep", v, c, ref, tau_m=tau)
+        Flight("sweep", v, c, ref, tau_m=tau, options=LAG if c == "ours" else ())
         for v in vehicles()
         for tau in TAUS
         for ref in SWEEP_REFERENCES
@@ -272,7 +282,7 @@ def sweep_flights() -> list[Flight]:
 
 def convergence_flights() -> list[Flight]:
     return [
-        Flight("convergence", v, c, ref, start=start)
+        Flight("convergence", v, c, ref, start=start, options=LAG if c == "ours" else ())
         for v in vehicles()
         for ref in CONVERGENCE_REFERENCES
         for start in ("on", "offset")
@@ -295,8 +305,8 @@ def cause_flights() -> list[Flight]:
         c = dict(group="causes", vehicle=v, reference=ref, tau_m=tau)
         rows += [
             Flight(controller="SE3", label="SE3Control", **c),
-            Flight(controller="ours", label="the default (lag compensation)", **c),
-            Flight(controller="ours", options=off, label="without the lag compensation", **c),
+            Flight(controller="ours", options=LAG, label="with the lag compensation", **c),
+            Flight(controller="ours", options=off, label="without the lag compensation (the default)", **c),
         ]
     c = dict(group="causes", vehicle="crazyflie", reference=step, controller="ours")
     rows += [
@@ -315,9 +325,14 @@ def cause_flights() -> list[Flight]:
             **c,
         ),
         Flight(options=off + (("snap_bound", 400.0),), label="without the compensation, snap_bound 400", **c),
-        Flight(rotor_speed_feedback=True, label="the default, measured rotor speeds", **c),
         Flight(
-            options=(("derivative_source", "model"), ("model", "rotor_drag")),
+            options=LAG,
+            rotor_speed_feedback=True,
+            label="with the lag compensation, measured rotor speeds",
+            **c,
+        ),
+        Flight(
+            options=(("derivative_source", "model"), ("lag_compensation", True), ("model", "rotor_drag")),
             label="model-based sliding variables (rotor-drag model)",
             **c,
         ),
@@ -331,20 +346,21 @@ def cause_flights() -> list[Flight]:
             vehicle="crazyflie",
             reference=Reference("circle", radius=1.0, radius_z=1.0, frequency=0.25),
             controller="ours",
+            options=LAG,
             label="RotorPy's circle with a 1 m z radius",
         ),
     ]
     c = dict(group="causes", vehicle="hummingbird", reference=step)
     rows += [
         Flight(controller="SE3", label="SE3Control", **c),
-        Flight(controller="ours", label="the default", **c),
+        Flight(controller="ours", options=LAG, label="the rule (5 ms: nothing to compensate)", **c),
         Flight(
             controller="ours",
-            options=(("snap_bound", 106.0),),
+            options=LAG + (("snap_bound", 106.0),),
             label="snap_bound raised so that L covers |x*⁗| + A (1.1 × 311 m/s⁴ + 236)",
             **c,
         ),
-        Flight(controller="ours", plant_tau_m=5e-4, label="the default, plant motors 0.5 ms", **c),
+        Flight(controller="ours", options=LAG, plant_tau_m=5e-4, label="the rule, plant motors 0.5 ms", **c),
         Flight(
             controller="SE3",
             reference=Reference("step", duration=1.5),
@@ -354,8 +370,9 @@ def cause_flights() -> list[Flight]:
         ),
         Flight(
             controller="ours",
+            options=LAG,
             reference=Reference("step", duration=1.5),
-            label="the default",
+            label="the rule (5 ms: nothing to compensate)",
             group="causes",
             vehicle="hummingbird",
         ),
@@ -593,7 +610,7 @@ def figure(flights: dict[str, dict[str, Any]], path: str) -> None:
         grid = np.full((len(TAUS), len(SWEEP_REFERENCES)), np.nan)
         for i, tau in enumerate(TAUS):
             for j, ref in enumerate(SWEEP_REFERENCES):
-                ours, se3 = _pair(flights, Flight("sweep", v, "ours", ref, tau_m=tau))
+                ours, se3 = _pair(flights, Flight("sweep", v, "ours", ref, tau_m=tau, options=LAG))
                 q = ratio(ours, se3)
                 mark = None
                 if ours is not None and ours.get("refused"):
