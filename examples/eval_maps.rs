@@ -13,10 +13,11 @@
 //! A line that cannot be evaluated gets `{"error": "..."}` instead, and the next line is still
 //! read: bytes that are not UTF-8, a line longer than [`MAX_LINE`] bytes, malformed JSON, a
 //! duplicate key, an unknown function, a missing, extra, mistyped or wrong-length input, a
-//! non-finite input, an input outside the maps' documented domain (`quadflat::maps`: m, g,
-//! Ixx, Iyy, Izz > 0; thrust ξ > 0 and |φ|, |θ| < 90° for `state_to_flat`; a reference
-//! acceleration with z̈ + g > 0 for the maps of the jet and of z; for the `drag_*` maps d_xy,
-//! d_z ≥ 0, z̈ + g + d_xy ż > 0 and a positive drag-model thrust), or a non-finite output. Text
+//! non-finite input, an input outside the maps' documented domain ([`quadflat::domain::check`],
+//! the same check as the Python binding's: m, g, Ixx, Iyy, Izz > 0; thrust ξ > 0 and |φ|, |θ| <
+//! 90° for `state_to_flat`; a reference acceleration with z̈ + g > 0 for the maps of the jet and
+//! of z; for the `drag_*` maps d_xy, d_z ≥ 0, z̈ + g + d_xy ż > 0 and a positive drag-model
+//! thrust), or a non-finite output. Text
 //! from the request quoted in an error is cut to [`MAX_ECHO`] characters.
 //!
 //! Exit status 0 at the end of input, 1 if stdin cannot be read or stdout cannot be written
@@ -26,7 +27,7 @@ use std::fmt;
 use std::io::{BufRead, Write};
 use std::process::ExitCode;
 
-use quadflat::maps::{layout, Map, Port};
+use quadflat::maps::{Map, Port};
 use serde::de::{Deserializer, MapAccess, Visitor};
 use serde_json::Value;
 
@@ -189,7 +190,7 @@ fn evaluate(line: &str) -> Result<String, String> {
             echo(&extra.join(", "))
         ));
     }
-    check_domain(map, &inputs)?;
+    quadflat::domain::check(map, &inputs).map_err(|error| error.to_string())?;
     let mut outputs = vec![0.0; map.output_len()];
     map.evaluate(&inputs, &mut outputs)
         .map_err(|error| format!("internal error: {error}"))?;
@@ -237,117 +238,10 @@ fn numbers(port: &Port, value: &Value) -> Result<Vec<f64>, String> {
     }
 }
 
-/// The input of `port` in the concatenated `inputs` of `map`.
-fn input<'a>(map: Map, inputs: &'a [f64], port: &str) -> Option<&'a [f64]> {
-    let mut offset = 0;
-    for p in map.inputs() {
-        if p.name == port {
-            return Some(&inputs[offset..offset + p.len]);
-        }
-        offset += p.len;
-    }
-    None
-}
-
-/// The documented domain of the maps (`quadflat::maps`), checked before evaluating: outside it
-/// some results are finite but meaningless.
-fn check_domain(map: Map, inputs: &[f64]) -> Result<(), String> {
-    let Some(params) = input(map, inputs, "params") else {
-        return Ok(());
-    };
-    for (index, name) in layout::params::NAMES.iter().enumerate() {
-        if params[index] <= 0.0 {
-            return Err(format!(
-                "params `{name}` = {} is outside the domain (must be > 0)",
-                params[index]
-            ));
-        }
-    }
-    let gravity = params[layout::params::G];
-    // The drag maps' coefficients (none: the paper's maps, d = 0).
-    let with_drag = input(map, inputs, "drag").is_some();
-    let drag = match input(map, inputs, "drag") {
-        Some(drag) => {
-            for (index, name) in layout::drag::NAMES.iter().enumerate() {
-                if drag[index] < 0.0 {
-                    return Err(format!(
-                        "drag `{name}` = {} is outside the domain (must be >= 0)",
-                        drag[index]
-                    ));
-                }
-            }
-            [drag[layout::drag::D_XY], drag[layout::drag::D_Z]]
-        }
-        None => [0.0, 0.0],
-    };
-    // Thrust direction α = [ẍ, ÿ, z̈ + g] (+ d_xy q̇ with drag): |φ| < 90° exactly when its
-    // vertical part is positive (Eq. 4: φ = atan2(h1, α3), and |θ| < 90° follows); with drag the
-    // thrust m (|α| + (d_z − d_xy) α·q̇/|α|) must be positive too.
-    let thrust_axis = |acceleration: [f64; 3], velocity: [f64; 3], what: &str| {
-        let [d_xy, d_z] = drag;
-        let alpha: [f64; 3] = core::array::from_fn(|i| {
-            acceleration[i] + d_xy * velocity[i] + if i == 2 { gravity } else { 0.0 }
-        });
-        let norm = alpha.iter().map(|a| a * a).sum::<f64>().sqrt();
-        let along = alpha.iter().zip(&velocity).map(|(a, v)| a * v).sum::<f64>();
-        // The inputs are finite, so with α3 > 0 (|α| > 0) the thrust is a number.
-        let thrust = norm + (d_z - d_xy) * along / norm;
-        if alpha[2] > 0.0 && thrust > 0.0 {
-            Ok(())
-        } else if alpha[2] > 0.0 {
-            Err(format!(
-                "{what}: the drag model's thrust per mass |alpha| + (d_z - d_xy) z_B.q' = \
-                 {thrust} is outside the domain (must be > 0)"
-            ))
-        } else {
-            let vertical = if with_drag {
-                "z'' + g + d_xy z'"
-            } else {
-                "z'' + g"
-            };
-            Err(format!(
-                "{what}: {vertical} = {} is outside the domain (must be > 0: positive thrust, \
-                 |phi|, |theta| < 90 deg)",
-                alpha[2]
-            ))
-        }
-    };
-    let chain = |values: &[f64], start: [usize; 3], order: usize| -> [f64; 3] {
-        core::array::from_fn(|axis| values[start[axis] + order])
-    };
-    if let Some(jet) = input(map, inputs, "jet") {
-        let start = [0, 1, 2].map(|axis| layout::jet::CHAIN_START[axis]);
-        thrust_axis(chain(jet, start, 2), chain(jet, start, 1), "jet")?;
-    }
-    if let Some(z) = input(map, inputs, "z") {
-        let start = [0, 1, 2].map(|axis| layout::z::CHAIN_START[axis]);
-        thrust_axis(chain(z, start, 2), chain(z, start, 1), "z")?;
-    }
-    if let Some(chi) = input(map, inputs, "chi") {
-        let right = core::f64::consts::FRAC_PI_2;
-        for (index, name) in [(layout::chi::PHI, "phi"), (layout::chi::THETA, "theta")] {
-            if chi[index].abs() >= right {
-                return Err(format!(
-                    "chi `{name}` = {} rad is outside the domain (|{name}| < 90 deg)",
-                    chi[index]
-                ));
-            }
-        }
-    }
-    if let Some(xi) = input(map, inputs, "xi") {
-        if xi[0] <= 0.0 {
-            return Err(format!(
-                "xi = {} is outside the domain (thrust must be > 0)",
-                xi[0]
-            ));
-        }
-    }
-    Ok(())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use quadflat::maps::layout;
     use serde_json::Map as Object;
 
     const PARAMS: &str = "[0.5,9.81,0.0015,0.0015,0.0028]";

@@ -45,7 +45,8 @@ fn docstring(f: &IrFunction) -> String {
     doc.push_str(
         "Each input is one point (a 1-D array of its components) or a batch (an (N, size) \
          array);\n1-D inputs are broadcast over the batch, batched ones must share N. \
-         The loop runs in Rust\nwithout the GIL.\n\nInputs (keyword names):\n",
+         Any array numpy casts\nto float64 safely is accepted, in any memory layout (read in \
+         logical order). The loop\nruns in Rust without the GIL.\n\nInputs (keyword names):\n",
     );
     f.inputs.iter().for_each(|p| doc.push_str(&port_line(p)));
     doc.push_str(
@@ -54,10 +55,11 @@ fn docstring(f: &IrFunction) -> String {
     );
     f.outputs.iter().for_each(|p| doc.push_str(&port_line(p)));
     doc.push_str(
-        "\nRaises ValueError (naming the argument) for a wrong shape, mismatched batch sizes, a \
-         non-finite\ninput, parameters outside the physical domain (m, g, Ixx, Iyy, Izz must be \
-         > 0), or a point\noutside the maps' domain (thrust <= 0 or |phi|, |theta| >= 90 deg, \
-         where the results are not finite).",
+        "\nRaises ValueError (naming the argument) for a complex, object or other dtype, a \
+         wrong shape,\nmismatched batch sizes, a non-finite input, or a point outside the \
+         maps' domain\n(quadflat::domain, the check of eval_maps: m, g, Ixx, Iyy, Izz > 0, \
+         drag >= 0, a thrust\ndirection with z'' + g (+ d_xy z') > 0 and positive thrust, \
+         |phi|, |theta| < 90 deg).",
     );
     doc
 }

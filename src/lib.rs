@@ -4,6 +4,7 @@
 //!
 //! - [`maps`]: the flat maps, Eq. (3)–(7), generated from the CasADi derivation (`build.rs`),
 //!   with their layouts ([`maps::layout`]) and a by-name dispatch ([`maps::Map`]).
+//! - [`domain`]: the maps' documented domain, checked on the inputs of a [`maps::Map`].
 //! - [`model`]: the quadrotor model, Eq. (1), written by hand (the oracle of the maps).
 //! - [`trajectory`]: the helix reference of Section V as a flat-output jet.
 //! - `testing` (feature `testing`): support shared by the workspace's tests.
@@ -33,6 +34,7 @@
 //! ```
 #![no_std]
 
+pub mod domain;
 pub mod maps;
 pub mod model;
 #[cfg(feature = "testing")]

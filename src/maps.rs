@@ -46,7 +46,8 @@
 //! # Domain
 //! The maps are valid for positive thrust (u1 > 0, i.e. α = [ẍ, ÿ, z̈ + g] ≠ 0) and
 //! |φ|, |θ| < 90°. They contain no guards: outside the domain their results are non-finite (or
-//! meaningless), and callers must check the domain themselves.
+//! meaningless), and callers must check the domain themselves — [`crate::domain::check`] does,
+//! on the inputs of a [`Map`].
 
 // The generated code is straight-line arithmetic on exact float literals: long function bodies
 // (pedantic `too_many_lines`) are intended, and a literal equal or close to a constant like π

@@ -1,8 +1,20 @@
 //! Conversion of Python inputs to f64 rows, with errors that name the argument.
+//!
+//! Anything `numpy.asarray` turns into an array of a dtype numpy casts to float64 safely
+//! (`numpy.can_cast(dtype, float64, "safe")`: bool, integers, float16/32/64) is accepted, in any
+//! memory layout — C or Fortran order, transposed, strided, negatively strided, broadcast (zero
+//! strides), a fancy-index selection — and read in logical (row-major) order: the data are
+//! borrowed when the array is C-contiguous and copied in logical order otherwise. Complex,
+//! object, string and other dtypes are refused with a ValueError: numpy would drop an imaginary
+//! part with only a warning, and call `float()` on arbitrary objects.
 
-use numpy::{AllowTypeChange, PyArrayLikeDyn, PyUntypedArrayMethods};
+use numpy::{
+    PyArrayDescr, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn,
+    PyUntypedArray, PyUntypedArrayMethods,
+};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
 /// One input argument as row-major f64 data: a single point (`rows == None`, `size` values) or a
 /// batch of `rows` points.
@@ -10,7 +22,7 @@ pub struct Rows<'py> {
     pub name: &'static str,
     pub size: usize,
     pub rows: Option<usize>,
-    array: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+    array: PyReadonlyArrayDyn<'py, f64>,
     /// A row-major copy when the array is not C-contiguous.
     copy: Option<Vec<f64>>,
 }
@@ -24,18 +36,69 @@ fn shape_text(shape: &[usize]) -> String {
     }
 }
 
+/// `value` as a float64 numpy array, if its dtype casts to float64 safely.
+fn float64_array<'py>(
+    name: &str,
+    value: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let py = value.py();
+    let numpy = py.import("numpy")?;
+    let not_numbers =
+        |e: PyErr| PyValueError::new_err(format!("{name}: expected an array of numbers ({e})"));
+    let array = numpy
+        .call_method1("asarray", (value,))
+        .map_err(not_numbers)?;
+    let array = array
+        .cast_into::<PyUntypedArray>()
+        .map_err(|e| not_numbers(e.into()))?;
+    let dtype = array.dtype();
+    let float64 = PyArrayDescr::of::<f64>(py);
+    let dtype_name = dtype
+        .str()
+        .map_or_else(|_| "?".to_string(), |s| s.to_string());
+    let refused = |what: &str, hint: &str| {
+        PyValueError::new_err(format!(
+            "{name}: {what} (dtype {dtype_name}) refused: expected real numbers of a dtype \
+             numpy casts to float64 safely (bool, integers, float16/32/64){hint}"
+        ))
+    };
+    match dtype.kind() {
+        b'c' => {
+            return Err(refused(
+                "complex values",
+                "; pass `.real` to drop the imaginary part explicitly",
+            ))
+        }
+        b'O' => return Err(refused("an array of Python objects", "")),
+        _ => {}
+    }
+    let kwargs = PyDict::new(py);
+    kwargs.set_item("casting", "safe")?;
+    let safe: bool = numpy
+        .call_method("can_cast", (&dtype, &float64), Some(&kwargs))?
+        .extract()?;
+    if !safe {
+        return Err(refused(
+            "values that numpy does not cast to float64 safely",
+            "",
+        ));
+    }
+    numpy
+        .call_method1("asarray", (array, float64))?
+        .cast_into::<PyArrayDyn<f64>>()
+        .map_err(|e| not_numbers(e.into()))
+}
+
 impl<'py> Rows<'py> {
-    /// Converts `value` (anything `numpy.asarray(value, float64)` accepts) and checks its shape:
-    /// `(size,)` or, if `batch` is allowed, `(N, size)`; for `size == 1`, `()` or `(N,)`.
+    /// Converts `value` (module documentation) and checks its shape: `(size,)` or, if `batch`
+    /// is allowed, `(N, size)`; for `size == 1`, `()` or `(N,)`.
     pub fn extract(
         name: &'static str,
         size: usize,
         value: &Bound<'py, PyAny>,
         batch: bool,
     ) -> PyResult<Self> {
-        let array: PyArrayLikeDyn<'py, f64, AllowTypeChange> = value.extract().map_err(|e| {
-            PyValueError::new_err(format!("{name}: expected an array of numbers ({e})"))
-        })?;
+        let array = float64_array(name, value)?.readonly();
         let shape = array.shape().to_vec();
         // A scalar port is a 0-d value or, batched, a 1-D array of N values.
         let expected = match (size, batch) {
@@ -56,10 +119,13 @@ impl<'py> Rows<'py> {
                 )))
             }
         };
-        // `as_slice` needs a C-contiguous array; otherwise copy in logical (row-major) order.
-        let copy = match array.as_slice() {
-            Ok(_) => None,
-            Err(_) => Some(array.as_array().iter().copied().collect()),
+        // Borrowed only in standard (C, row-major) layout; otherwise copied in logical order
+        // (numpy's own `is_contiguous` also accepts Fortran order, whose memory order is not
+        // the logical one).
+        let view = array.as_array();
+        let copy = match view.to_slice() {
+            Some(_) => None,
+            None => Some(view.iter().copied().collect()),
         };
         let rows = Rows {
             name,
@@ -71,12 +137,11 @@ impl<'py> Rows<'py> {
         Ok(rows)
     }
 
-    /// The values of point `i` (the single point whatever `i`, if not batched).
     /// All values, row-major.
     pub fn data(&self) -> &[f64] {
         match &self.copy {
             Some(copy) => copy,
-            None => self.array.as_slice().unwrap_or(&[]),
+            None => self.array.as_array().to_slice().unwrap_or(&[]),
         }
     }
 

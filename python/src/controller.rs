@@ -107,8 +107,8 @@ impl PyController {
                 schema::resolve_actuators(table).map_err(value_error)
             })
             .transpose()?;
-        let config = schema::resolve(table, vehicle.as_ref(), nominal, allocation)
-            .map_err(value_error)?;
+        let config =
+            schema::resolve(table, vehicle.as_ref(), nominal, allocation).map_err(value_error)?;
         let inner = Controller::new(config).map_err(value_error)?;
         Ok(PyController { inner })
     }

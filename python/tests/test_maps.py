@@ -141,18 +141,25 @@ def test_empty_batch():
         ),
         (
             lambda: quadflat.flat_to_state(np.zeros(18), [0.5, 9.81, 0.0, 1e-3, 1e-3]),
-            "params: params[2] = 0 is outside the physical domain",
+            "flat_to_state: input outside the maps' domain: params `ixx` = 0 is outside the domain",
         ),
         (
             lambda: quadflat.linearizing_law(
                 np.zeros(14), np.zeros(4), [[0.5, 9.81, 1, 1, 1], [-1, 9.81, 1, 1, 1]]
             ),
-            "params: params[1, 0] = -1 is outside the physical domain",
+            "(point 1 of the batch): params `m` = -1 is outside the domain (must be > 0)",
         ),
-        (lambda: quadflat.flat_to_state("jet", PAPER_PARAMS), "jet: expected an array of numbers"),
+        (
+            lambda: quadflat.flat_to_state("jet", PAPER_PARAMS),
+            "jet: values that numpy does not cast to float64 safely (dtype <U3) refused",
+        ),
+        (
+            lambda: quadflat.flat_to_state([[0.0] * 18, [0.0] * 17], PAPER_PARAMS),
+            "jet: expected an array of numbers",
+        ),
         (
             lambda: quadflat.drag_flat_to_state(np.zeros(18), PAPER_PARAMS, [0.4, -0.1]),
-            "drag: drag[1] = -0.1 is negative",
+            "drag `d_z` = -0.1 is outside the domain (must be >= 0)",
         ),
         (
             lambda: quadflat.drag_linearizing_law(np.zeros(14), np.zeros(4), PAPER_PARAMS, [0.4]),

@@ -958,7 +958,6 @@ fn checked_disturbance(d: SinusoidalDisturbance) -> Result<SinusoidalDisturbance
     Ok(d)
 }
 
-
 fn resolve_name(name: Option<String>, default_name: &str) -> Result<ScenarioName, ScenarioError> {
     let (origin, text) = match name {
         Some(n) => ("`name`", n),
