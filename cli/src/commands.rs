@@ -5,7 +5,7 @@
 //! and the directory was claimed.
 
 use crate::figures::{comparison_figure, run_figure, Trace};
-use crate::output_dir::{OutputDir, OutputError};
+use crate::output_dir::{self, OutputDir, OutputError};
 use crate::progress::Progress;
 use quad_controller::Linearization;
 use quadsim::campaign::{self, Campaign, Shard};
@@ -326,15 +326,18 @@ pub struct CampaignOptions {
     pub out: PathBuf,
 }
 
-/// Writes a merged campaign's `campaign_summary.md`, then `campaign.json` (last: its presence
-/// means the campaign is complete), and prints the summary.
+/// Writes a merged campaign's `campaign_summary.md`, prints the summary and `closing`, then
+/// writes `campaign.json` (last: its presence means the campaign is complete, so a report that
+/// cannot be printed leaves none).
 fn write_campaign(
     mut dir: OutputDir,
     merged: &campaign::CampaignOutput,
+    closing: &str,
 ) -> Result<Completed, CommandError> {
     let md = merged.summary_markdown();
     dir.write_bytes("campaign_summary.md", md.as_bytes())?;
     say(&md)?;
+    say(closing)?;
     // Streamed (10⁶ runs are ~800 MB of JSON); the last file written, as `finish` would.
     dir.write("campaign.json", |w| {
         merged.write_json(w).map_err(std::io::Error::other)
@@ -350,15 +353,9 @@ fn write_campaign(
 /// the directory's other outputs are replaced and the stream continued.
 pub fn campaign(opts: &CampaignOptions, progress_bar: bool) -> Result<Completed, CommandError> {
     let c = Campaign::resolve(opts.file.as_deref(), opts.runs, opts.seed)?;
-    let stream = opts.out.join(campaign::STREAM_FILE);
+    // Without --resume a directory holding a stream is refused by the claim (`PRESERVED`).
     let mut dir = if opts.resume {
         OutputDir::claim_keeping(&opts.out, &[campaign::STREAM_FILE])?
-    } else if stream.exists() {
-        return Err(CommandError::Campaign(format!(
-            "{} holds the finished runs of a campaign: pass --resume to continue it, or choose \
-             another --out",
-            stream.display()
-        )));
     } else {
         OutputDir::claim(&opts.out)?
     };
@@ -395,9 +392,7 @@ pub fn campaign(opts: &CampaignOptions, progress_bar: bool) -> Result<Completed,
     }
     let read = campaign::read_stream(&stream).map_err(|e| CommandError::Campaign(e.to_string()))?;
     let merged = campaign::merge(vec![read]).map_err(|e| CommandError::Campaign(e.to_string()))?;
-    let done = write_campaign(dir, &merged)?;
-    say(&format!("outputs in {}", opts.out.display()))?;
-    Ok(done)
+    write_campaign(dir, &merged, &format!("outputs in {}", opts.out.display()))
 }
 
 /// The directory of a `merge` input (a directory, or a stream file in one).
@@ -416,6 +411,13 @@ fn input_dir(input: &Path) -> PathBuf {
 /// `out`'s campaign.json and summary, as the unsharded campaign writes them. `out` may not be
 /// the directory of an input (claiming it would replace that shard's stream).
 pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<Completed, CommandError> {
+    // A shard still running holds its directory's lock: its stream is not complete yet.
+    for input in inputs {
+        let dir = input_dir(input);
+        if dir.is_dir() {
+            output_dir::check_idle(&dir)?;
+        }
+    }
     let streams = inputs
         .iter()
         .map(|p| campaign::read_stream(p))
@@ -435,35 +437,43 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<Completed, CommandError> 
     }
     let merged = campaign::merge(streams).map_err(|e| CommandError::Campaign(e.to_string()))?;
     let dir = OutputDir::claim(out)?;
-    let done = write_campaign(dir, &merged)?;
-    say(&format!(
+    let closing = format!(
         "{} runs from {} streams; outputs in {}",
         merged.runs.len(),
         inputs.len(),
         out.display()
-    ))?;
-    Ok(done)
+    );
+    write_campaign(dir, &merged, &closing)
 }
 
 /// `quadsim reproduce`: with `search`, runs [`reproduce::search`] and writes `ranking.md` (the
 /// first 30) and `ranking.json` (every evaluated reading, closest first); without, scores the
 /// committed readings ([`reading::NAMED`]) and writes `readings.json` — into a claimed
-/// [`OutputDir`], the JSON last.
+/// [`OutputDir`], the report printed before the JSON (the completion file) is written last.
 pub fn reproduce(
     out: &std::path::Path,
     search_options: Option<SearchOptions>,
     threads: Option<usize>,
-) -> Result<(), String> {
+) -> Result<Completed, CommandError> {
+    let reading_error = |e: String| CommandError::Reading(e);
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(t) = threads {
         builder = builder.num_threads(t);
     }
-    let pool = builder.build().map_err(|e| e.to_string())?;
+    let pool = builder.build().map_err(|e| reading_error(e.to_string()))?;
     // Claimed before anything runs; every file atomic, the JSON (the completion file) last.
-    let mut dir = OutputDir::claim(out).map_err(|e| e.to_string())?;
+    let mut dir = OutputDir::claim(out)?;
+    let closing = format!("outputs in {}", out.display());
     match search_options {
         Some(opts) => {
-            let ranking = pool.install(|| reproduce::search(&opts, |line| eprintln!("{line}")))?;
+            // Progress lines on stderr; a closed or full stderr loses them, nothing else.
+            let ranking = pool
+                .install(|| {
+                    reproduce::search(&opts, |line| {
+                        let _ = writeln!(std::io::stderr().lock(), "{line}");
+                    })
+                })
+                .map_err(reading_error)?;
             let md = format!(
                 "Search: {} random starts (seed {}), at most {} fitted knobs, {} passes; {} readings \
                  evaluated.\n\n{}",
@@ -474,17 +484,21 @@ pub fn reproduce(
                 ranking.len(),
                 reproduce::ranking_markdown(&ranking, 30)
             );
-            dir.write_bytes("ranking.md", md.as_bytes())
-                .map_err(|e| e.to_string())?;
-            dir.finish("ranking.json", json(&ranking)?.as_bytes())
-                .map_err(|e| e.to_string())?;
-            println!("{md}");
+            dir.write_bytes("ranking.md", md.as_bytes())?;
+            say(&md)?;
+            say(&closing)?;
+            dir.finish(
+                "ranking.json",
+                json(&ranking).map_err(reading_error)?.as_bytes(),
+            )?;
         }
         None => {
             let mut rows = Vec::new();
             for named in reading::NAMED {
-                let score = pool.install(|| reproduce::score_reading(&named.reading()))?;
-                print!("{}", reproduce::score_lines(named.name, &score));
+                let score = pool
+                    .install(|| reproduce::score_reading(&named.reading()))
+                    .map_err(reading_error)?;
+                say(reproduce::score_lines(named.name, &score).trim_end())?;
                 rows.push(serde_json::json!({
                     "reading": named.name,
                     "keys": named.reading().keys(),
@@ -497,12 +511,14 @@ pub fn reproduce(
                     "score": score,
                 }));
             }
-            dir.finish("readings.json", json(&rows)?.as_bytes())
-                .map_err(|e| e.to_string())?;
+            say(&closing)?;
+            dir.finish(
+                "readings.json",
+                json(&rows).map_err(reading_error)?.as_bytes(),
+            )?;
         }
     }
-    println!("outputs in {}", out.display());
-    Ok(())
+    Ok(Completed { diverged: 0 })
 }
 
 fn json<T: Serialize>(v: &T) -> Result<String, String> {

@@ -12,18 +12,50 @@ use std::process::ExitCode;
 /// Exit status of a command whose runs diverged under `--fail-on-divergence`.
 const EXIT_DIVERGED: u8 = 3;
 
+/// Most worker threads (`--threads`).
+const MAX_THREADS: u64 = 1024;
+/// Most random starts of `reproduce --search` (each a coordinate descent of a few dozen
+/// readings, four runs each).
+const MAX_STARTS: u64 = 1000;
+/// Most coordinate-descent passes per start (a descent ends after a pass without a move).
+const MAX_PASSES: u64 = 100;
+
+/// Most fitted knobs a reading can have: one per dimension of the family.
+fn max_fitted_bound() -> u64 {
+    quadsim_paper::reading::FAMILY.len() as u64
+}
+
+/// The value parser of an integer option from `min` to `max`: any other text, a negative or a
+/// larger number included, gets "expected an integer from MIN to MAX".
+fn integer_in(min: u64, max: u64) -> impl Fn(&str) -> Result<u64, String> + Clone + Send + Sync {
+    move |text| match text.parse::<i128>() {
+        Ok(v) if (i128::from(min)..=i128::from(max)).contains(&v) => Ok(v as u64),
+        _ => Err(format!("expected an integer from {min} to {max}")),
+    }
+}
+
+fn max_fitted_help() -> String {
+    format!(
+        "Largest number of fitted knobs a reading may have (0 to {}, the dimensions of the \
+         family)",
+        max_fitted_bound()
+    )
+}
+
 const EXIT_CODES: &str = "\
 Exit status:
   0         success; a diverged run is a result (reported, outputs written)
-  1         error: invalid scenario, --set or campaign file, output directory refused, a file
-            not written, stdout full or a closed pipe; no results.json (campaign.json) is left
+  1         error: invalid scenario, --set or campaign file, output directory refused or in
+            use by another quadsim, a file not written (a full disk, a file size limit),
+            stdout closed, full or a closed pipe; no results.json (campaign.json) is left
   2         usage error (unknown option, missing or malformed argument)
   3         --fail-on-divergence was given and a run diverged (outputs written)
   130, 143  interrupted by SIGINT, SIGTERM: temporary files removed, no results.json
 
 Output directories: a new or empty directory, or one quadsim wrote before (its earlier outputs
 are removed as a whole first; a campaign's runs.jsonl is kept only with --resume, and without
-it refused); any other directory is refused. results.json (campaign.json) is written last: its
+it the directory is refused, by every command); any other directory is refused, and so is one
+another quadsim is writing (a lock). results.json (campaign.json) is written last: its
 presence means the command finished. Limits: scenarios/README.md.";
 
 /// Simulator and case study of the flatness-based HOSM quadrotor controller
@@ -80,20 +112,24 @@ enum Command {
         /// Run the search (deterministic for given options, whatever the thread count).
         #[arg(long)]
         search: bool,
-        /// Random starts besides the as-printed reading.
-        #[arg(long, default_value_t = 12)]
-        starts: usize,
+        /// Random starts besides the as-printed reading (0 to 1000).
+        #[arg(long, default_value_t = 12, allow_negative_numbers = true,
+              value_parser = integer_in(0, MAX_STARTS))]
+        starts: u64,
         /// Seed of the random starts.
-        #[arg(long, default_value_t = 1)]
+        #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = integer_in(0, u64::MAX))]
         seed: u64,
-        /// Largest number of fitted knobs a reading may have.
-        #[arg(long, default_value_t = 2)]
-        max_fitted: usize,
-        /// Coordinate-descent passes per start.
-        #[arg(long, default_value_t = 4)]
-        passes: usize,
-        /// Worker threads (default: one per core).
-        #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
+        #[arg(long, default_value_t = 2, allow_negative_numbers = true,
+              value_parser = integer_in(0, max_fitted_bound()),
+              help = max_fitted_help())]
+        max_fitted: u64,
+        /// Coordinate-descent passes per start (0 to 100; a pass without a move ends a descent).
+        #[arg(long, default_value_t = 4, allow_negative_numbers = true,
+              value_parser = integer_in(0, MAX_PASSES))]
+        passes: u64,
+        /// Worker threads (1 to 1024; default: one per core).
+        #[arg(long, allow_negative_numbers = true,
+              value_parser = integer_in(1, MAX_THREADS))]
         threads: Option<u64>,
         /// Output directory.
         #[arg(long, default_value = "out/reproduce")]
@@ -106,18 +142,25 @@ enum Command {
         /// Campaign file (TOML, schema in scenarios/README.md; default: fb_perturbed at time
         /// scale 2 with ±10 % errors, 50–150 % amplitudes, random phases).
         file: Option<PathBuf>,
-        /// Number of runs (overrides the file; default 100).
-        #[arg(long, value_parser = clap::value_parser!(u64).range(1..=MAX_RUNS as u64))]
+        /// Number of runs (1 to 10^8; overrides the file; default 100).
+        #[arg(long, allow_negative_numbers = true,
+              value_parser = integer_in(1, MAX_RUNS as u64))]
         runs: Option<u64>,
-        /// Master seed (overrides the file; default 0).
-        #[arg(long)]
+        /// Master seed (0 to 2^64 - 1; overrides the file; default 0).
+        #[arg(long, allow_negative_numbers = true, value_parser = integer_in(0, u64::MAX))]
         seed: Option<u64>,
-        /// Worker threads (default: one per core).
-        #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
+        /// Worker threads (1 to 1024; default: one per core).
+        #[arg(long, allow_negative_numbers = true,
+              value_parser = integer_in(1, MAX_THREADS))]
         threads: Option<u64>,
-        /// Run only shard K of N (1-based): the runs i with i mod N = K − 1. Its runs are
-        /// streamed to OUT/runs.jsonl; combine the shards with `quadsim merge`.
-        #[arg(long, value_name = "K/N", default_value = "1/1")]
+        /// Run only shard K of N (1-based, 1 <= K <= N <= 10^8): the runs i with i mod N = K − 1.
+        /// Its runs are streamed to OUT/runs.jsonl; combine the shards with `quadsim merge`.
+        #[arg(
+            long,
+            value_name = "K/N",
+            default_value = "1/1",
+            allow_hyphen_values = true
+        )]
         shard: Shard,
         /// Continue the stream OUT/runs.jsonl of an interrupted run of the same campaign and
         /// shard: its complete runs are kept, the others run.
@@ -143,9 +186,16 @@ enum Command {
 }
 
 /// SIGINT and SIGTERM end the process with 128 + the signal number after removing the
-/// temporaries in flight (see [`output_dir::remove_temporaries_and_exit`]).
+/// temporaries in flight (see [`output_dir::remove_temporaries_and_exit`]). SIGXFSZ (a write
+/// past the file size limit, `ulimit -f`) is caught and does nothing, so the write fails with
+/// EFBIG and is reported as any write error (status 1, its temporary removed) instead of
+/// killing the process with its temporaries left.
 fn exit_on_signals() -> std::io::Result<()> {
-    use signal_hook::consts::{SIGINT, SIGTERM};
+    use signal_hook::consts::{SIGINT, SIGTERM, SIGXFSZ};
+    signal_hook::flag::register(
+        SIGXFSZ,
+        std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false)),
+    )?;
     let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])?;
     std::thread::Builder::new()
         .name("signals".to_string())
@@ -162,27 +212,76 @@ fn report_error(message: &str) {
     let _ = writeln!(std::io::stderr().lock(), "error: {message}");
 }
 
-/// Parses the command line; help and version go to stdout (status 0, or 1 if stdout is full or
-/// a closed pipe), usage errors to stderr (status 2).
+/// Whether standard output was closed when quadsim started. The Rust runtime reopens a closed
+/// descriptor 0–2 on /dev/null, for reading and writing, before `main`: writes to it would then
+/// vanish and the command exit 0 with its report lost. A shell's `> /dev/null` opens it
+/// write-only, so descriptor 1 on /dev/null open for reading and writing is taken as closed
+/// (`1<> /dev/null` alike).
+#[cfg(unix)]
+fn stdout_was_closed() -> bool {
+    use rustix::fs::{fcntl_getfl, fstat, stat, FileType, OFlags};
+    use std::os::fd::AsFd;
+    let stdout = std::io::stdout();
+    let fd = stdout.as_fd();
+    let Ok(flags) = fcntl_getfl(fd) else {
+        return true;
+    };
+    if flags & OFlags::RWMODE != OFlags::RDWR {
+        return false;
+    }
+    match (fstat(fd), stat("/dev/null")) {
+        (Ok(out), Ok(null)) => {
+            FileType::from_raw_mode(out.st_mode) == FileType::CharacterDevice
+                && out.st_rdev == null.st_rdev
+        }
+        (Err(_), _) => true,
+        (Ok(_), Err(_)) => false,
+    }
+}
+
+#[cfg(not(unix))]
+fn stdout_was_closed() -> bool {
+    false
+}
+
+/// The error when standard output was closed at start.
+const STDOUT_CLOSED: &str = "standard output is closed: quadsim's report would be lost (redirect \
+                             it to a file, a pipe or /dev/null)";
+
+/// Parses the command line; help and version go to stdout (status 0, or 1 if stdout is full, a
+/// closed pipe or closed), usage errors to stderr (status 2).
 fn parse_cli() -> Result<Cli, ExitCode> {
     Cli::try_parse().map_err(|e| {
+        if e.use_stderr() {
+            let _ = e.print();
+            return ExitCode::from(2);
+        }
+        if stdout_was_closed() {
+            report_error(STDOUT_CLOSED);
+            return ExitCode::FAILURE;
+        }
         // clap colours for a terminal; its write error is ours to report.
-        let printed = e.print().and_then(|()| std::io::stdout().flush());
-        match (e.use_stderr(), printed) {
-            (true, _) => ExitCode::from(2),
-            (false, Ok(())) => ExitCode::SUCCESS,
-            (false, Err(_)) => ExitCode::FAILURE,
+        match e.print().and_then(|()| std::io::stdout().flush()) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(_) => ExitCode::FAILURE,
         }
     })
 }
 
 fn main() -> ExitCode {
+    if let Err(e) = exit_on_signals() {
+        report_error(&format!(
+            "cannot install the SIGINT/SIGTERM/SIGXFSZ handlers: {e}"
+        ));
+        return ExitCode::FAILURE;
+    }
     let cli = match parse_cli() {
         Ok(cli) => cli,
         Err(code) => return code,
     };
-    if let Err(e) = exit_on_signals() {
-        report_error(&format!("cannot install the SIGINT/SIGTERM handler: {e}"));
+    // Before anything is read or written: the report is part of every command's output.
+    if stdout_was_closed() {
+        report_error(STDOUT_CLOSED);
         return ExitCode::FAILURE;
     }
     let progress_bar = std::io::stderr().is_terminal();
@@ -252,18 +351,17 @@ fn main() -> ExitCode {
             threads,
             out,
         } => (
+            // The bounds above keep every count far below usize::MAX.
             commands::reproduce(
                 &out,
                 search.then_some(SearchOptions {
-                    starts,
+                    starts: starts as usize,
                     seed,
-                    max_fitted,
-                    passes,
+                    max_fitted: max_fitted as usize,
+                    passes: passes as usize,
                 }),
                 threads.map(|t| t as usize),
-            )
-            .map(|()| commands::Completed { diverged: 0 })
-            .map_err(commands::CommandError::Reading),
+            ),
             false,
         ),
     };

@@ -4,7 +4,12 @@
 //!   written by quadsim before (it holds the manifest [`MANIFEST`]). Anything else is refused:
 //!   quadsim never deletes or mixes with files it did not write. In a directory of its own it
 //!   first removes every file of the earlier run (the completion file first), so no stale output
-//!   survives beside the new one.
+//!   survives beside the new one — except a campaign's stream ([`PRESERVED`]: its finished runs),
+//!   which only a claim that keeps it ([`OutputDir::claim_keeping`], `campaign --resume`) takes;
+//!   any other claim of its directory is refused.
+//! - **Lock.** A claim holds an exclusive advisory lock (`flock`, through `fs4`) on the directory
+//!   until the [`OutputDir`] is dropped: a second quadsim claiming the same directory is refused
+//!   at once ([`OutputError::Busy`]) instead of mixing its outputs with the first's.
 //! - **Atomic files.** Every file is written to a temporary name in the same directory
 //!   (`.quadsim-tmp-<pid>-<name>`), flushed to disk and renamed: a file under its final name is
 //!   always complete. A write error removes the temporary. The directory is synced after the
@@ -18,9 +23,10 @@
 //! The manifest lists, one per line after a comment header, every file name the command wrote
 //! or was about to write (a name is listed before its file is renamed into place).
 
+use quadsim::files::{self, Links};
 use std::collections::BTreeSet;
 use std::fs::{self, File};
-use std::io::{self, BufWriter, Write};
+use std::io::{self, BufWriter, Read, Write};
 use std::path::{Path, PathBuf};
 use std::sync::{Mutex, MutexGuard};
 
@@ -32,6 +38,13 @@ pub const TEMP_PREFIX: &str = ".quadsim-tmp-";
 
 const MANIFEST_HEADER: &str = "# Written by quadsim: the files below belong to its last run in this directory and are\n\
 # replaced as a whole by its next run here. Delete this file to make quadsim refuse the directory.\n";
+
+/// Files of an earlier run that a claim removes only if it keeps them
+/// ([`OutputDir::claim_keeping`]): a campaign's stream, the campaign's finished runs.
+pub const PRESERVED: &[&str] = &[quadsim::campaign::STREAM_FILE];
+
+/// Largest manifest read, in bytes (a run lists a few dozen names).
+const MAX_MANIFEST_BYTES: u64 = 1 << 20;
 
 /// Why an output directory could not be claimed or written.
 #[derive(Debug, thiserror::Error)]
@@ -65,6 +78,27 @@ pub enum OutputError {
         path: PathBuf,
         /// The cause.
         source: io::Error,
+    },
+    /// Another process holds the directory's lock: it is writing there now.
+    #[error(
+        "{dir} is being written by another quadsim process (it holds the directory's lock): \
+         wait for it to finish, or choose another directory"
+    )]
+    Busy {
+        /// The directory.
+        dir: PathBuf,
+    },
+    /// The directory holds a campaign's stream, which this command would remove.
+    #[error(
+        "refusing to replace the outputs in {dir}: it holds a campaign's stream `{name}` (its \
+         finished runs), which only `quadsim campaign --resume` continues: pass --resume to \
+         continue that campaign, or choose another directory"
+    )]
+    Preserved {
+        /// The directory.
+        dir: PathBuf,
+        /// The file.
+        name: String,
     },
     /// The manifest lists something that is not a plain file name of the directory.
     #[error("refusing to use {path}: it lists `{line}`, which is not a plain file name")]
@@ -136,6 +170,65 @@ pub struct OutputDir {
     path: PathBuf,
     /// Names written (or being written) by this command, in order.
     names: Vec<String>,
+    /// The directory, open and exclusively locked while the claim lives.
+    _lock: File,
+}
+
+/// The directory `path` opened and locked (`shared` or exclusively), or [`OutputError::Busy`]
+/// if another process holds a conflicting lock.
+fn lock_directory(path: &Path, shared: bool) -> Result<File, OutputError> {
+    let dir_err = |source| OutputError::Directory {
+        path: path.to_path_buf(),
+        source,
+    };
+    let dir = File::open(path).map_err(dir_err)?;
+    // Fully qualified: `File` has inherent lock methods from Rust 1.89 on (MSRV 1.85).
+    let locked = if shared {
+        fs4::FileExt::try_lock_shared(&dir)
+    } else {
+        fs4::FileExt::try_lock(&dir)
+    };
+    match locked {
+        Ok(()) => Ok(dir),
+        Err(fs4::TryLockError::WouldBlock) => Err(OutputError::Busy {
+            dir: path.to_path_buf(),
+        }),
+        Err(fs4::TryLockError::Error(e)) => Err(dir_err(e)),
+    }
+}
+
+/// Refuses a directory another quadsim is writing now (it holds the claim's lock), e.g. a
+/// campaign shard still running, so its stream is not read half-written (`merge`'s inputs).
+pub fn check_idle(path: &Path) -> Result<(), OutputError> {
+    match lock_directory(path, true) {
+        Err(busy @ OutputError::Busy { .. }) => Err(busy),
+        // Not openable or not lockable: nothing is writing there through quadsim's lock.
+        _ => Ok(()),
+    }
+}
+
+/// The names the manifest `path` lists (comment lines and blank lines dropped): a regular file
+/// of at most [`MAX_MANIFEST_BYTES`], not through a symbolic link.
+fn read_manifest(dir: &Path, path: &Path) -> Result<Vec<String>, OutputError> {
+    let dir_err = |source| OutputError::Directory {
+        path: dir.to_path_buf(),
+        source,
+    };
+    let file = files::open_to_read(path, Links::Refuse).map_err(|e| {
+        dir_err(io::Error::new(
+            e.kind(),
+            format!("its manifest {MANIFEST}: {e}"),
+        ))
+    })?;
+    let mut text = String::new();
+    file.take(MAX_MANIFEST_BYTES)
+        .read_to_string(&mut text)
+        .map_err(dir_err)?;
+    Ok(text
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.is_empty())
+        .map(str::to_string)
+        .collect())
 }
 
 impl OutputDir {
@@ -161,18 +254,15 @@ impl OutputDir {
             }
             Err(e) => return Err(dir_err(e)),
         }
+        // Locked before anything in it is read or removed.
+        let lock = lock_directory(path, false)?;
         let mut entries = BTreeSet::new();
         for entry in fs::read_dir(path).map_err(dir_err)? {
             let entry = entry.map_err(dir_err)?;
             entries.insert(entry.file_name().to_string_lossy().into_owned());
         }
         let earlier = if entries.contains(MANIFEST) {
-            let text = fs::read_to_string(path.join(MANIFEST)).map_err(dir_err)?;
-            let names: Vec<String> = text
-                .lines()
-                .filter(|l| !l.starts_with('#') && !l.is_empty())
-                .map(str::to_string)
-                .collect();
+            let names = read_manifest(path, &path.join(MANIFEST))?;
             // Only plain names in this directory are ever removed.
             if let Some(bad) = names.iter().find(|n| check_name(n).is_err()) {
                 return Err(OutputError::CorruptManifest {
@@ -190,6 +280,15 @@ impl OutputDir {
             return Err(OutputError::Foreign {
                 dir: path.to_path_buf(),
                 entry: foreign.clone(),
+            });
+        }
+        if let Some(name) = PRESERVED
+            .iter()
+            .find(|n| !keep.contains(n) && listed.contains(*n) && entries.contains(**n))
+        {
+            return Err(OutputError::Preserved {
+                dir: path.to_path_buf(),
+                name: name.to_string(),
             });
         }
         let kept: Vec<String> = earlier
@@ -214,6 +313,7 @@ impl OutputDir {
         let dir = OutputDir {
             path: path.to_path_buf(),
             names: kept,
+            _lock: lock,
         };
         dir.write_manifest()?;
         Ok(dir)
@@ -447,9 +547,49 @@ mod tests {
         assert_eq!(names_in(&out), [MANIFEST, "runs.jsonl"]);
         assert_eq!(d.in_place("runs.jsonl").unwrap(), stream);
         assert_eq!(fs::read_to_string(&stream).unwrap(), "line\n");
-        // Still ours: a plain claim replaces it.
+        drop(d);
+        // A claim that does not keep the stream is refused: it holds a campaign's runs.
+        let e = OutputDir::claim(&out).unwrap_err();
+        assert!(
+            matches!(e, OutputError::Preserved { ref name, .. } if name == "runs.jsonl"),
+            "{e}"
+        );
+        assert_eq!(fs::read_to_string(&stream).unwrap(), "line\n");
+        // Once the stream is gone (deleted by its owner), the directory is an ordinary one.
+        fs::remove_file(&stream).unwrap();
         OutputDir::claim(&out).unwrap();
         assert_eq!(names_in(&out), [MANIFEST]);
+    }
+
+    /// While a claim lives, a second claim of its directory (here from the same process, through
+    /// another open file description, as another process would) is refused and changes nothing.
+    #[test]
+    fn a_claimed_directory_is_locked_until_the_claim_ends() {
+        let root = tempfile::tempdir().unwrap();
+        let out = root.path().join("out");
+        let mut first = OutputDir::claim(&out).unwrap();
+        first.write_bytes("a.csv", b"1\n").unwrap();
+        let e = OutputDir::claim(&out).unwrap_err();
+        assert!(matches!(e, OutputError::Busy { .. }), "{e}");
+        assert!(e.to_string().contains("another quadsim process"), "{e}");
+        assert!(matches!(check_idle(&out), Err(OutputError::Busy { .. })));
+        assert_eq!(names_in(&out), [MANIFEST, "a.csv"]);
+        drop(first);
+        assert!(check_idle(&out).is_ok());
+        OutputDir::claim(&out).unwrap();
+    }
+
+    /// The manifest is read only as a regular file in the directory: not through a link.
+    #[cfg(unix)]
+    #[test]
+    fn a_linked_manifest_is_refused() {
+        let root = tempfile::tempdir().unwrap();
+        let out = root.path().join("out");
+        fs::create_dir(&out).unwrap();
+        fs::write(root.path().join("elsewhere"), "# x\n").unwrap();
+        std::os::unix::fs::symlink(root.path().join("elsewhere"), out.join(MANIFEST)).unwrap();
+        let e = OutputDir::claim(&out).unwrap_err();
+        assert!(e.to_string().contains("symbolic link"), "{e}");
     }
 
     #[test]

@@ -15,6 +15,7 @@
 
 mod merge;
 mod shard;
+mod verify;
 
 pub use merge::{
     merge, read_stream, CampaignOutput, MergeError, ShardStream, StreamReader, StreamTail,
@@ -67,6 +68,37 @@ impl Draws {
             moment_amplitude: Some([0.5 * p.moment_amplitude, 1.5 * p.moment_amplitude]),
             random_phases: true,
         }
+    }
+}
+
+impl Draws {
+    /// What run `index` of a campaign seeded `seed` draws, component by component of
+    /// [`RunDraw::values`]: the drawn value, or `None` where the base scenario's value is kept.
+    /// One uniform variate per component is consumed whether or not it is drawn (module
+    /// documentation), so a run's draws depend on (seed, index) only.
+    pub fn drawn(&self, seed: u64, index: usize) -> [Option<f64>; RunDraw::LEN] {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(index as u64);
+        let phases = self
+            .random_phases
+            .then_some([-core::f64::consts::PI, core::f64::consts::PI]);
+        let ranges = [
+            self.mass_factor,
+            self.inertia_factor,
+            self.force_amplitude,
+            self.moment_amplitude,
+            phases,
+            phases,
+            phases,
+            phases,
+            phases,
+            phases,
+        ];
+        // `map` visits the components in order: the variates are consumed in that order.
+        ranges.map(|range| {
+            let u: f64 = rng.random();
+            range.map(|[lo, hi]| lo + (hi - lo) * u)
+        })
     }
 }
 
@@ -171,6 +203,19 @@ fn check_range(key: &str, r: Option<[f64; 2]>, positive: bool) -> Result<(), Sce
     }
 }
 
+/// Every draw range of `draws` ([`check_range`]); `prefix` goes before the keys `draws.…`.
+fn check_draws(draws: &Draws, prefix: &str) -> Result<(), ScenarioError> {
+    for (key, range, positive) in [
+        ("draws.mass_factor", draws.mass_factor, true),
+        ("draws.inertia_factor", draws.inertia_factor, true),
+        ("draws.force_amplitude", draws.force_amplitude, false),
+        ("draws.moment_amplitude", draws.moment_amplitude, false),
+    ] {
+        check_range(&format!("{prefix}{key}"), range, positive)?;
+    }
+    Ok(())
+}
+
 /// The run count, checked against [1, [`MAX_RUNS`]]; `source` names where it came from
 /// (`--runs`, or the file's key `runs`).
 fn check_runs(runs: usize, source: &str) -> Result<usize, ScenarioError> {
@@ -203,7 +248,7 @@ fn check_base_file(campaign_file: &Path, base: &str, path: &Path) -> Result<(), 
         campaign_file.display(),
         path.display()
     );
-    let at = e.span().map_or(String::new(), |s| {
+    let at = e.error.span().map_or(String::new(), |s| {
         format!(" (line {})", line_of(&text, s.start))
     });
     Err(ScenarioError::Parse(match table {
@@ -211,7 +256,15 @@ fn check_base_file(campaign_file: &Path, base: &str, path: &Path) -> Result<(), 
             "{head} is a campaign file, not a scenario: a campaign's `base` is a paper scenario \
              name or a scenario file"
         ),
-        Some(_) => format!("{head} is not a scenario file: {}{at}", e.message()),
+        Some(_) => format!(
+            "{head} is not a scenario file: {}{}{at}",
+            if e.path.is_empty() {
+                String::new()
+            } else {
+                format!("key `{}`: ", e.path)
+            },
+            e.error.message()
+        ),
         None => format!("{head} is not a TOML scenario file{at}"),
     }))
 }
@@ -240,8 +293,13 @@ impl Campaign {
         seed: Option<u64>,
     ) -> Result<Self, ScenarioError> {
         let text = scenario::read_text_file(path)?;
-        let file: CampaignFile = scenario::from_document(&text)
-            .map_err(|e| ScenarioError::Parse(format!("{}: {e}", path.display())))?;
+        let file: CampaignFile = scenario::from_document(&text).map_err(|e| {
+            ScenarioError::Parse(format!(
+                "{}: {}",
+                path.display(),
+                scenario::cut_lines(&e.to_string())
+            ))
+        })?;
         // An error of one of the file's own keys names the file.
         let in_file = |r: Result<(), ScenarioError>| {
             r.map_err(|e| ScenarioError::Parse(format!("{}: {e}", path.display())))
@@ -254,32 +312,47 @@ impl Campaign {
             (Some(_), None) => Vec::new(),
         };
         let base_name = file.base.unwrap_or_else(|| DEFAULT_BASE.to_string());
+        // An error of a `set` entry names the file and the entry, `set[i]`.
+        let in_set = |e: ScenarioError| match e {
+            ScenarioError::Override { index, source, .. } => ScenarioError::Parse(format!(
+                "{}: key `set[{index}]` = {:?}: {source}",
+                path.display(),
+                scenario::echo(&overrides[index])
+            )),
+            ScenarioError::OverrideSyntax { assignment, why } => {
+                let index = overrides
+                    .iter()
+                    .position(|o| scenario::echo(o) == assignment)
+                    .unwrap_or(0);
+                ScenarioError::Parse(format!(
+                    "{}: key `set[{index}]` = {assignment:?}: {why}",
+                    path.display()
+                ))
+            }
+            other => other,
+        };
         let base = match paper_scenario(&base_name, &overrides) {
-            Some(s) => s?,
+            Some(s) => s.map_err(in_set)?,
             None => {
                 let dir = path.parent().unwrap_or_else(|| Path::new("."));
                 let base_path = dir.join(&base_name);
                 check_base_file(path, &base_name, &base_path)?;
-                scenario::load_with_overrides(&base_path, &overrides)?
+                scenario::load_with_overrides(&base_path, &overrides).map_err(|e| match e {
+                    e @ (ScenarioError::Override { .. } | ScenarioError::OverrideSyntax { .. }) => {
+                        in_set(e)
+                    }
+                    // The base file's own error (a parse error names it already).
+                    ScenarioError::Parse(message) => ScenarioError::Parse(message),
+                    other => ScenarioError::Parse(format!(
+                        "{}: `base` = {base_name:?} ({}): {other}",
+                        path.display(),
+                        base_path.display()
+                    )),
+                })?
             }
         };
         let draws = file.draws.unwrap_or_else(Draws::standard);
-        in_file(check_range("draws.mass_factor", draws.mass_factor, true))?;
-        in_file(check_range(
-            "draws.inertia_factor",
-            draws.inertia_factor,
-            true,
-        ))?;
-        in_file(check_range(
-            "draws.force_amplitude",
-            draws.force_amplitude,
-            false,
-        ))?;
-        in_file(check_range(
-            "draws.moment_amplitude",
-            draws.moment_amplitude,
-            false,
-        ))?;
+        in_file(check_draws(&draws, ""))?;
         let runs = match (runs, file.runs) {
             (Some(r), _) => check_runs(r, "--runs")?,
             (None, Some(r)) => {
@@ -325,25 +398,19 @@ impl Campaign {
     /// The scenario of run `index` and what was drawn for it (an error only if a draw range
     /// admits values the scenario refuses).
     pub fn run_scenario(&self, index: usize) -> Result<(Scenario, RunDraw), ScenarioError> {
-        let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
-        rng.set_stream(index as u64);
-        let mut uniform = |r: Option<[f64; 2]>, current: f64| {
-            // Always consume one draw so the sequence does not depend on which draws are on.
-            let u: f64 = rng.random();
-            r.map_or(current, |[lo, hi]| lo + (hi - lo) * u)
-        };
+        let drawn = self.draws.drawn(self.seed, index);
         let nominal = self.base.controller().nominal;
         let base_mass_factor = self.base.plant().mass / nominal.mass;
         let base_inertia_factor = self.base.plant().inertia[0] / nominal.inertia[0];
-        let mass_factor = uniform(self.draws.mass_factor, base_mass_factor);
-        let inertia_factor = uniform(self.draws.inertia_factor, base_inertia_factor);
+        let mass_factor = drawn[0].unwrap_or(base_mass_factor);
+        let inertia_factor = drawn[1].unwrap_or(base_inertia_factor);
         let base_dist = self
             .base
             .disturbance()
             .copied()
             .unwrap_or(SinusoidalDisturbance::PAPER);
-        let force_amplitude = uniform(self.draws.force_amplitude, base_dist.force_amplitude);
-        let moment_amplitude = uniform(self.draws.moment_amplitude, base_dist.moment_amplitude);
+        let force_amplitude = drawn[2].unwrap_or(base_dist.force_amplitude);
+        let moment_amplitude = drawn[3].unwrap_or(base_dist.moment_amplitude);
         let mut phases = [0.0; 6];
         for (i, slot) in phases.iter_mut().enumerate() {
             let current = if i < 3 {
@@ -351,11 +418,7 @@ impl Campaign {
             } else {
                 base_dist.moment_phases[i - 3]
             };
-            let range = self
-                .draws
-                .random_phases
-                .then_some([-core::f64::consts::PI, core::f64::consts::PI]);
-            *slot = uniform(range, current);
+            *slot = drawn[4 + i].unwrap_or(current);
         }
         let plant = Params {
             mass: nominal.mass * mass_factor,
@@ -409,6 +472,42 @@ pub struct RunDraw {
     pub moment_amplitude: f64,
     /// Force phases then moment phases \[rad\].
     pub phases: [f64; 6],
+}
+
+impl RunDraw {
+    /// Number of [`RunDraw::values`].
+    pub const LEN: usize = 10;
+
+    /// The keys of [`RunDraw::values`] in a record, for messages.
+    pub const KEYS: [&'static str; RunDraw::LEN] = [
+        "draw.mass_factor",
+        "draw.inertia_factor",
+        "draw.force_amplitude",
+        "draw.moment_amplitude",
+        "draw.phases[0]",
+        "draw.phases[1]",
+        "draw.phases[2]",
+        "draw.phases[3]",
+        "draw.phases[4]",
+        "draw.phases[5]",
+    ];
+
+    /// Mass and inertia factors, force and moment amplitudes, the six phases.
+    pub fn values(&self) -> [f64; RunDraw::LEN] {
+        let p = self.phases;
+        [
+            self.mass_factor,
+            self.inertia_factor,
+            self.force_amplitude,
+            self.moment_amplitude,
+            p[0],
+            p[1],
+            p[2],
+            p[3],
+            p[4],
+            p[5],
+        ]
+    }
 }
 
 /// The result of one campaign run: one line of a shard's JSON Lines stream, one element of

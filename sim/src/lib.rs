@@ -13,13 +13,16 @@
 //! - [`run`]: the sampled-data loop and divergence detection;
 //! - [`metrics`]: ISE, ISI, RMS and max errors;
 //! - [`results`]: a run's `results.json` entry and CSV time series;
-//! - [`campaign`]: seeded parallel Monte Carlo campaigns, shard streams, their merge.
+//! - [`campaign`]: seeded parallel Monte Carlo campaigns, shard streams, their merge;
+//! - [`files`]: opening only regular files (never a FIFO, a device or a directory), inside an
+//!   output directory without following links.
 #![forbid(unsafe_code)]
 
 pub mod attitude;
 pub mod bounds;
 pub mod campaign;
 pub mod disturbance;
+pub mod files;
 pub mod metrics;
 pub mod name;
 pub mod plant;

@@ -23,6 +23,7 @@ pub struct DegenerateWindow {
 
 /// Per-axis values for x, y, z, ψ.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Axes {
     /// x axis.
     pub x: f64,

@@ -11,6 +11,7 @@ use crate::bounds::{BoundError, Timing};
 use crate::disturbance::{
     DisturbanceFrame, DisturbanceReading, MeasurementNoise, SinusoidalDisturbance,
 };
+use crate::files::{self, Links};
 use crate::name::{NameError, ScenarioName};
 use crate::plant::PlantTerms;
 use crate::reference::{Helix, Hover, Reference, SmoothHelix, StepHelix};
@@ -325,6 +326,8 @@ pub enum ScenarioError {
     /// The error appeared when this `--set` was applied.
     #[error("--set {assignment}: {source}")]
     Override {
+        /// Its position among the overrides (0-based).
+        index: usize,
         /// The assignment (cut at [`ECHO_LEN`] characters).
         assignment: String,
         /// The error.
@@ -349,7 +352,48 @@ pub fn echo(text: &str) -> String {
     }
 }
 
-/// Deserializes a whole TOML document into `T`, refusing what the direct parse lets through.
+/// A document that does not deserialize: the key path where serde stopped (`controller.gains`,
+/// `reference.helix.radius`, `set[1]`; empty at the top level) and TOML's error (with a line
+/// and column when it has them).
+#[derive(Debug)]
+pub(crate) struct DocumentError {
+    /// The dotted key path.
+    pub path: String,
+    /// TOML's error.
+    pub error: toml::de::Error,
+}
+
+impl std::fmt::Display for DocumentError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match (self.path.is_empty(), self.error.span()) {
+            (true, _) => write!(f, "{}", self.error),
+            // With the line and column of the text.
+            (false, Some(_)) => write!(f, "key `{}`: {}", self.path, self.error),
+            // From a table (overrides applied): the message alone (TOML's own text would
+            // repeat the key as "in `...`").
+            (false, None) => write!(f, "key `{}`: {}", self.path, self.error.message()),
+        }
+    }
+}
+
+/// The path of a `serde_path_to_error` error as a dotted key (`.` alone: none).
+fn keyed(e: serde_path_to_error::Error<toml::de::Error>) -> DocumentError {
+    let path = e.path().to_string();
+    DocumentError {
+        path: if path == "." { String::new() } else { path },
+        error: e.into_inner(),
+    }
+}
+
+/// Deserializes a TOML table into `T`, tracking the key path of an error.
+pub(crate) fn from_table<T: serde::de::DeserializeOwned>(
+    table: toml::Table,
+) -> Result<T, DocumentError> {
+    serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(keyed)
+}
+
+/// Deserializes a whole TOML document into `T`, refusing what the direct parse lets through,
+/// with the key path of an error ([`DocumentError`]).
 ///
 /// `toml::from_str` fills a fixed-length array (`gains = [..]`, `[f64; 4]`) from the first
 /// elements and drops the rest; the same document through a [`toml::Table`] checks the length
@@ -357,15 +401,23 @@ pub fn echo(text: &str) -> String {
 /// errors' line and column; a document it accepts is checked again the second way.
 pub(crate) fn from_document<T: serde::de::DeserializeOwned>(
     text: &str,
-) -> Result<T, toml::de::Error> {
-    let value = toml::from_str::<T>(text)?;
-    toml::from_str::<toml::Table>(text)?.try_into::<T>()?;
+) -> Result<T, DocumentError> {
+    let value = serde_path_to_error::deserialize(toml::Deserializer::new(text)).map_err(keyed)?;
+    let table = toml::from_str::<toml::Table>(text).map_err(|error| DocumentError {
+        path: String::new(),
+        error,
+    })?;
+    from_table::<T>(table)?;
     Ok(value)
 }
 
-fn parse_error(e: toml::de::Error) -> ScenarioError {
-    let message = e.to_string();
-    ScenarioError::Parse(message.lines().map(echo).collect::<Vec<_>>().join("\n"))
+/// `text` with every line cut at [`ECHO_LEN`] characters (a parse error quotes the input's line).
+pub(crate) fn cut_lines(text: &str) -> String {
+    text.lines().map(echo).collect::<Vec<_>>().join("\n")
+}
+
+fn parse_error(e: impl std::fmt::Display) -> ScenarioError {
+    ScenarioError::Parse(cut_lines(&e.to_string()))
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -390,8 +442,7 @@ pub struct ScenarioFile {
     #[serde(default)]
     plant: PlantSection,
     reference: Option<ReferenceSection>,
-    #[serde(default)]
-    initial_state: InitialStateSection,
+    initial_state: Option<InitialStateSection>,
     disturbance: Option<DisturbanceSection>,
     noise: Option<NoiseSection>,
     actuators: Option<ActuatorTable>,
@@ -481,37 +532,98 @@ struct HelixSection {
     yaw_rate: Option<f64>,
 }
 
-#[derive(Debug, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-enum ReferenceSection {
-    StepHelix {
-        start: Option<[f64; 3]>,
-        step_time: Option<f64>,
-        target: Option<[f64; 3]>,
-        yaw: Option<f64>,
-        helix: Option<HelixSection>,
-    },
-    Hover {
-        position: [f64; 3],
-        #[serde(default)]
-        yaw: f64,
-    },
-    SmoothHelix {
-        start: Option<[f64; 3]>,
-        yaw: Option<f64>,
-        blend_start: Option<f64>,
-        helix: Option<HelixSection>,
-    },
+/// `reference.kind`.
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq)]
+#[serde(rename_all = "snake_case")]
+enum ReferenceKind {
+    StepHelix,
+    Hover,
+    SmoothHelix,
 }
 
-#[derive(Debug, Deserialize, Default)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-enum InitialStateSection {
-    #[default]
+impl ReferenceKind {
+    fn name(self) -> &'static str {
+        match self {
+            ReferenceKind::StepHelix => "step_helix",
+            ReferenceKind::Hover => "hover",
+            ReferenceKind::SmoothHelix => "smooth_helix",
+        }
+    }
+}
+
+/// `[reference]`: the keys of every kind in one table (so an error names its key), each kind
+/// refusing the keys it does not read ([`given_keys_of`]).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ReferenceSection {
+    kind: ReferenceKind,
+    /// step_helix, smooth_helix.
+    start: Option<[f64; 3]>,
+    /// step_helix.
+    step_time: Option<f64>,
+    /// step_helix.
+    target: Option<[f64; 3]>,
+    /// Every kind (hover: default 0).
+    yaw: Option<f64>,
+    /// step_helix, smooth_helix.
+    helix: Option<HelixSection>,
+    /// hover (required).
+    position: Option<[f64; 3]>,
+    /// smooth_helix.
+    blend_start: Option<f64>,
+}
+
+/// `initial_state.kind`.
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq)]
+#[serde(rename_all = "snake_case")]
+enum InitialKind {
     OnReference,
-    Explicit {
-        state: [f64; 12],
-    },
+    Explicit,
+}
+
+/// `[initial_state]` (absent: on the reference).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct InitialStateSection {
+    kind: InitialKind,
+    /// explicit (required).
+    state: Option<[f64; 12]>,
+}
+
+/// Refuses a key given in a table whose `kind` does not read it: `given` lists every optional
+/// key of the table with whether it is set, `reads` the keys this kind reads.
+fn given_keys_of(
+    table: &str,
+    kind: &str,
+    given: &[(&str, bool)],
+    reads: &[&str],
+) -> Result<(), SchemaError> {
+    match given.iter().find(|(key, set)| *set && !reads.contains(key)) {
+        Some((key, _)) => Err(invalid(
+            &format!("{table}.{key}"),
+            "a value",
+            &format!(
+                "no value with {table}.kind = \"{kind}\" (it reads {})",
+                if reads.is_empty() {
+                    "no other key".to_string()
+                } else {
+                    reads.join(", ")
+                }
+            ),
+        )),
+        None => Ok(()),
+    }
+}
+
+/// A key a kind requires.
+fn required<T>(table: &str, kind: &str, key: &str, value: Option<T>) -> Result<T, SchemaError> {
+    value.ok_or_else(|| {
+        invalid(
+            &format!("{table}.{key}"),
+            "(missing)",
+            &format!("a value (required with {table}.kind = \"{kind}\")"),
+        )
+    })
 }
 
 #[derive(Debug, Deserialize, Clone, Copy, PartialEq)]
@@ -740,7 +852,7 @@ fn resolve_with(
     for o in overrides {
         o.apply(&mut doc)?;
     }
-    let file: ScenarioFile = doc.try_into().map_err(parse_error)?;
+    let file: ScenarioFile = from_table(doc).map_err(parse_error)?;
     resolve(file, default_name)
 }
 
@@ -772,6 +884,7 @@ pub fn parse_with_overrides(
         .find(|&n| resolve_with(&doc, &overrides[..n], default_name).is_ok());
     Err(match valid_prefix {
         Some(n) => ScenarioError::Override {
+            index: n,
             assignment: echo(overrides[n].text()),
             source: Box::new(
                 resolve_with(&doc, &overrides[..=n], default_name)
@@ -787,20 +900,15 @@ pub fn parse_with_overrides(
     })
 }
 
-/// Reads a text file of at most [`MAX_FILE_BYTES`] (a device or an endless file is cut off and
-/// refused, not read to exhaustion).
+/// Reads a regular text file of at most [`MAX_FILE_BYTES`]: a FIFO, a device or a directory is
+/// refused before it is opened ([`crate::files`]), a file growing past the bound while read is
+/// cut off and refused.
 pub fn read_text_file(path: &Path) -> Result<String, ScenarioError> {
     let read_err = |e: std::io::Error| ScenarioError::Read {
         path: path.to_path_buf(),
         message: e.to_string(),
     };
-    let file = std::fs::File::open(path).map_err(read_err)?;
-    if file.metadata().map_err(read_err)?.is_dir() {
-        return Err(ScenarioError::Read {
-            path: path.to_path_buf(),
-            message: "it is a directory".to_string(),
-        });
-    }
+    let file = files::open_to_read(path, Links::Follow).map_err(read_err)?;
     let mut bytes = Vec::new();
     file.take(MAX_FILE_BYTES + 1)
         .read_to_end(&mut bytes)
@@ -890,14 +998,37 @@ fn resolve_reference(section: Option<ReferenceSection>) -> Result<Reference, Sce
         return Ok(Reference::PAPER);
     };
     let paper = StepHelix::PAPER;
-    Ok(match section {
-        ReferenceSection::StepHelix {
-            start,
-            step_time,
-            target,
-            yaw,
-            helix,
-        } => {
+    let ReferenceSection {
+        kind,
+        start,
+        step_time,
+        target,
+        yaw,
+        helix,
+        position,
+        blend_start,
+    } = section;
+    let reads: &[&str] = match kind {
+        ReferenceKind::StepHelix => &["start", "step_time", "target", "yaw", "helix"],
+        ReferenceKind::Hover => &["position", "yaw"],
+        ReferenceKind::SmoothHelix => &["start", "yaw", "blend_start", "helix"],
+    };
+    given_keys_of(
+        "reference",
+        kind.name(),
+        &[
+            ("start", start.is_some()),
+            ("step_time", step_time.is_some()),
+            ("target", target.is_some()),
+            ("yaw", yaw.is_some()),
+            ("helix", helix.is_some()),
+            ("position", position.is_some()),
+            ("blend_start", blend_start.is_some()),
+        ],
+        reads,
+    )?;
+    Ok(match kind {
+        ReferenceKind::StepHelix => {
             let target = finite_array("reference.target", target.unwrap_or(paper.target))?;
             let yaw = finite1("reference.yaw", yaw.unwrap_or(paper.yaw))?;
             let step_time =
@@ -919,16 +1050,14 @@ fn resolve_reference(section: Option<ReferenceSection>) -> Result<Reference, Sce
                 helix,
             })
         }
-        ReferenceSection::Hover { position, yaw } => Reference::Hover(Hover {
-            position: finite_array("reference.position", position)?,
-            yaw: finite1("reference.yaw", yaw)?,
+        ReferenceKind::Hover => Reference::Hover(Hover {
+            position: finite_array(
+                "reference.position",
+                required("reference", kind.name(), "position", position)?,
+            )?,
+            yaw: finite1("reference.yaw", yaw.unwrap_or(0.0))?,
         }),
-        ReferenceSection::SmoothHelix {
-            start,
-            yaw,
-            blend_start,
-            helix,
-        } => {
+        ReferenceKind::SmoothHelix => {
             let yaw = finite1("reference.yaw", yaw.unwrap_or(paper.yaw))?;
             let start = finite_array("reference.start", start.unwrap_or(paper.start))?;
             let blend_start = non_negative(
@@ -1020,9 +1149,24 @@ fn resolve(file: ScenarioFile, default_name: &str) -> Result<Scenario, ScenarioE
     let controller = schema::resolve(file.controller, file.vehicle.as_ref(), nominal, allocation)?;
     let reference = resolve_reference(file.reference)?;
     let initial_state = match file.initial_state {
-        InitialStateSection::OnReference => InitialState::OnReference,
-        InitialStateSection::Explicit { state } => {
-            InitialState::Explicit(finite_array("initial_state.state", state)?)
+        None => InitialState::OnReference,
+        Some(InitialStateSection { kind, state }) => {
+            let name = match kind {
+                InitialKind::OnReference => "on_reference",
+                InitialKind::Explicit => "explicit",
+            };
+            let reads: &[&str] = match kind {
+                InitialKind::OnReference => &[],
+                InitialKind::Explicit => &["state"],
+            };
+            given_keys_of("initial_state", name, &[("state", state.is_some())], reads)?;
+            match kind {
+                InitialKind::OnReference => InitialState::OnReference,
+                InitialKind::Explicit => InitialState::Explicit(finite_array(
+                    "initial_state.state",
+                    required("initial_state", name, "state", state)?,
+                )?),
+            }
         }
     };
     let disturbance_reading =

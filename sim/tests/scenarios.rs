@@ -182,7 +182,10 @@ fn overrides_apply_on_top_of_the_file_with_the_same_validation() {
     assert!(e.contains("mass_factr"), "{e}");
     let e = scenario::parse_with_overrides(text, "p", &["plant.mass_factor=-1".to_string()])
         .unwrap_err();
-    let ScenarioError::Override { assignment, source } = e else {
+    let ScenarioError::Override {
+        assignment, source, ..
+    } = e
+    else {
         panic!("an error caused by a --set names it: {e:?}")
     };
     assert_eq!(assignment, "plant.mass_factor=-1");

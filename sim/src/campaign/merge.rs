@@ -6,7 +6,11 @@
 //! their JSON lines bit for bit (shortest round-trip printing, `float_roundtrip` parsing).
 
 use super::shard::{json_line, StreamHeader, STREAM_FILE, STREAM_FORMAT};
-use super::{summarize, summary_markdown, Fingerprint, RunResult, Summary};
+use super::verify::check_record;
+use super::{
+    check_draws, check_runs, summarize, summary_markdown, Fingerprint, RunResult, Summary,
+};
+use crate::files::{self, Links};
 use serde::Serialize;
 use std::fmt;
 use std::io::{BufRead, Read, Write};
@@ -214,6 +218,12 @@ impl<R: BufRead> StreamReader<R> {
                 header.format
             )));
         }
+        // The campaign's size and draws as a campaign file would have them (a header is read
+        // before anything is allocated from it).
+        let campaign = &header.campaign;
+        check_runs(campaign.runs, "campaign.runs")
+            .and_then(|_| check_draws(&campaign.draws, "campaign."))
+            .map_err(|e| corrupt(format!("not a campaign stream header: {e}")))?;
         Ok(StreamReader {
             source: source.to_string(),
             reader,
@@ -308,7 +318,8 @@ impl ShardStream {
     }
 }
 
-/// Reads the stream `path`: a stream file, or a directory holding [`STREAM_FILE`].
+/// Reads the stream `path`: a stream file, or a directory holding [`STREAM_FILE`] — a regular
+/// file either way (a FIFO or a device is refused before it is opened, [`crate::files`]).
 pub fn read_stream(path: &Path) -> Result<ShardStream, MergeError> {
     let file_path = if path.is_dir() {
         path.join(STREAM_FILE)
@@ -316,7 +327,7 @@ pub fn read_stream(path: &Path) -> Result<ShardStream, MergeError> {
         path.to_path_buf()
     };
     let source = file_path.display().to_string();
-    let file = std::fs::File::open(&file_path).map_err(|e| MergeError::Io {
+    let file = files::open_to_read(&file_path, Links::Follow).map_err(|e| MergeError::Io {
         source: source.clone(),
         error: e.to_string(),
     })?;
@@ -347,13 +358,16 @@ impl CampaignOutput {
 }
 
 /// Merges the streams of a campaign's shards (any partition, in any order) into its result.
-/// Refuses streams of different campaigns, records that are not runs of their stream's shard,
-/// and a set of runs that is not exactly the campaign's (missing or repeated indices).
+/// Refuses streams of different campaigns, records that are not runs of their stream's shard or
+/// not what the campaign draws and writes for their index (`verify`: the stream and line are
+/// named), and a set of runs that is not exactly the campaign's (missing or repeated indices).
 pub fn merge(streams: Vec<ShardStream>) -> Result<CampaignOutput, MergeError> {
     let first = streams.first().ok_or(MergeError::NoInput)?;
     let campaign = first.header.campaign.clone();
     let first_source = first.source.clone();
     let mut runs = Vec::new();
+    // The base's values of what the campaign does not draw: the first record's.
+    let mut kept = None;
     for stream in streams {
         if stream.header.campaign != campaign {
             return Err(MergeError::DifferentCampaigns {
@@ -376,6 +390,16 @@ pub fn merge(streams: Vec<ShardStream>) -> Result<CampaignOutput, MergeError> {
                     stream.records[bad].index, campaign.runs
                 ),
             });
+        }
+        for (i, r) in stream.records.iter().enumerate() {
+            check_record(r, &campaign.draws, campaign.seed, kept.as_ref()).map_err(|why| {
+                MergeError::Corrupt {
+                    source: stream.source.clone(),
+                    line: i + 2,
+                    why: format!("run {}: {why}", r.index),
+                }
+            })?;
+            kept.get_or_insert(r.draw);
         }
         runs.extend(stream.records);
     }

@@ -11,7 +11,9 @@
 //! before it appends.
 
 use super::merge::{first_difference, MergeError, ShardStream, StreamReader};
+use super::verify::check_record;
 use super::{Campaign, Fingerprint, RunResult, MAX_RUNS};
+use crate::files::{self, Links};
 use crate::run::simulate;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -217,19 +219,28 @@ impl IndexSet {
     }
 }
 
-/// Opens `path` to continue it: checks that it is this shard's stream, cuts a partial last line
-/// off, and returns the file (positioned at its end) with the runs it holds.
+/// Opens `path` to continue it — a regular file, not through a symbolic link ([`Links::Refuse`]:
+/// a link must not make quadsim append outside its output directory), opened once for reading
+/// and appending — checks that it is this shard's stream and every record a true run of it
+/// (`verify`), cuts a partial last line off, and returns the file (appending at its end) with the
+/// runs it holds.
 fn reopen_stream(
     path: &Path,
+    campaign: &Campaign,
     expected: &StreamHeader,
 ) -> Result<(File, IndexSet, usize, u64), String> {
     let runs = expected.campaign.runs;
     let mut kept = IndexSet::new(runs);
     let mut count = 0;
-    let file = File::open(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let file = files::open_regular(
+        path,
+        OpenOptions::new().read(true).append(true),
+        Links::Refuse,
+    )
+    .map_err(|e| format!("cannot resume {}: {e}", path.display()))?;
     let source = path.display().to_string();
     let cannot = |e: MergeError| format!("cannot resume: {e}");
-    let stream = StreamReader::open(&source, BufReader::new(file)).map_err(cannot)?;
+    let stream = StreamReader::open(&source, BufReader::new(&file)).map_err(cannot)?;
     let header = stream.header();
     if header != expected {
         return Err(format!(
@@ -249,8 +260,19 @@ fn reopen_stream(
             } else if !kept.insert(r.index) {
                 format!("run {} appears twice", r.index)
             } else {
-                count += 1;
-                return Ok(());
+                let checked = campaign
+                    .run_scenario(r.index)
+                    .map_err(|e| e.to_string())
+                    .and_then(|(_, draw)| {
+                        check_record(&r, &campaign.draws, campaign.seed, Some(&draw))
+                    });
+                match checked {
+                    Ok(()) => {
+                        count += 1;
+                        return Ok(());
+                    }
+                    Err(why) => format!("run {}: {why}", r.index),
+                }
             };
             Err(MergeError::Corrupt {
                 source: source.clone(),
@@ -259,10 +281,6 @@ fn reopen_stream(
             })
         })
         .map_err(cannot)?;
-    let file = OpenOptions::new()
-        .append(true)
-        .open(path)
-        .map_err(|e| format!("cannot append to {}: {e}", path.display()))?;
     if tail.cut_bytes > 0 {
         file.set_len(tail.complete_bytes).map_err(|e| {
             format!(
@@ -289,8 +307,9 @@ pub fn run_shard_to_file(
 ) -> Result<ShardReport, String> {
     let header = StreamHeader::new(campaign, shard);
     let write_err = |e: std::io::Error| format!("cannot write {}: {e}", path.display());
-    let (mut file, kept, kept_count, cut_bytes) = if resume && path.exists() {
-        reopen_stream(path, &header)?
+    // `symlink_metadata`: a link (even a dangling one) is the stream's name taken, and refused.
+    let (mut file, kept, kept_count, cut_bytes) = if resume && path.symlink_metadata().is_ok() {
+        reopen_stream(path, campaign, &header)?
     } else {
         let mut file = OpenOptions::new()
             .write(true)
@@ -303,8 +322,12 @@ pub fn run_shard_to_file(
                 ),
                 _ => write_err(e),
             })?;
-        file.write_all(json_line(&header)?.as_bytes())
-            .map_err(write_err)?;
+        if let Err(e) = file.write_all(json_line(&header)?.as_bytes()) {
+            // A stream without its whole header holds nothing: removed, not left unresumable.
+            drop(file);
+            let _ = std::fs::remove_file(path);
+            return Err(write_err(e));
+        }
         (file, IndexSet::new(campaign.runs), 0, 0)
     };
     let pending_count = shard.runs(campaign.runs).len() - kept_count;
