@@ -1,7 +1,7 @@
 //! `quadsim`: command-line front end (see `quadsim --help`).
 
 use clap::{Parser, Subcommand};
-use quadsim::campaign::{Shard, MAX_RUNS};
+use quadsim::campaign::{Shard, MAX_RUNS, MAX_THREADS};
 use quadsim_cli::commands::{self, CampaignOptions, RunOptions};
 use quadsim_cli::output_dir;
 use quadsim_paper::reproduce::SearchOptions;
@@ -12,8 +12,6 @@ use std::process::ExitCode;
 /// Exit status of a command whose runs diverged under `--fail-on-divergence`.
 const EXIT_DIVERGED: u8 = 3;
 
-/// Most worker threads (`--threads`).
-const MAX_THREADS: u64 = 1024;
 /// Most random starts of `reproduce --search` (each a coordinate descent of a few dozen
 /// readings, four runs each).
 const MAX_STARTS: u64 = 1000;
@@ -129,7 +127,7 @@ enum Command {
         passes: u64,
         /// Worker threads (1 to 1024; default: one per core).
         #[arg(long, allow_negative_numbers = true,
-              value_parser = integer_in(1, MAX_THREADS))]
+              value_parser = integer_in(1, MAX_THREADS as u64))]
         threads: Option<u64>,
         /// Output directory.
         #[arg(long, default_value = "out/reproduce")]
@@ -151,7 +149,7 @@ enum Command {
         seed: Option<u64>,
         /// Worker threads (1 to 1024; default: one per core).
         #[arg(long, allow_negative_numbers = true,
-              value_parser = integer_in(1, MAX_THREADS))]
+              value_parser = integer_in(1, MAX_THREADS as u64))]
         threads: Option<u64>,
         /// Run only shard K of N (1-based, 1 <= K <= N <= 10^8): the runs i with i mod N = K − 1.
         /// Its runs are streamed to OUT/runs.jsonl; combine the shards with `quadsim merge`.

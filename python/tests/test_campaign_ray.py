@@ -72,3 +72,21 @@ def test_missing_and_foreign_shards_are_refused() -> None:
         campaign.campaign_merge(streams + [other])
     with pytest.raises(ValueError, match="K/N"):
         campaign.campaign_shard(None, RUNS, SEED, 4, 3)
+
+
+def test_edited_records_and_unbounded_threads_are_refused() -> None:
+    """The merge re-derives every record from (seed, index), as `quadsim merge` does (issue 19)."""
+    stream = campaign.campaign_shard(None, RUNS, SEED, 1, 1)
+    header, first, *rest = stream.splitlines()
+    record = json.loads(first)
+    record["draw"]["mass_factor"] = 1.0
+    edited = "\n".join([header, json.dumps(record), *rest]) + "\n"
+    with pytest.raises(ValueError, match=r"stream 0, line 2: run 0: `draw.mass_factor` = 1.0"):
+        campaign.campaign_merge([edited])
+    record = json.loads(first)
+    record["isi"] = -1.0
+    edited = "\n".join([header, json.dumps(record), *rest]) + "\n"
+    with pytest.raises(ValueError, match=r"`isi` = -1.0"):
+        campaign.campaign_merge([edited])
+    with pytest.raises(RuntimeError, match="expected 1 to 1024"):
+        campaign.campaign_shard(None, RUNS, SEED, 1, 1, 1_000_000)

@@ -64,6 +64,19 @@ def test_complex_object_and_unsafe_dtypes_are_refused(value, says):
     assert "expected real numbers" in str(error.value)
 
 
+def test_self_referencing_and_deep_lists_are_value_errors():
+    loop: list = []
+    loop.append(loop)
+    deep: list = []
+    node = deep
+    for _ in range(10_000):
+        node.append([])
+        node = node[0]
+    for value in (loop, deep):
+        with pytest.raises(ValueError, match="jet: expected an array of numbers"):
+            quadflat.flat_to_state(value, PAPER_PARAMS)
+
+
 def test_the_controller_refuses_complex_states_too():
     controller = quadflat.Controller()
     with pytest.raises(ValueError, match="chi: complex values"):

@@ -40,6 +40,9 @@ use std::path::Path;
 /// with the count; [`merge`] holds every record (≈ 350 bytes each: 349 MB for 10⁶ runs).
 pub const MAX_RUNS: usize = 100_000_000;
 
+/// Most worker threads a campaign shard runs on (`--threads`, the Python binding's `threads`).
+pub const MAX_THREADS: usize = 1024;
+
 /// Ranges of the per-run draws (each uniform); `None` keeps the base scenario's value.
 #[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]

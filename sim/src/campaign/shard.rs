@@ -12,7 +12,7 @@
 
 use super::merge::{first_difference, MergeError, ShardStream, StreamReader};
 use super::verify::check_record;
-use super::{Campaign, Fingerprint, RunResult, MAX_RUNS};
+use super::{Campaign, Fingerprint, RunResult, MAX_RUNS, MAX_THREADS};
 use crate::files::{self, Links};
 use crate::run::simulate;
 use rayon::prelude::*;
@@ -150,6 +150,9 @@ where
 {
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(t) = threads {
+        if !(1..=MAX_THREADS).contains(&t) {
+            return Err(format!("{t} worker threads: expected 1 to {MAX_THREADS}"));
+        }
         builder = builder.num_threads(t);
     }
     let pool = builder.build().map_err(|e| e.to_string())?;
