@@ -193,8 +193,34 @@ fn lock_directory(path: &Path, shared: bool) -> Result<File, OutputError> {
         Err(fs4::TryLockError::WouldBlock) => Err(OutputError::Busy {
             dir: path.to_path_buf(),
         }),
+        // A file system without flock (some network and cluster file systems): quadsim still
+        // works there, without the protection, and says so.
+        Err(fs4::TryLockError::Error(e)) if lock_unsupported(&e) => {
+            let _ = writeln!(
+                io::stderr().lock(),
+                "warning: cannot lock {} ({e}): a second quadsim writing there would not be \
+                 refused",
+                path.display()
+            );
+            Ok(dir)
+        }
         Err(fs4::TryLockError::Error(e)) => Err(dir_err(e)),
     }
+}
+
+/// Whether a lock error means the file system does not support locks (not that one is held).
+fn lock_unsupported(e: &io::Error) -> bool {
+    #[cfg(unix)]
+    {
+        use rustix::io::Errno;
+        let unsupported = [Errno::NOLCK, Errno::NOSYS, Errno::OPNOTSUPP, Errno::INVAL];
+        if e.raw_os_error()
+            .is_some_and(|code| unsupported.contains(&Errno::from_raw_os_error(code)))
+        {
+            return true;
+        }
+    }
+    e.kind() == io::ErrorKind::Unsupported
 }
 
 /// Refuses a directory another quadsim is writing now (it holds the claim's lock), e.g. a
@@ -221,9 +247,15 @@ fn read_manifest(dir: &Path, path: &Path) -> Result<Vec<String>, OutputError> {
         ))
     })?;
     let mut text = String::new();
-    file.take(MAX_MANIFEST_BYTES)
+    file.take(MAX_MANIFEST_BYTES + 1)
         .read_to_string(&mut text)
         .map_err(dir_err)?;
+    if text.len() as u64 > MAX_MANIFEST_BYTES {
+        return Err(OutputError::CorruptManifest {
+            path: path.to_path_buf(),
+            line: format!("(more than {MAX_MANIFEST_BYTES} bytes)"),
+        });
+    }
     Ok(text
         .lines()
         .filter(|l| !l.starts_with('#') && !l.is_empty())

@@ -908,6 +908,34 @@ fn stream_cases() -> Vec<Case> {
         "campaign",
         "the campaign does not draw it: every run has 1.0",
     ));
+    // On resume the base is known: a run cannot diverge after its end (0.4 s).
+    cases.push(set_up(
+        "resume: a divergence after the end of the run",
+        campaign("in/camp.toml", Some(CAMPAIGN), "2/2", true),
+        |root| {
+            run_shard(root, CAMPAIGN, "2/2", "out");
+            edit_line(&root.join("out/runs.jsonl"), 2, |v| {
+                v["diverged"] = true.into();
+                v["divergence"] = serde_json::json!([5.0, "non-finite plant state"]);
+                for key in ["ise", "isi", "max_abs_error"] {
+                    v[key] = serde_json::Value::Null;
+                }
+            });
+        },
+        "campaign",
+        "line 2: run 1: `divergence` time 5.0 is after the end of the run (0.4 s)",
+    ));
+    cases.push(set_up(
+        "a manifest over 1 MiB",
+        run(""),
+        |root| {
+            fs::create_dir(root.join("out")).unwrap();
+            let names = "a.csv\n".repeat(200_000);
+            fs::write(root.join("out").join(MANIFEST), names).unwrap();
+        },
+        "output:corrupt-manifest",
+        "more than 1048576 bytes",
+    ));
     cases
 }
 

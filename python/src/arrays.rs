@@ -6,7 +6,8 @@
 //! strides), a fancy-index selection — and read in logical (row-major) order: the data are
 //! borrowed when the array is C-contiguous and copied in logical order otherwise. Complex,
 //! object, string and other dtypes are refused with a ValueError: numpy would drop an imaginary
-//! part with only a warning, and call `float()` on arbitrary objects.
+//! part with only a warning, and call `float()` on arbitrary objects; so is a masked array with
+//! masked values (whose hidden data `asarray` would read).
 
 use numpy::{
     PyArrayDescr, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn,
@@ -45,6 +46,19 @@ fn float64_array<'py>(
     let numpy = py.import("numpy")?;
     let not_numbers =
         |e: PyErr| PyValueError::new_err(format!("{name}: expected an array of numbers ({e})"));
+    // `asarray` would read a masked array's hidden values as if they were data.
+    let ma = numpy.getattr("ma")?;
+    if ma.call_method1("isMaskedArray", (value,))?.is_truthy()?
+        && ma
+            .call_method1("getmaskarray", (value,))?
+            .call_method0("any")?
+            .is_truthy()?
+    {
+        return Err(PyValueError::new_err(format!(
+            "{name}: a masked array with masked values refused (fill them first, e.g. \
+             `.filled(...)`)"
+        )));
+    }
     let array = numpy
         .call_method1("asarray", (value,))
         .map_err(not_numbers)?;

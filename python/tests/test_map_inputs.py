@@ -64,6 +64,17 @@ def test_complex_object_and_unsafe_dtypes_are_refused(value, says):
     assert "expected real numbers" in str(error.value)
 
 
+def test_masked_values_are_refused_and_other_byte_orders_read():
+    jet = np.ma.masked_array(np.zeros(18), mask=[False] * 17 + [True])
+    with pytest.raises(ValueError, match="jet: a masked array with masked values refused"):
+        quadflat.flat_to_state(jet, PAPER_PARAMS)
+    unmasked = quadflat.flat_to_state(np.ma.masked_array(np.zeros(18)), PAPER_PARAMS)
+    big_endian = quadflat.flat_to_state(np.zeros(18, dtype=">f8"), np.array(PAPER_PARAMS, dtype=">f8"))
+    native = quadflat.flat_to_state(np.zeros(18), PAPER_PARAMS)
+    for out in (unmasked, big_endian):
+        assert bits(out["u1"]) == bits(native["u1"])
+
+
 def test_self_referencing_and_deep_lists_are_value_errors():
     loop: list = []
     loop.append(loop)
@@ -156,7 +167,7 @@ def test_points_outside_the_domain_get_eval_maps_error_text(name, case, says):
 
 # --- batch == per point, for any layout, stride and dtype (hypothesis) ------------------------------
 
-FLOAT_DTYPES = [np.float64, np.float32]
+FLOAT_DTYPES = [np.float64, np.float32, np.dtype(">f8")]
 INT_DTYPES = [np.float64, np.float32, np.float16, np.int64, np.int32, np.int16, np.int8]
 LAYOUTS_2D = ["C", "F", "transposed", "strided", "reversed", "columns", "broadcast", "list"]
 LAYOUTS_1D = ["C", "strided", "reversed", "broadcast", "list"]

@@ -6,7 +6,7 @@
 //! their JSON lines bit for bit (shortest round-trip printing, `float_roundtrip` parsing).
 
 use super::shard::{json_line, StreamHeader, STREAM_FILE, STREAM_FORMAT};
-use super::verify::check_record;
+use super::verify::{check_record, Expected};
 use super::{
     check_draws, check_runs, summarize, summary_markdown, Fingerprint, RunResult, Summary,
 };
@@ -392,12 +392,16 @@ pub fn merge(streams: Vec<ShardStream>) -> Result<CampaignOutput, MergeError> {
             });
         }
         for (i, r) in stream.records.iter().enumerate() {
-            check_record(r, &campaign.draws, campaign.seed, kept.as_ref()).map_err(|why| {
-                MergeError::Corrupt {
-                    source: stream.source.clone(),
-                    line: i + 2,
-                    why: format!("run {}: {why}", r.index),
-                }
+            let expected = Expected {
+                draws: &campaign.draws,
+                seed: campaign.seed,
+                kept: kept.as_ref(),
+                end_time: None,
+            };
+            check_record(r, &expected).map_err(|why| MergeError::Corrupt {
+                source: stream.source.clone(),
+                line: i + 2,
+                why: format!("run {}: {why}", r.index),
             })?;
             kept.get_or_insert(r.draw);
         }

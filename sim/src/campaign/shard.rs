@@ -11,7 +11,7 @@
 //! before it appends.
 
 use super::merge::{first_difference, MergeError, ShardStream, StreamReader};
-use super::verify::check_record;
+use super::verify::{check_record, Expected};
 use super::{Campaign, Fingerprint, RunResult, MAX_RUNS, MAX_THREADS};
 use crate::files::{self, Links};
 use crate::run::simulate;
@@ -266,8 +266,14 @@ fn reopen_stream(
                 let checked = campaign
                     .run_scenario(r.index)
                     .map_err(|e| e.to_string())
-                    .and_then(|(_, draw)| {
-                        check_record(&r, &campaign.draws, campaign.seed, Some(&draw))
+                    .and_then(|(scenario, draw)| {
+                        let expected = Expected {
+                            draws: &campaign.draws,
+                            seed: campaign.seed,
+                            kept: Some(&draw),
+                            end_time: Some(scenario.end_time()),
+                        };
+                        check_record(&r, &expected)
                     });
                 match checked {
                     Ok(()) => {

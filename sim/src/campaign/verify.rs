@@ -90,19 +90,40 @@ fn check_itself(r: &RunResult) -> Result<(), String> {
     Ok(())
 }
 
-/// Checks record `r` as run `r.index` of a campaign drawing `draws` with `seed` (module
-/// documentation); `kept` gives the values of the quantities the campaign does not draw (the
-/// base's), or `None` if they are not known yet (the first record of a merge).
+/// What a record is checked against: the campaign's draws and seed, and what is known of its
+/// base scenario.
+pub(crate) struct Expected<'a> {
+    /// The campaign's draws.
+    pub draws: &'a Draws,
+    /// The campaign's seed.
+    pub seed: u64,
+    /// The values of the quantities the campaign does not draw (the base's), if known (not for
+    /// the first record of a merge).
+    pub kept: Option<&'a RunDraw>,
+    /// The base's end time \[s\], if known (on resume): no run diverges after it.
+    pub end_time: Option<f64>,
+}
+
+/// Checks record `r` as run `r.index` of the campaign `expected` describes (module
+/// documentation).
 ///
 /// # Errors
 /// What is wrong with the record, naming its key.
-pub(crate) fn check_record(
-    r: &RunResult,
-    draws: &Draws,
-    seed: u64,
-    kept: Option<&RunDraw>,
-) -> Result<(), String> {
+pub(crate) fn check_record(r: &RunResult, expected: &Expected<'_>) -> Result<(), String> {
+    let Expected {
+        draws,
+        seed,
+        kept,
+        end_time,
+    } = *expected;
     check_itself(r)?;
+    if let (Some((time, _)), Some(end)) = (&r.divergence, end_time) {
+        if *time > end {
+            return Err(format!(
+                "`divergence` time {time:?} is after the end of the run ({end:?} s)"
+            ));
+        }
+    }
     let drawn = draws.drawn(seed, r.index);
     let values = r.draw.values();
     let kept = kept.map(RunDraw::values);
@@ -130,6 +151,15 @@ mod tests {
     use super::*;
     use crate::metrics::Axes;
 
+    fn at<'a>(draws: &'a Draws, seed: u64, kept: Option<&'a RunDraw>) -> Expected<'a> {
+        Expected {
+            draws,
+            seed,
+            kept,
+            end_time: None,
+        }
+    }
+
     fn record() -> RunResult {
         let draws = Draws::standard();
         let d = draws.drawn(7, 3).map(|v| v.unwrap());
@@ -154,7 +184,7 @@ mod tests {
     fn a_true_record_passes_and_every_edit_is_caught() {
         let draws = Draws::standard();
         let good = record();
-        assert_eq!(check_record(&good, &draws, 7, None), Ok(()));
+        assert_eq!(check_record(&good, &at(&draws, 7, None)), Ok(()));
         type Edit = fn(&mut RunResult);
         let edits: [(&str, Edit); 10] = [
             ("`draw.mass_factor`", |r| r.draw.mass_factor = 5.0),
@@ -196,11 +226,21 @@ mod tests {
         for (says, edit) in edits {
             let mut r = good.clone();
             edit(&mut r);
-            let e = check_record(&r, &draws, 7, None).unwrap_err();
+            let e = check_record(&r, &at(&draws, 7, None)).unwrap_err();
             assert!(e.contains(says), "{says}: {e}");
         }
         // Another seed draws other values.
-        assert!(check_record(&good, &draws, 8, None).is_err());
+        assert!(check_record(&good, &at(&draws, 8, None)).is_err());
+        // On resume the base's end time is known: no divergence after it.
+        let mut late = good.clone();
+        late.diverged = true;
+        late.divergence = Some((12.5, "non-finite plant state".into()));
+        (late.ise, late.isi, late.max_abs_error) = (None, None, None);
+        let mut expected = at(&draws, 7, None);
+        assert_eq!(check_record(&late, &expected), Ok(()));
+        expected.end_time = Some(10.0);
+        let e = check_record(&late, &expected).unwrap_err();
+        assert!(e.contains("after the end of the run (10.0 s)"), "{e}");
     }
 
     /// A quantity the campaign does not draw must be the same as the known base value.
@@ -210,9 +250,9 @@ mod tests {
         draws.mass_factor = None;
         let good = record();
         let mut base = good.draw;
-        assert_eq!(check_record(&good, &draws, 7, Some(&base)), Ok(()));
+        assert_eq!(check_record(&good, &at(&draws, 7, Some(&base))), Ok(()));
         base.mass_factor = 1.1;
-        let e = check_record(&good, &draws, 7, Some(&base)).unwrap_err();
+        let e = check_record(&good, &at(&draws, 7, Some(&base))).unwrap_err();
         assert!(e.contains("does not draw it: every run has 1.1"), "{e}");
     }
 }
