@@ -390,7 +390,9 @@ pub fn campaign(opts: &CampaignOptions, progress_bar: bool) -> Result<Completed,
         say("merge the shards' output directories with `quadsim merge DIR... --out DIR`")?;
         return Ok(Completed { diverged: 0 });
     }
-    let read = campaign::read_stream(&stream).map_err(|e| CommandError::Campaign(e.to_string()))?;
+    // The stream of the directory just written: not through a link swapped in meanwhile.
+    let read = campaign::read_stream_with(&stream, quadsim::files::Links::Refuse)
+        .map_err(|e| CommandError::Campaign(e.to_string()))?;
     let merged = campaign::merge(vec![read]).map_err(|e| CommandError::Campaign(e.to_string()))?;
     write_campaign(dir, &merged, &format!("outputs in {}", opts.out.display()))
 }

@@ -18,7 +18,8 @@ mod shard;
 mod verify;
 
 pub use merge::{
-    merge, read_stream, CampaignOutput, MergeError, ShardStream, StreamReader, StreamTail,
+    merge, read_stream, read_stream_with, CampaignOutput, MergeError, ShardStream, StreamReader,
+    StreamTail,
 };
 pub use shard::{
     run_shard_to_file, shard_records, Shard, ShardReport, StreamHeader, STREAM_FILE, STREAM_FORMAT,

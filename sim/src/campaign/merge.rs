@@ -319,15 +319,22 @@ impl ShardStream {
 }
 
 /// Reads the stream `path`: a stream file, or a directory holding [`STREAM_FILE`] — a regular
-/// file either way (a FIFO or a device is refused before it is opened, [`crate::files`]).
+/// file either way (a FIFO or a device is refused before it is opened, [`crate::files`]); a
+/// merge input, whose links are followed (see [`read_stream_with`]).
 pub fn read_stream(path: &Path) -> Result<ShardStream, MergeError> {
+    read_stream_with(path, Links::Follow)
+}
+
+/// [`read_stream`], with `links` deciding whether the stream file may be a symbolic link
+/// ([`Links::Refuse`] for the stream of an output directory quadsim writes).
+pub fn read_stream_with(path: &Path, links: Links) -> Result<ShardStream, MergeError> {
     let file_path = if path.is_dir() {
         path.join(STREAM_FILE)
     } else {
         path.to_path_buf()
     };
     let source = file_path.display().to_string();
-    let file = files::open_to_read(&file_path, Links::Follow).map_err(|e| MergeError::Io {
+    let file = files::open_to_read(&file_path, links).map_err(|e| MergeError::Io {
         source: source.clone(),
         error: e.to_string(),
     })?;
