@@ -4,6 +4,7 @@ use crate::metrics::{Axes, Metrics};
 use crate::name::ScenarioName;
 use crate::run::RunOutcome;
 use crate::scenario::{Condition, Scenario};
+use quad_controller::schema::ScalarName;
 use quad_controller::Linearization;
 use serde::Serialize;
 use std::io::{self, Write};
@@ -38,6 +39,12 @@ pub struct ResultEntry {
     pub saturated_fraction: f64,
     /// Controller sample time \[s\].
     pub sample_time: f64,
+    /// The controller's scalar, written only when it is not the default `f64`.
+    #[serde(skip_serializing_if = "ScalarName::is_f64")]
+    pub scalar: ScalarName,
+    /// The precision of its inputs, written only when it is not the default `f64`.
+    #[serde(skip_serializing_if = "ScalarName::is_f64")]
+    pub controller_inputs: ScalarName,
     /// RK4 sub-steps per sample.
     pub substeps: u32,
     /// Scheduled end time \[s\].
@@ -74,6 +81,8 @@ impl ResultEntry {
             }),
             saturated_fraction: outcome.saturated_fraction,
             sample_time: scenario.controller().sample_time,
+            scalar: scenario.controller_scalar(),
+            controller_inputs: scenario.controller_inputs(),
             substeps: scenario.substeps(),
             end_time: scenario.end_time(),
         }
