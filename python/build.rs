@@ -1,21 +1,27 @@
-//! Writes the docstrings of the maps from the IR (`generated/flat_maps.ir.json`, the committed
-//! review copy of what `quadflat` compiles; CI keeps the two equal; one file per map of the IR,
-//! of which `src/maps.rs` includes the four paper maps it exposes), so that
-//! `help(quadflat.flat_to_state)` reads like the generated Rust doc header: one text file per map
-//! in `$OUT_DIR/docs/`, included by `src/maps.rs`.
+//! Writes the docstrings of the maps from the IR the `quadflat` build derived (its
+//! `$OUT_DIR/generated/flat_maps.ir.json`, handed over as `DEP_QUADFLAT_GENERATED` like the
+//! bench crate's baselines: what the extension compiles is what its docstrings describe; the
+//! committed `generated/flat_maps.ir.json` is a review copy of it), one text file per map of the
+//! IR in `$OUT_DIR/docs/`, included by `src/maps.rs`, so that `help(quadflat.flat_to_state)`
+//! reads like the generated Rust doc header.
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use quadflat_codegen::ir::{self, IrFunction, Port};
 
-const IR: &str = "../generated/flat_maps.ir.json";
-
 fn main() {
     println!("cargo:rerun-if-changed=build.rs");
-    println!("cargo:rerun-if-changed={IR}");
-    let text = std::fs::read_to_string(IR).unwrap_or_else(|e| panic!("{IR}: {e}"));
-    let file = ir::parse(&text).unwrap_or_else(|e| panic!("{IR}: {e}"));
+    println!("cargo:rerun-if-env-changed=DEP_QUADFLAT_GENERATED");
+    let generated = PathBuf::from(
+        std::env::var_os("DEP_QUADFLAT_GENERATED")
+            .expect("the quadflat build script exports its generated directory"),
+    );
+    let ir_path = generated.join("flat_maps.ir.json");
+    println!("cargo:rerun-if-changed={}", ir_path.display());
+    let text =
+        std::fs::read_to_string(&ir_path).unwrap_or_else(|e| panic!("{}: {e}", ir_path.display()));
+    let file = ir::parse(&text).unwrap_or_else(|e| panic!("{}: {e}", ir_path.display()));
     let out = PathBuf::from(std::env::var("OUT_DIR").expect("OUT_DIR")).join("docs");
     std::fs::create_dir_all(&out).unwrap_or_else(|e| panic!("{}: {e}", out.display()));
     for function in &file.functions {
