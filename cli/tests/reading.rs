@@ -25,6 +25,30 @@ fn the_as_printed_reading_is_the_scenario_files_unchanged() {
     );
 }
 
+/// `DU2_TWENTY_PERCENT` is 20 % of the as-printed nominal FB run's largest torque command
+/// max |u23| (its documentation), rounded to the 1.1315 N m it states: the run is flown here, so
+/// the constant cannot drift from the run it is argued from.
+#[test]
+fn du2_twenty_percent_is_a_fifth_of_the_nominal_runs_largest_yaw_torque() {
+    let files = scenario::paper_scenarios(&[]).unwrap();
+    let nominal = files
+        .iter()
+        .find(|s| s.name().as_str() == "fb_nominal")
+        .unwrap();
+    let run = quadsim::run::simulate(nominal).unwrap();
+    assert!(run.divergence.is_none());
+    let max_u23 = run
+        .samples
+        .iter()
+        .map(|s| s.input[3].abs())
+        .fold(0.0, f64::max);
+    let stated = reading::DU2_TWENTY_PERCENT / 0.2;
+    assert!(
+        (max_u23 - stated).abs() < 5e-5,
+        "max |u23| = {max_u23}: DU2_TWENTY_PERCENT / 0.2 = {stated} no longer rounds it"
+    );
+}
+
 #[test]
 fn paper_runs_one_named_reading_and_rejects_an_unknown_one() {
     let dir = tempfile::tempdir().unwrap();
