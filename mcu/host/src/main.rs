@@ -1,0 +1,217 @@
+//! The host side of the MCU check (scripts/mcu/check.sh):
+//!
+//! ```text
+//! quadflat-mcu-host record OUT.bin                 the test vectors: a closed loop, recorded
+//! quadflat-mcu-host replay VECTORS.bin             the replay's lines, f32 then f64
+//! quadflat-mcu-host compare VECTORS.bin MCU.txt    the MCU's lines against the host's replay
+//! quadflat-mcu-host corrupt IN.bin OUT.bin K       IN with 1 cm added to x of sample K
+//! ```
+//!
+//! `record` closes the loop of the MCU's controller (`quadflat_mcu_replay::config`, in f32) on
+//! model (1) — RK4, 10 steps per sample, the vehicle's mass and inertia 5 % above the
+//! controller's model — along a small helix from 3 cm and 0.1 rad off it, for 500 samples
+//! (1 s at 500 Hz), and writes every sample's inputs (`quadflat_mcu_replay::vectors`).
+//!
+//! `compare` replays the vectors here in f32 and f64 and requires the MCU's lines of each
+//! scalar to be these, bit for bit; it prints one summary line per scalar and exits with status 1
+//! on the first difference (naming the step) or a missing line, 2 on a usage or file error.
+use std::fs;
+use std::process::ExitCode;
+
+use quad_controller::Controller;
+use quadflat::maps;
+use quadflat::maps::layout::{chi, jet};
+use quadflat::model::Params;
+use quadflat::testing::rk4_model;
+use quadflat::trajectory::Helix;
+use quadflat_mcu_replay::config;
+use quadflat_mcu_replay::replay::{replay_lines, Named};
+use quadflat_mcu_replay::vectors::{self, Sample, Vectors};
+
+/// Samples recorded: 1 s at the firmware's 500 Hz.
+const SAMPLES: usize = 500;
+/// RK4 steps per sample.
+const SUBSTEPS: usize = 10;
+/// The plant's mass and inertia over the controller's model.
+const PLANT_SCALE: f64 = 1.05;
+
+/// The reference: a helix of 0.3 m radius at 0.25 Hz climbing 0.1 m/s from 1 m, its yaw
+/// turning at 0.5 rad/s (snap r ω⁴ ≈ 1.8 m/s⁴, inside the rule's 20 m/s⁴ bound).
+const REFERENCE: Helix = Helix {
+    start_time: 0.0,
+    center: [0.0, 0.0],
+    radius: 0.3,
+    angular_rate: 0.5 * core::f64::consts::PI,
+    climb_rate: 0.1,
+    altitude: 1.0,
+    yaw: 0.0,
+    yaw_rate: 0.5,
+};
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let result = match args.as_slice() {
+        ["record", out] => record(out).map(|()| true),
+        ["replay", path] => replay(path).map(|()| true),
+        ["compare", path, mcu] => compare(path, mcu),
+        ["corrupt", input, out, k] => corrupt(input, out, k).map(|()| true),
+        _ => Err(
+            "usage: quadflat-mcu-host record OUT | replay VECTORS | compare VECTORS MCU_OUTPUT | corrupt IN OUT K"
+                .into(),
+        ),
+    };
+    match result {
+        Ok(true) => ExitCode::SUCCESS,
+        Ok(false) => ExitCode::from(1),
+        Err(message) => {
+            eprintln!("quadflat-mcu-host: {message}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn to_f32<const N: usize>(x: &[f64; N]) -> [f32; N] {
+    x.map(|v| v as f32)
+}
+
+fn record(out: &str) -> Result<(), String> {
+    let config = config::config().map_err(|e| format!("configuration: {e:?}"))?;
+    let mut controller =
+        Controller::<f32>::try_from(config).map_err(|e| format!("configuration: {e}"))?;
+    let nominal = config.nominal;
+    let plant = Params {
+        mass: PLANT_SCALE * nominal.mass,
+        inertia: nominal.inertia.map(|i| PLANT_SCALE * i),
+        ..nominal
+    };
+    let ts = config.sample_time;
+    let mut state = maps::flat_to_state(&REFERENCE.jet(0.0), &nominal.to_array()).chi;
+    state[chi::X] += 0.03;
+    state[chi::Y] -= 0.02;
+    state[chi::Z] -= 0.03;
+    state[chi::PSI] += 0.1;
+    let mut bytes = vectors::header(SAMPLES as u32).to_vec();
+    for k in 0..SAMPLES {
+        let t = k as f64 * ts;
+        let sample = Sample {
+            t: t as f32,
+            chi: to_f32(&state),
+            jet: to_f32(&REFERENCE.jet(t)),
+        };
+        if k == 0 {
+            controller
+                .reset(sample.t, &sample.chi, &sample.jet)
+                .map_err(|e| format!("reset: {e}"))?;
+        }
+        let command = controller
+            .step(sample.t, &sample.chi, &sample.jet)
+            .map_err(|e| format!("step {k}: {e}"))?;
+        bytes.extend_from_slice(&vectors::encode(&sample));
+        let u1 = f64::from(command.u1);
+        let u2 = command.u2.map(f64::from);
+        for _ in 0..SUBSTEPS {
+            state = rk4_model(&state, u1, &u2, ts / SUBSTEPS as f64, &plant);
+        }
+    }
+    let end = REFERENCE.jet(SAMPLES as f64 * ts);
+    let error =
+        [(chi::X, jet::X), (chi::Y, jet::Y), (chi::Z, jet::Z)].map(|(i, j)| state[i] - end[j]);
+    fs::write(out, &bytes).map_err(|e| format!("{out}: {e}"))?;
+    eprintln!(
+        "recorded {SAMPLES} samples to {out}; final position error [{:.2e}, {:.2e}, {:.2e}] m",
+        error[0], error[1], error[2]
+    );
+    Ok(())
+}
+
+fn read_vectors(path: &str) -> Result<Vec<u8>, String> {
+    let bytes = fs::read(path).map_err(|e| format!("{path}: {e}"))?;
+    Vectors::parse(&bytes).map_err(|e| format!("{path}: {e}"))?;
+    Ok(bytes)
+}
+
+/// The host's lines for the vectors in `bytes`, f32 then f64.
+fn host_lines(bytes: &[u8]) -> Result<[String; 2], String> {
+    let vectors = Vectors::parse(bytes).map_err(|e| e.to_string())?;
+    let config = config::config().map_err(|e| format!("configuration: {e:?}"))?;
+    let mut f32_lines = String::new();
+    let mut f64_lines = String::new();
+    replay_lines::<f32>(&mut f32_lines, config, vectors).map_err(|e| e.to_string())?;
+    replay_lines::<f64>(&mut f64_lines, config, vectors).map_err(|e| e.to_string())?;
+    Ok([f32_lines, f64_lines])
+}
+
+fn replay(path: &str) -> Result<(), String> {
+    let bytes = read_vectors(path)?;
+    let [a, b] = host_lines(&bytes)?;
+    print!("{a}{b}");
+    Ok(())
+}
+
+/// One scalar's comparison: `true` if the MCU printed exactly the host's lines.
+fn compare_scalar<R: Named>(host: &str, mcu: &str) -> bool {
+    let prefix = format!("{} ", R::NAME);
+    let mcu_lines: Vec<&str> = mcu.lines().filter(|l| l.starts_with(&prefix)).collect();
+    let host_lines: Vec<&str> = host.lines().collect();
+    for (k, expected) in host_lines.iter().enumerate() {
+        match mcu_lines.get(k) {
+            Some(got) if got == expected => {}
+            Some(got) => {
+                println!(
+                    "{} step {k} differs:\n  mcu  {got}\n  host {expected}",
+                    R::NAME
+                );
+                return false;
+            }
+            None => {
+                println!(
+                    "{}: the MCU printed {} of the host's {} lines",
+                    R::NAME,
+                    mcu_lines.len(),
+                    host_lines.len()
+                );
+                return false;
+            }
+        }
+    }
+    if mcu_lines.len() != host_lines.len() {
+        println!(
+            "{}: the MCU printed {} lines, the host {}",
+            R::NAME,
+            mcu_lines.len(),
+            host_lines.len()
+        );
+        return false;
+    }
+    let errors = host_lines.iter().filter(|l| !l.contains(" ok ")).count();
+    println!(
+        "{}: {} steps bit-equal on the MCU and the host ({errors} of them errors)",
+        R::NAME,
+        host_lines.len()
+    );
+    true
+}
+
+fn compare(path: &str, mcu: &str) -> Result<bool, String> {
+    let bytes = read_vectors(path)?;
+    let mcu = fs::read_to_string(mcu).map_err(|e| format!("{mcu}: {e}"))?;
+    let [a, b] = host_lines(&bytes)?;
+    let f32_equal = compare_scalar::<f32>(&a, &mcu);
+    let f64_equal = compare_scalar::<f64>(&b, &mcu);
+    Ok(f32_equal && f64_equal)
+}
+
+fn corrupt(input: &str, out: &str, k: &str) -> Result<(), String> {
+    let mut bytes = read_vectors(input)?;
+    let vectors = Vectors::parse(&bytes).map_err(|e| e.to_string())?;
+    let k: usize = k.parse().map_err(|e| format!("K `{k}`: {e}"))?;
+    if k >= vectors.len() {
+        return Err(format!("K = {k}: the file has {} samples", vectors.len()));
+    }
+    let mut sample = vectors.sample(k);
+    sample.chi[chi::X] += 0.01;
+    let at = vectors::HEADER_LEN + k * vectors::SAMPLE_LEN;
+    bytes[at..at + vectors::SAMPLE_LEN].copy_from_slice(&vectors::encode(&sample));
+    fs::write(out, &bytes).map_err(|e| format!("{out}: {e}"))
+}

@@ -1,0 +1,124 @@
+#!/usr/bin/env bash
+# The MCU check (issue 17): the controller on the Crazyflie's processor, an STM32F405
+# (Cortex-M4F), emulated by QEMU's netduinoplus2. Builds the mcu/ workspace for
+# thumbv7em-none-eabihf (core from source, Debian's toolchain), runs the check image on the
+# recorded test vectors, compares every step's output with the host build of the same code, runs
+# it on a deliberately corrupted vector (which must be caught), measures the footprint images,
+# builds the C ABI for the target and compiles the Crazyflie out-of-tree controller against it.
+# Exits non-zero on any mismatch or failure; its last line is the figures.
+#
+#   scripts/mcu/check.sh                       the check
+#   scripts/mcu/check.sh --update-benchmarks   the check, then its figures into BENCHMARKS.md
+#
+# Needs (Debian 12; .ci/run installs them): rustc-web cargo-web rust-web-src (the toolchain and
+# the library source -Zbuild-std builds core from), gcc-arm-none-eabi binutils-arm-none-eabi
+# libnewlib-arm-none-eabi (linker, size, the Crazyflie example's compiler), qemu-system-arm.
+# Environment: MCU_CARGO, MCU_RUSTC (default /usr/bin/cargo, /usr/bin/rustc), MCU_TARGET_DIR
+# (default ${CARGO_TARGET_DIR:-target}/mcu).
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+root=$PWD
+update_benchmarks=
+case "${1:-}" in
+  "") ;;
+  --update-benchmarks) update_benchmarks=1 ;;
+  *) echo "usage: scripts/mcu/check.sh [--update-benchmarks]" >&2; exit 2 ;;
+esac
+
+cargo_bin=${MCU_CARGO:-/usr/bin/cargo}
+export RUSTC=${MCU_RUSTC:-/usr/bin/rustc}
+export RUSTDOC=${MCU_RUSTDOC:-$(dirname "$RUSTC")/rustdoc}
+export CARGO_TARGET_DIR=${MCU_TARGET_DIR:-${CARGO_TARGET_DIR:-$root/target}/mcu}
+# -Zbuild-std on the stable toolchain; nothing else unstable is used.
+export RUSTC_BOOTSTRAP=1
+unset RUSTFLAGS CARGO_BUILD_TARGET
+target=thumbv7em-none-eabihf
+build_std=(-Zbuild-std=core,compiler_builtins -Zbuild-std-features=compiler-builtins-mem)
+for tool in "$cargo_bin" "$RUSTC" arm-none-eabi-ld arm-none-eabi-size arm-none-eabi-gcc qemu-system-arm; do
+  command -v "$tool" >/dev/null || { echo "check.sh: $tool not found (see the header for the packages)" >&2; exit 1; }
+done
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+vectors=mcu/vectors/closed_loop.bin
+images=$CARGO_TARGET_DIR/$target/release
+host=$CARGO_TARGET_DIR/release/quadflat-mcu-host
+corrupt_step=250
+
+echo "== toolchain: $("$RUSTC" --version); $(qemu-system-arm --version | head -1)"
+echo "== building the firmware images ($target) and the host tool"
+(cd mcu && "$cargo_bin" build --locked --release --target $target "${build_std[@]}" -p quadflat-mcu-firmware --bins)
+(cd mcu && "$cargo_bin" build --locked --release -p quadflat-mcu-host)
+
+# One QEMU run of the check image on a vector file: its semihosting output to $2. -icount
+# shift=7: every instruction advances the virtual clock by 128 ns (SysTick counts it; see
+# mcu/firmware/src/measure.rs). The timeout only guards against a hang.
+run_qemu() {
+  timeout 300 qemu-system-arm -machine netduinoplus2 -nographic -monitor none -serial none \
+    -semihosting-config enable=on,target=native -icount shift=7 \
+    -kernel "$images/mcu-check" -device "loader,file=$1,addr=0x08080000,force-raw=on" > "$2"
+}
+
+echo "== the controller on the emulated STM32F405, against the host build"
+run_qemu "$vectors" "$work/mcu.txt" || { cat "$work/mcu.txt"; echo "check.sh: the MCU run failed" >&2; exit 1; }
+grep -v '^f[36][24] ' "$work/mcu.txt"
+"$host" compare "$vectors" "$work/mcu.txt"
+
+echo "== a corrupted vector (x of sample $corrupt_step off by 1 cm) must be caught"
+"$host" corrupt "$vectors" "$work/corrupt.bin" $corrupt_step
+run_qemu "$work/corrupt.bin" "$work/corrupt.txt" || { echo "check.sh: the MCU run on the corrupted vector failed" >&2; exit 1; }
+status=0
+"$host" compare "$vectors" "$work/corrupt.txt" > "$work/corrupt-compare.txt" || status=$?
+cat "$work/corrupt-compare.txt"
+first=$(sed -n 's/^f32 step \([0-9]*\) differs:$/\1/p' "$work/corrupt-compare.txt" | head -1)
+if [ "$status" != 1 ] || [ -z "$first" ] || [ "$first" -lt $corrupt_step ]; then
+  echo "check.sh: the comparison did not catch the corrupted sample $corrupt_step (status $status, first difference '${first:-none}')" >&2
+  exit 1
+fi
+echo "caught: the f32 outputs differ from step $first on (the corrupted sample is $corrupt_step)"
+
+echo "== footprint (arm-none-eabi-size, Berkeley: text = code + constants, data, bss)"
+arm-none-eabi-size "$images/footprint-empty" "$images/footprint-f32" "$images/footprint-f64"
+# flash = text + data (initial values live in flash), RAM = data + bss, of one image.
+size_of() { arm-none-eabi-size "$images/$1" | awk -v what="$2" 'NR == 2 { print (what == "flash") ? $1 + $2 : $2 + $3 }'; }
+figure() { sed -n "s/^$1 .*$2=\([0-9]*\).*/\1/p" "$work/mcu.txt"; }
+declare -A flash ram cost_median cost_max stack_start stack_step
+base_flash=$(size_of footprint-empty flash)
+base_ram=$(size_of footprint-empty ram)
+for s in f32 f64; do
+  flash[$s]=$(( $(size_of footprint-$s flash) - base_flash ))
+  ram[$s]=$(( $(size_of footprint-$s ram) - base_ram ))
+  cost_median[$s]=$(figure "cost $s" median)
+  cost_max[$s]=$(figure "cost $s" max)
+  stack_start[$s]=$(figure "stack $s" start)
+  stack_step[$s]=$(figure "stack $s" step)
+done
+
+echo "== the C ABI for $target and the Crazyflie out-of-tree controller against it"
+(cd ffi && "$cargo_bin" rustc --locked --release --target $target "${build_std[@]}" --crate-type staticlib)
+cf_flags=(-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -std=c11 -Wall -Wextra -Werror -Os)
+arm-none-eabi-gcc "${cf_flags[@]}" -Iexamples/crazyflie/include -Iffi/include \
+  -c examples/crazyflie/controller_quadflat.c -o "$work/controller_quadflat.o"
+arm-none-eabi-size "$work/controller_quadflat.o"
+
+# The budget: one step in the 2 ms loop at 168 MHz, at one instruction per cycle (a lower bound
+# of the time: loads, branches, divisions and flash wait states take more).
+percent() { awk -v n="$1" 'BEGIN { printf "%.2f", 100 * n / (168e6 * 2e-3) }'; }
+kib() { awk -v n="$1" 'BEGIN { printf "%.1f", n / 1024 }'; }
+goal() { [ "$1" -le "$2" ] && echo "met" || echo "missed"; }
+echo "== figures (goals: flash <= 32 KiB, RAM <= 4 KiB with the stack, f32 step <= 6000 instructions)"
+for s in f32 f64; do
+  peak_ram=$(( ram[$s] + (stack_start[$s] > stack_step[$s] ? stack_start[$s] : stack_step[$s]) ))
+  echo "$s: flash ${flash[$s]} B ($(kib "${flash[$s]}") KiB, $(goal "${flash[$s]}" 32768)), RAM ${ram[$s]} B static" \
+    "+ stack ${stack_start[$s]} B (try_from + reset) / ${stack_step[$s]} B (step) = peak $peak_ram B ($(goal $peak_ram 4096))," \
+    "step ${cost_median[$s]} instructions median, ${cost_max[$s]} max ($(percent "${cost_max[$s]}") % of 2 ms at 168 MHz$([ $s = f32 ] && echo ", $(goal "${cost_max[$s]}" 6000)"))"
+done
+
+if [ -n "$update_benchmarks" ]; then
+  python3 scripts/mcu/benchmarks.py "$work/mcu.txt" BENCHMARKS.md \
+    --size "$(arm-none-eabi-size "$images/footprint-empty" "$images/footprint-f32" "$images/footprint-f64")" \
+    --toolchain "$("$RUSTC" --version); $(qemu-system-arm --version | head -1); $(arm-none-eabi-gcc --version | head -1)"
+  echo "BENCHMARKS.md: the MCU section rewritten"
+fi
+echo "mcu check passed: f32 and f64 bit-equal to the host on $(grep -c '^f32 ' "$work/mcu.txt") steps, corruption caught;" \
+  "f32 flash ${flash[f32]} B, RAM ${ram[f32]} B + stack ${stack_start[f32]}/${stack_step[f32]} B, step ${cost_max[f32]} instructions max;" \
+  "f64 flash ${flash[f64]} B, RAM ${ram[f64]} B + stack ${stack_start[f64]}/${stack_step[f64]} B, step ${cost_max[f64]} instructions max"
