@@ -1,0 +1,172 @@
+/* A minimal stabilizer_types.h: the types an out-of-tree controller receives and returns,
+ * written to match bitcraze/crazyflie-firmware release 2026.08 (commit 54f31e2),
+ * src/modules/interface/stabilizer_types.h and src/hal/interface/imu_types.h (Axis3f), field
+ * for field and in the same order, so that controller_quadflat.c compiles here exactly as it
+ * does in a firmware checkout (where the firmware's own header is found first). Only what an
+ * out-of-tree controller touches is declared; the firmware is not copied.
+ *
+ * Units and conventions (the firmware's): positions m, velocities m/s, accelerations m/s^2,
+ * jerk m/s^3 in the world frame (z up); setpoint attitude and rates in degrees and deg/s;
+ * state_t.attitude in degrees in the legacy convention (pitch inverted), attitudeQuaternion the
+ * body-to-world rotation (x, y, z, w); sensorData_t.gyro the body rates in deg/s, acc in g. */
+#ifndef __STABILIZER_TYPES_H__
+#define __STABILIZER_TYPES_H__
+
+#include <stdbool.h>
+#include <stdint.h>
+
+/* imu_types.h */
+typedef union {
+  struct {
+    float x;
+    float y;
+    float z;
+  };
+  float axis[3];
+} Axis3f;
+
+/* The number of times the stabilizer loop has run (at 1000 Hz). */
+typedef uint32_t stabilizerStep_t;
+
+typedef struct attitude_s {
+  uint32_t timestamp;
+  float roll;
+  float pitch;
+  float yaw;
+} attitude_t;
+
+struct vec3_s {
+  uint32_t timestamp;
+  float x;
+  float y;
+  float z;
+};
+
+typedef struct vec3_s vector_t;
+typedef struct vec3_s point_t;
+typedef struct vec3_s velocity_t;
+typedef struct vec3_s acc_t;
+typedef struct vec3_s jerk_t;
+
+typedef struct quaternion_s {
+  union {
+    struct {
+      float q0;
+      float q1;
+      float q2;
+      float q3;
+    };
+    struct {
+      float x;
+      float y;
+      float z;
+      float w;
+    };
+  };
+} quaternion_t;
+
+typedef struct baro_s {
+  float pressure;    /* mbar */
+  float temperature; /* degree Celsius */
+  float asl;         /* m above sea level */
+} baro_t;
+
+typedef struct sensorData_s {
+  Axis3f acc;  /* g */
+  Axis3f gyro; /* deg/s */
+  Axis3f mag;  /* gauss */
+  baro_t baro;
+#ifdef LOG_SEC_IMU
+  Axis3f accSec;
+  Axis3f gyroSec;
+#endif
+  uint64_t interruptTimestamp;
+} sensorData_t;
+
+typedef struct state_s {
+  attitude_t attitude; /* deg (legacy CF2 body coordinate system, where pitch is inverted) */
+  quaternion_t attitudeQuaternion;
+  point_t position;    /* m */
+  velocity_t velocity; /* m/s */
+  acc_t acc;           /* g (but acc.z without considering gravity) */
+} state_t;
+
+#define STABILIZER_NR_OF_MOTORS 4
+
+typedef enum control_mode_e {
+  controlModeLegacy = 0,
+  controlModeForceTorque = 1,
+  controlModeForce = 2,
+} control_mode_t;
+
+typedef struct control_s {
+  union {
+    /* controlModeLegacy */
+    struct {
+      int16_t roll;
+      int16_t pitch;
+      int16_t yaw;
+      float thrust;
+    };
+    /* controlModeForceTorque */
+    struct {
+      float thrustSi; /* N */
+      union {         /* N m */
+        float torque[3];
+        struct {
+          float torqueX;
+          float torqueY;
+          float torqueZ;
+        };
+      };
+    };
+    /* controlModeForce */
+    float normalizedForces[STABILIZER_NR_OF_MOTORS];
+  };
+  control_mode_t controlMode;
+} control_t;
+
+typedef enum mode_e {
+  modeDisable = 0,
+  modeAbs,
+  modeVelocity
+} stab_mode_t;
+
+typedef struct {
+  stab_mode_t x;
+  stab_mode_t y;
+  stab_mode_t z;
+  stab_mode_t roll;
+  stab_mode_t pitch;
+  stab_mode_t yaw;
+  stab_mode_t quat;
+} setpoint_mode_t;
+
+typedef struct setpoint_s {
+  uint32_t timestamp;
+  attitude_t attitude;     /* deg */
+  attitude_t attitudeRate; /* deg/s */
+  quaternion_t attitudeQuaternion;
+  float thrust;
+  point_t position;        /* m */
+  velocity_t velocity;     /* m/s */
+  acc_t acceleration;      /* m/s^2 */
+  jerk_t jerk;             /* m/s^3 */
+  bool velocity_body;      /* velocity in the body frame (else the world frame) */
+  setpoint_mode_t mode;
+} setpoint_t;
+
+#define RATE_1000_HZ 1000
+#define RATE_500_HZ 500
+#define RATE_250_HZ 250
+#define RATE_100_HZ 100
+#define RATE_50_HZ 50
+#define RATE_25_HZ 25
+
+#define RATE_MAIN_LOOP RATE_1000_HZ
+#define ATTITUDE_RATE RATE_500_HZ
+#define POSITION_RATE RATE_100_HZ
+
+#define RATE_DO_EXECUTE(RATE_HZ, TICK) ((TICK % (RATE_MAIN_LOOP / RATE_HZ)) == 0)
+
+#endif /* __STABILIZER_TYPES_H__ */

@@ -1,0 +1,628 @@
+//! The configuration in C: `#[repr(C)]` mirrors of [`ControllerConfig`], [`Vehicle`] and
+//! [`DesignRule`], field for field (an `Option` as a `has_…` flag beside its value, an enum as a
+//! `uint32_t` holding one of the `Quadflat…` enumerators, checked when read), and the functions
+//! that fill them: the paper's configuration, the design rule's defaults, and the rule's
+//! configuration for a vehicle description.
+//!
+//! A firmware author fills either the explicit configuration (start from
+//! [`quadflat_config_paper`] and set the keys of the `[controller]` table: `linearization`,
+//! `sample_time`, `hosm.position_law`, `hosm.gains`, `hosm.time_scales`, `derivative_source`,
+//! `differentiator.lipschitz`, `differentiator.model_input`, `disturbance_bandwidth`,
+//! `feedforward`, `nominal_drag` — the table's `rotor_drag` — and the controller's model
+//! `nominal`), or a [`QuadflatVehicle`] and a [`QuadflatDesignRule`] and lets
+//! [`quadflat_config_design`] derive it (issue 8's rule, as `design = "authority"`).
+use core::ffi::c_char;
+
+use quad_controller::config::GuardConfig;
+use quad_controller::vehicle::{SpeedCurve, Vehicle, ROTORS};
+
+/// Rotors of the vehicle description (a quadrotor).
+pub const QUADFLAT_ROTORS: usize = 4;
+const _: () = assert!(QUADFLAT_ROTORS == ROTORS);
+use quad_controller::{
+    design, AllocationConfig, ControllerConfig, DerivativeSource, DesignRule, DifferentiatorConfig,
+    FeedforwardSource, HosmConfig, Linearization, Params, PositionLaw, RotorDrag,
+};
+
+use crate::message::{write_message, Error};
+use crate::status::QuadflatStatus;
+
+/// `QuadflatConfig::linearization`, `QuadflatDesignRule::linearization`.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum QuadflatLinearization {
+    /// Fig. 2: the law on the measured state.
+    Feedback = 0,
+    /// Fig. 3: the law on the reference.
+    Feedforward = 1,
+}
+
+/// `QuadflatHosm::position_law`, `QuadflatDesignRule::position_law`.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum QuadflatPositionLaw {
+    /// Levant's nested 4-SMC, Eq. (11).
+    Nested = 0,
+    /// Levant's quasi-continuous 4-SMC.
+    QuasiContinuous = 1,
+}
+
+/// `QuadflatConfig::derivative_source`.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum QuadflatDerivativeSource {
+    /// The inverse map on the measured state (`QuadflatConfig::differentiator` is not read).
+    Model = 0,
+    /// Levant differentiators on the measured x, y, z, ψ (`QuadflatConfig::differentiator`).
+    Differentiator = 1,
+}
+
+/// `QuadflatConfig::feedforward`, `QuadflatDesignRule::feedforward`.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum QuadflatFeedforward {
+    /// Eq. (10): v* from the reference's snap and ψ̈*.
+    Reference = 0,
+    /// v* as the rate of the reference's jerk and ψ̇* over the last sample (a reference without
+    /// snap, e.g. the Crazyflie's setpoints).
+    ReferenceRate = 1,
+}
+
+/// The `model` argument of [`quadflat_config_design`].
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum QuadflatModel {
+    /// Model (1), the paper's maps.
+    RigidBody = 0,
+    /// Model (1) with the vehicle's rotor drag at hover (`QuadflatVehicle::rotor_drag`).
+    RotorDrag = 1,
+}
+
+/// m, g, I of the controller's model (`Params`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct QuadflatParams {
+    /// \[kg\]
+    pub mass: f64,
+    /// \[m/s²\]
+    pub gravity: f64,
+    /// Ixx, Iyy, Izz \[kg m²\]
+    pub inertia: [f64; 3],
+}
+
+/// The HOSM battery, Eq. (10)–(11) (`HosmConfig`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct QuadflatHosm {
+    /// A `QuadflatPositionLaw`.
+    pub position_law: u32,
+    /// γ1..γ4.
+    pub gains: [f64; 4],
+    /// λ per channel x, y, z, ψ.
+    pub time_scales: [f64; 4],
+    /// β1..β3 of the nested law.
+    pub nested_coefficients: [f64; 3],
+    /// β1..β3 of the quasi-continuous law.
+    pub quasi_continuous_coefficients: [f64; 3],
+    /// β of the ψ law.
+    pub yaw_coefficient: f64,
+}
+
+/// Levant's differentiators (`DifferentiatorConfig`), read with
+/// `QUADFLAT_DERIVATIVE_SOURCE_DIFFERENTIATOR` only.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct QuadflatDifferentiator {
+    /// L per channel x, y, z, ψ.
+    pub lipschitz: [f64; 4],
+    /// Order of the x, y, z differentiators (3..=5).
+    pub position_order: u32,
+    /// Order of the ψ differentiator (1..=5).
+    pub yaw_order: u32,
+    /// Told the law's v as the known x⁗, ψ̈ (orders 3 and 1).
+    pub model_input: bool,
+}
+
+/// Rotor allocation and limits (`AllocationConfig`), read if `has_allocation`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct QuadflatAllocation {
+    /// \[m\]
+    pub arm_length: f64,
+    /// \[m\]
+    pub yaw_moment_coefficient: f64,
+    /// \[N\]
+    pub min_rotor_thrust: f64,
+    /// \[N\]
+    pub max_rotor_thrust: f64,
+}
+
+/// Linear rotor drag of the controller's model, D = diag(d_xy, d_xy, d_z) \[1/s\]
+/// (`RotorDrag`), read if `has_nominal_drag`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct QuadflatRotorDrag {
+    pub horizontal: f64,
+    pub vertical: f64,
+}
+
+/// Everything the controller needs (`ControllerConfig`), validated by
+/// [`crate::controller::quadflat_controller_init`]. Fill it with [`quadflat_config_paper`] or
+/// [`quadflat_config_design`], then change what differs.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct QuadflatConfig {
+    /// A `QuadflatLinearization`.
+    pub linearization: u32,
+    /// Ts \[s\]: the controller is called every Ts.
+    pub sample_time: f64,
+    /// The controller's model.
+    pub nominal: QuadflatParams,
+    pub has_nominal_drag: bool,
+    pub nominal_drag: QuadflatRotorDrag,
+    pub hosm: QuadflatHosm,
+    /// A `QuadflatDerivativeSource`.
+    pub derivative_source: u32,
+    pub differentiator: QuadflatDifferentiator,
+    /// With model-based derivatives only: a disturbance observer's bandwidth \[rad/s\].
+    pub has_disturbance_bandwidth: bool,
+    pub disturbance_bandwidth: f64,
+    /// A `QuadflatFeedforward`.
+    pub feedforward: u32,
+    pub has_allocation: bool,
+    pub allocation: QuadflatAllocation,
+    /// Smallest admissible thrust \[N\] (guards).
+    pub min_thrust: f64,
+    /// Largest admissible |φ|, |θ| \[rad\] (guards).
+    pub max_tilt: f64,
+}
+
+/// A quadrotor, as the design rule reads it (`Vehicle`; its module documents the conventions:
+/// rotor i at `rotor_positions[i]` in the body frame, thrust `F(ω) = c₂ ω² + c₁ ω` along z_B,
+/// reaction moment `rotor_directions[i] · M(ω)` about z_B).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct QuadflatVehicle {
+    /// \[kg\]
+    pub mass: f64,
+    /// Unset: 9.81 m/s².
+    pub has_gravity: bool,
+    pub gravity: f64,
+    /// Ixx, Iyy, Izz \[kg m²\].
+    pub inertia: [f64; 3],
+    /// Rotor hub positions in the body frame \[m\].
+    pub rotor_positions: [[f64; 3]; QUADFLAT_ROTORS],
+    /// +1 or −1: the sign of each rotor's reaction moment about z_B.
+    pub rotor_directions: [f64; QUADFLAT_ROTORS],
+    /// `[c₂, c₁]` of the thrust `F(ω)` \[N\] of one rotor.
+    pub thrust_curve: [f64; 2],
+    /// `[k₂, k₁]` of the reaction moment `M(ω)` \[N m\] of one rotor.
+    pub moment_curve: [f64; 2],
+    /// `[ω_min, ω_max]` of the rotor speed command (the unit of the curves' ω).
+    pub rotor_speed_range: [f64; 2],
+    /// Spin-up time constant \[s\] (0: no lag).
+    pub motor_time_constant: f64,
+    /// Unset: the spin-up constant.
+    pub has_motor_time_constant_down: bool,
+    pub motor_time_constant_down: f64,
+    /// Unset: no rotor drag.
+    pub has_rotor_drag: bool,
+    /// `[k_d, k_z]` of RotorPy's per-rotor drag `−ω diag(k_d, k_d, k_z) v`.
+    pub rotor_drag: [f64; 2],
+}
+
+/// The design rule's constants and choices (`DesignRule`); [`quadflat_design_rule_default`]
+/// gives its defaults.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct QuadflatDesignRule {
+    /// Ts \[s\].
+    pub sample_time: f64,
+    /// A `QuadflatLinearization`.
+    pub linearization: u32,
+    /// Levant differentiators on the measured outputs (else model-based derivatives).
+    pub differentiator: bool,
+    /// The differentiators told the law's v.
+    pub model_aided: bool,
+    /// Bound \[m/s⁴\] of the snap the model does not predict (model-aided L).
+    pub unmodelled_snap: f64,
+    /// With model-based derivatives: a disturbance observer's bandwidth \[rad/s\].
+    pub has_disturbance_bandwidth: bool,
+    pub disturbance_bandwidth: f64,
+    /// A `QuadflatPositionLaw`.
+    pub position_law: u32,
+    /// A `QuadflatFeedforward`.
+    pub feedforward: u32,
+    /// Fraction (0, 1] of the snap authority given to the sliding term of x, y, z.
+    pub authority_fraction: f64,
+    /// Fraction (0, 1] of the yaw angular acceleration authority given to γ4.
+    pub yaw_authority_fraction: f64,
+    /// Bound \[m\] of the lag chattering of the position channels.
+    pub lag_accuracy: f64,
+    /// Bound \[rad\] of the lag chattering of ψ.
+    pub yaw_lag_accuracy: f64,
+    /// γ of x, y, z in the time λt.
+    pub normalized_gain: f64,
+    /// Bound \[m/s⁴\] of the reference's snap.
+    pub snap_bound: f64,
+}
+
+fn option<T: Copy>(has: bool, value: T) -> Option<T> {
+    has.then_some(value)
+}
+
+fn invalid_enum(field: &'static str, value: u32) -> Error {
+    Error::InvalidEnum { field, value }
+}
+
+fn parse_linearization(field: &'static str, value: u32) -> Result<Linearization, Error> {
+    match value {
+        0 => Ok(Linearization::Feedback),
+        1 => Ok(Linearization::Feedforward),
+        _ => Err(invalid_enum(field, value)),
+    }
+}
+
+fn parse_position_law(field: &'static str, value: u32) -> Result<PositionLaw, Error> {
+    match value {
+        0 => Ok(PositionLaw::Nested),
+        1 => Ok(PositionLaw::QuasiContinuous),
+        _ => Err(invalid_enum(field, value)),
+    }
+}
+
+fn parse_feedforward(field: &'static str, value: u32) -> Result<FeedforwardSource, Error> {
+    match value {
+        0 => Ok(FeedforwardSource::Reference),
+        1 => Ok(FeedforwardSource::ReferenceRate),
+        _ => Err(invalid_enum(field, value)),
+    }
+}
+
+const fn linearization_code(l: Linearization) -> u32 {
+    match l {
+        Linearization::Feedback => QuadflatLinearization::Feedback as u32,
+        Linearization::Feedforward => QuadflatLinearization::Feedforward as u32,
+    }
+}
+
+const fn position_law_code(l: PositionLaw) -> u32 {
+    match l {
+        PositionLaw::Nested => QuadflatPositionLaw::Nested as u32,
+        PositionLaw::QuasiContinuous => QuadflatPositionLaw::QuasiContinuous as u32,
+    }
+}
+
+const fn feedforward_code(f: FeedforwardSource) -> u32 {
+    match f {
+        FeedforwardSource::Reference => QuadflatFeedforward::Reference as u32,
+        FeedforwardSource::ReferenceRate => QuadflatFeedforward::ReferenceRate as u32,
+    }
+}
+
+/// An order as `usize`; a `u32` beyond `usize` (no such target here) as `usize::MAX`, which
+/// validation refuses.
+fn order(value: u32) -> usize {
+    usize::try_from(value).unwrap_or(usize::MAX)
+}
+
+impl QuadflatConfig {
+    /// The C form of `config`.
+    pub fn from_config(config: &ControllerConfig) -> Self {
+        let differentiator = match config.derivative_source {
+            DerivativeSource::Model => DifferentiatorConfig::PAPER,
+            DerivativeSource::Differentiator(d) => d,
+        };
+        let h = &config.hosm;
+        QuadflatConfig {
+            linearization: linearization_code(config.linearization),
+            sample_time: config.sample_time,
+            nominal: QuadflatParams {
+                mass: config.nominal.mass,
+                gravity: config.nominal.gravity,
+                inertia: config.nominal.inertia,
+            },
+            has_nominal_drag: config.nominal_drag.is_some(),
+            nominal_drag: config.nominal_drag.map_or(
+                QuadflatRotorDrag {
+                    horizontal: 0.0,
+                    vertical: 0.0,
+                },
+                |d| QuadflatRotorDrag {
+                    horizontal: d.horizontal,
+                    vertical: d.vertical,
+                },
+            ),
+            hosm: QuadflatHosm {
+                position_law: position_law_code(h.position_law),
+                gains: h.gains,
+                time_scales: h.time_scales,
+                nested_coefficients: h.nested_coefficients,
+                quasi_continuous_coefficients: h.quasi_continuous_coefficients,
+                yaw_coefficient: h.yaw_coefficient,
+            },
+            derivative_source: match config.derivative_source {
+                DerivativeSource::Model => QuadflatDerivativeSource::Model as u32,
+                DerivativeSource::Differentiator(_) => {
+                    QuadflatDerivativeSource::Differentiator as u32
+                }
+            },
+            differentiator: QuadflatDifferentiator {
+                lipschitz: differentiator.lipschitz,
+                // Orders are 1..=5 in any configuration that validates; a larger one saturates
+                // (and is refused again when read back).
+                position_order: u32::try_from(differentiator.position_order).unwrap_or(u32::MAX),
+                yaw_order: u32::try_from(differentiator.yaw_order).unwrap_or(u32::MAX),
+                model_input: differentiator.model_input,
+            },
+            has_disturbance_bandwidth: config.disturbance_bandwidth.is_some(),
+            disturbance_bandwidth: config.disturbance_bandwidth.unwrap_or(0.0),
+            feedforward: feedforward_code(config.feedforward),
+            has_allocation: config.allocation.is_some(),
+            allocation: config.allocation.map_or(
+                QuadflatAllocation {
+                    arm_length: 0.0,
+                    yaw_moment_coefficient: 0.0,
+                    min_rotor_thrust: 0.0,
+                    max_rotor_thrust: 0.0,
+                },
+                |a| QuadflatAllocation {
+                    arm_length: a.arm_length,
+                    yaw_moment_coefficient: a.yaw_moment_coefficient,
+                    min_rotor_thrust: a.min_rotor_thrust,
+                    max_rotor_thrust: a.max_rotor_thrust,
+                },
+            ),
+            min_thrust: config.guards.min_thrust,
+            max_tilt: config.guards.max_tilt,
+        }
+    }
+
+    /// The configuration this describes (its enumerators checked; its values are checked by
+    /// [`ControllerConfig::validate`] when the controller is built).
+    pub fn to_config(&self) -> Result<ControllerConfig, Error> {
+        let d = &self.differentiator;
+        let derivative_source = match self.derivative_source {
+            0 => DerivativeSource::Model,
+            1 => DerivativeSource::Differentiator(DifferentiatorConfig {
+                lipschitz: d.lipschitz,
+                position_order: order(d.position_order),
+                yaw_order: order(d.yaw_order),
+                model_input: d.model_input,
+            }),
+            other => return Err(invalid_enum("derivative_source", other)),
+        };
+        let a = &self.allocation;
+        Ok(ControllerConfig {
+            linearization: parse_linearization("linearization", self.linearization)?,
+            sample_time: self.sample_time,
+            nominal: Params {
+                mass: self.nominal.mass,
+                gravity: self.nominal.gravity,
+                inertia: self.nominal.inertia,
+            },
+            nominal_drag: option(
+                self.has_nominal_drag,
+                RotorDrag {
+                    horizontal: self.nominal_drag.horizontal,
+                    vertical: self.nominal_drag.vertical,
+                },
+            ),
+            hosm: HosmConfig {
+                position_law: parse_position_law("hosm.position_law", self.hosm.position_law)?,
+                gains: self.hosm.gains,
+                time_scales: self.hosm.time_scales,
+                nested_coefficients: self.hosm.nested_coefficients,
+                quasi_continuous_coefficients: self.hosm.quasi_continuous_coefficients,
+                yaw_coefficient: self.hosm.yaw_coefficient,
+            },
+            derivative_source,
+            disturbance_bandwidth: option(
+                self.has_disturbance_bandwidth,
+                self.disturbance_bandwidth,
+            ),
+            feedforward: parse_feedforward("feedforward", self.feedforward)?,
+            allocation: option(
+                self.has_allocation,
+                AllocationConfig {
+                    arm_length: a.arm_length,
+                    yaw_moment_coefficient: a.yaw_moment_coefficient,
+                    min_rotor_thrust: a.min_rotor_thrust,
+                    max_rotor_thrust: a.max_rotor_thrust,
+                },
+            ),
+            guards: GuardConfig {
+                min_thrust: self.min_thrust,
+                max_tilt: self.max_tilt,
+            },
+        })
+    }
+}
+
+impl QuadflatVehicle {
+    /// The C form of `vehicle`.
+    pub fn from_vehicle(v: &Vehicle) -> Self {
+        QuadflatVehicle {
+            mass: v.mass,
+            has_gravity: v.gravity.is_some(),
+            gravity: v.gravity.unwrap_or(0.0),
+            inertia: v.inertia,
+            rotor_positions: v.rotor_positions,
+            rotor_directions: v.rotor_directions,
+            thrust_curve: v.thrust_curve.into(),
+            moment_curve: v.moment_curve.into(),
+            rotor_speed_range: v.rotor_speed_range,
+            motor_time_constant: v.motor_time_constant,
+            has_motor_time_constant_down: v.motor_time_constant_down.is_some(),
+            motor_time_constant_down: v.motor_time_constant_down.unwrap_or(0.0),
+            has_rotor_drag: v.rotor_drag.is_some(),
+            rotor_drag: v.rotor_drag.unwrap_or([0.0; 2]),
+        }
+    }
+
+    /// The vehicle this describes (validated by [`Vehicle::validate`] when used).
+    pub fn to_vehicle(&self) -> Vehicle {
+        Vehicle {
+            mass: self.mass,
+            gravity: option(self.has_gravity, self.gravity),
+            inertia: self.inertia,
+            rotor_positions: self.rotor_positions,
+            rotor_directions: self.rotor_directions,
+            thrust_curve: SpeedCurve::from(self.thrust_curve),
+            moment_curve: SpeedCurve::from(self.moment_curve),
+            rotor_speed_range: self.rotor_speed_range,
+            motor_time_constant: self.motor_time_constant,
+            motor_time_constant_down: option(
+                self.has_motor_time_constant_down,
+                self.motor_time_constant_down,
+            ),
+            rotor_drag: option(self.has_rotor_drag, self.rotor_drag),
+        }
+    }
+}
+
+impl QuadflatDesignRule {
+    /// The C form of `rule`.
+    pub fn from_rule(r: &DesignRule) -> Self {
+        QuadflatDesignRule {
+            sample_time: r.sample_time,
+            linearization: linearization_code(r.linearization),
+            differentiator: r.differentiator,
+            model_aided: r.model_aided,
+            unmodelled_snap: r.unmodelled_snap,
+            has_disturbance_bandwidth: r.disturbance_bandwidth.is_some(),
+            disturbance_bandwidth: r.disturbance_bandwidth.unwrap_or(0.0),
+            position_law: position_law_code(r.position_law),
+            feedforward: feedforward_code(r.feedforward),
+            authority_fraction: r.authority_fraction,
+            yaw_authority_fraction: r.yaw_authority_fraction,
+            lag_accuracy: r.lag_accuracy,
+            yaw_lag_accuracy: r.yaw_lag_accuracy,
+            normalized_gain: r.normalized_gain,
+            snap_bound: r.snap_bound,
+        }
+    }
+
+    /// The rule this describes (its enumerators checked; its values by the rule).
+    pub fn to_rule(&self) -> Result<DesignRule, Error> {
+        Ok(DesignRule {
+            sample_time: self.sample_time,
+            linearization: parse_linearization("rule.linearization", self.linearization)?,
+            differentiator: self.differentiator,
+            model_aided: self.model_aided,
+            unmodelled_snap: self.unmodelled_snap,
+            disturbance_bandwidth: option(
+                self.has_disturbance_bandwidth,
+                self.disturbance_bandwidth,
+            ),
+            position_law: parse_position_law("rule.position_law", self.position_law)?,
+            feedforward: parse_feedforward("rule.feedforward", self.feedforward)?,
+            authority_fraction: self.authority_fraction,
+            yaw_authority_fraction: self.yaw_authority_fraction,
+            lag_accuracy: self.lag_accuracy,
+            yaw_lag_accuracy: self.yaw_lag_accuracy,
+            normalized_gain: self.normalized_gain,
+            snap_bound: self.snap_bound,
+        })
+    }
+}
+
+/// The rule's configuration for `vehicle` (as the schema's `design = "authority"`: the vehicle
+/// validated, the rule applied, and with [`QuadflatModel::RotorDrag`] the vehicle's rotor drag
+/// at hover as the controller's model), validated.
+pub fn design_config(
+    vehicle: &QuadflatVehicle,
+    rule: &QuadflatDesignRule,
+    model: u32,
+) -> Result<ControllerConfig, Error> {
+    let rotor_drag = match model {
+        0 => false,
+        1 => true,
+        other => return Err(invalid_enum("model", other)),
+    };
+    let rule = rule.to_rule()?;
+    let vehicle = vehicle.to_vehicle();
+    vehicle.validate().map_err(Error::Vehicle)?;
+    let mut config = design(&vehicle.authority(), &rule).map_err(Error::Design)?;
+    if rotor_drag {
+        config.nominal_drag = Some(vehicle.rotor_drag());
+    }
+    config.validate().map_err(Error::Config)?;
+    Ok(config)
+}
+
+/// Fill `config` with the paper's configuration (`ControllerConfig::paper`: Table I parameters,
+/// Eq. (11) gains, model-based derivatives, Ts = 1e-4 s, no allocation) for `linearization` (a
+/// `QuadflatLinearization`).
+///
+/// # Safety
+/// `config` is null or points to writable memory for a `QuadflatConfig`.
+#[no_mangle]
+pub unsafe extern "C" fn quadflat_config_paper(
+    linearization: u32,
+    config: *mut QuadflatConfig,
+) -> QuadflatStatus {
+    if config.is_null() {
+        return QuadflatStatus::NullPointer;
+    }
+    match parse_linearization("linearization", linearization) {
+        Ok(l) => {
+            // SAFETY: non-null, writable by the caller's contract.
+            unsafe { config.write(QuadflatConfig::from_config(&ControllerConfig::paper(l))) };
+            QuadflatStatus::Ok
+        }
+        Err(e) => e.status(),
+    }
+}
+
+/// Fill `rule` with the design rule's defaults (`DesignRule::DEFAULT`: Ts = 1 ms, feedback,
+/// differentiators, the quasi-continuous law, reference-rate feedforward).
+///
+/// # Safety
+/// `rule` is null or points to writable memory for a `QuadflatDesignRule`.
+#[no_mangle]
+pub unsafe extern "C" fn quadflat_design_rule_default(
+    rule: *mut QuadflatDesignRule,
+) -> QuadflatStatus {
+    if rule.is_null() {
+        return QuadflatStatus::NullPointer;
+    }
+    // SAFETY: non-null, writable by the caller's contract.
+    unsafe { rule.write(QuadflatDesignRule::from_rule(&DesignRule::DEFAULT)) };
+    QuadflatStatus::Ok
+}
+
+/// Fill `config` with the design rule's configuration for `vehicle` (`model`: a
+/// `QuadflatModel`). On an error `config` is not written and, if `message` is not null, the
+/// error's text (naming the field) is written there as by `snprintf(message, size, …)`.
+///
+/// # Safety
+/// `vehicle` and `rule` are null or point to initialized structs; `config` is null or writable;
+/// `message` is null or points to `size` writable bytes.
+#[no_mangle]
+pub unsafe extern "C" fn quadflat_config_design(
+    vehicle: *const QuadflatVehicle,
+    rule: *const QuadflatDesignRule,
+    model: u32,
+    config: *mut QuadflatConfig,
+    message: *mut c_char,
+    size: usize,
+) -> QuadflatStatus {
+    if vehicle.is_null() || rule.is_null() || config.is_null() {
+        return QuadflatStatus::NullPointer;
+    }
+    // SAFETY: non-null and initialized by the caller's contract.
+    let (vehicle, rule) = unsafe { (&*vehicle, &*rule) };
+    match design_config(vehicle, rule, model) {
+        Ok(c) => {
+            // SAFETY: non-null, writable by the caller's contract.
+            unsafe { config.write(QuadflatConfig::from_config(&c)) };
+            QuadflatStatus::Ok
+        }
+        Err(e) => {
+            // SAFETY: the caller's contract on `message`.
+            unsafe { write_message(message, size, &e) };
+            e.status()
+        }
+    }
+}
