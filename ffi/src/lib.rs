@@ -14,14 +14,14 @@
 //! The controller computes in `f32` (`quad_controller::Controller<f32>`: a single-precision FPU
 //! runs it natively); the configuration is `double`, as the Rust configuration is `f64`, so a C
 //! configuration builds exactly the controller the Rust one does. Every call returns a
-//! [`QuadflatStatus`] ([`quadflat_status_message`] gives its text; the calls that fail with
+//! [`QuadflatStatus`] ([`status::quadflat_status_message`] gives its text; the calls that fail with
 //! details write them as text). The state and reference layouts are `QUADFLAT_STATE_*` and
 //! `QUADFLAT_REFERENCE_*` (generated from `quadflat::maps::layout` into [`layout`]): χ = [x y z
 //! φ θ ψ ẋ ẏ ż p q r] in SI units, ZXY Euler angles (R = Rz(ψ) Rx(φ) Ry(θ)) and body rates, the
 //! reference jet [x ẋ ẍ x⃛ x⁗ y … z … ψ ψ̇ ψ̈].
 //!
 //! On a bare-metal target (`target_os = "none"`) the crate is `no_std` and brings its panic
-//! handler (a loop: no call here panics on any input); elsewhere it uses std's.
+//! handler (a trap: no call here panics on any input); elsewhere it uses std's.
 #![cfg_attr(target_os = "none", no_std)]
 
 pub mod config;
@@ -38,10 +38,21 @@ pub use config::{
 pub use controller::{QuadflatCommand, QuadflatController, QUADFLAT_CONTROLLER_WORDS};
 pub use status::QuadflatStatus;
 
+/// A panic on a bare-metal target (none is reachable: every input is checked) executes an
+/// undefined instruction on ARM, so the firmware's HardFault handler takes over, and spins
+/// elsewhere.
 #[cfg(all(target_os = "none", not(test)))]
 #[panic_handler]
 fn panic(_: &core::panic::PanicInfo) -> ! {
-    loop {}
+    #[cfg(target_arch = "arm")]
+    // SAFETY: `udf` traps; it never returns.
+    unsafe {
+        core::arch::asm!("udf #0", options(noreturn))
+    }
+    #[cfg(not(target_arch = "arm"))]
+    loop {
+        core::hint::spin_loop();
+    }
 }
 
 #[cfg(test)]

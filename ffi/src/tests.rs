@@ -92,6 +92,7 @@ fn vehicles_and_rules_round_trip_through_c() {
 }
 
 /// RotorPy's Crazyflie (`crazyflie_params.py`), with every optional key set.
+#[allow(clippy::approx_constant)] // RotorPy's 0.70710678118, as it writes it
 fn crazyflie() -> Vehicle {
     let d = 0.043 * 0.707_106_781_18;
     Vehicle {
@@ -254,7 +255,8 @@ impl ConfigErrorText {
 #[test]
 fn invalid_enumerators_are_refused_by_name() {
     let base = QuadflatConfig::from_config(&ControllerConfig::paper(Linearization::Feedback));
-    let cases: [(fn(&mut QuadflatConfig), &str); 4] = [
+    type Edit = fn(&mut QuadflatConfig);
+    let cases: [(Edit, &str); 4] = [
         (|c| c.linearization = 2, "linearization = 2"),
         (|c| c.hosm.position_law = 9, "hosm.position_law = 9"),
         (

@@ -10,9 +10,10 @@
 #   scripts/mcu/check.sh                       the check
 #   scripts/mcu/check.sh --update-benchmarks   the check, then its figures into BENCHMARKS.md
 #
-# Needs (Debian 12; .ci/run installs them): rustc-web cargo-web rust-web-src (the toolchain and
-# the library source -Zbuild-std builds core from), gcc-arm-none-eabi binutils-arm-none-eabi
-# libnewlib-arm-none-eabi (linker, size, the Crazyflie example's compiler), qemu-system-arm.
+# Needs (Debian 12; .ci/run installs them): rustc-web cargo-web rust-web-src rust-web-clippy (the
+# toolchain, the library source -Zbuild-std builds core from, its clippy), gcc-arm-none-eabi
+# binutils-arm-none-eabi libnewlib-arm-none-eabi (linker, size, the Crazyflie example's compiler
+# and C library headers), qemu-system-arm.
 # Environment: MCU_CARGO, MCU_RUSTC (default /usr/bin/cargo, /usr/bin/rustc), MCU_TARGET_DIR
 # (default ${CARGO_TARGET_DIR:-target}/mcu).
 set -euo pipefail
@@ -34,7 +35,8 @@ export RUSTC_BOOTSTRAP=1
 unset RUSTFLAGS CARGO_BUILD_TARGET
 target=thumbv7em-none-eabihf
 build_std=(-Zbuild-std=core,compiler_builtins -Zbuild-std-features=compiler-builtins-mem)
-for tool in "$cargo_bin" "$RUSTC" arm-none-eabi-ld arm-none-eabi-size arm-none-eabi-gcc qemu-system-arm; do
+clippy=${MCU_CARGO_CLIPPY:-$(dirname "$cargo_bin")/cargo-clippy}
+for tool in "$cargo_bin" "$RUSTC" "$clippy" arm-none-eabi-ld arm-none-eabi-size arm-none-eabi-nm arm-none-eabi-gcc qemu-system-arm; do
   command -v "$tool" >/dev/null || { echo "check.sh: $tool not found (see the header for the packages)" >&2; exit 1; }
 done
 work=$(mktemp -d)
@@ -45,6 +47,13 @@ host=$CARGO_TARGET_DIR/release/quadflat-mcu-host
 corrupt_step=250
 
 echo "== toolchain: $("$RUSTC" --version); $(qemu-system-arm --version | head -1)"
+echo "== clippy (the MCU workspace: the images for $target, the host tool)"
+# Debian's clippy with Debian's cargo (CARGO), whatever cargo-clippy comes first on PATH.
+(cd mcu && CARGO=$cargo_bin "$clippy" clippy --locked --release --target $target "${build_std[@]}" \
+  -p quadflat-mcu-firmware -p quadflat-mcu-replay --lib --bins -- -D warnings)
+(cd mcu && CARGO=$cargo_bin "$clippy" clippy --locked --release -p quadflat-mcu-host -p quadflat-mcu-replay \
+  --all-targets -- -D warnings)
+
 echo "== building the firmware images ($target) and the host tool"
 (cd mcu && "$cargo_bin" build --locked --release --target $target "${build_std[@]}" -p quadflat-mcu-firmware --bins)
 (cd mcu && "$cargo_bin" build --locked --release -p quadflat-mcu-host)
@@ -61,7 +70,7 @@ run_qemu() {
 echo "== the controller on the emulated STM32F405, against the host build"
 run_qemu "$vectors" "$work/mcu.txt" || { cat "$work/mcu.txt"; echo "check.sh: the MCU run failed" >&2; exit 1; }
 grep -v '^f[36][24] ' "$work/mcu.txt"
-"$host" compare "$vectors" "$work/mcu.txt"
+"$host" compare "$vectors" "$work/mcu.txt" | tee "$work/compare.txt"
 
 echo "== a corrupted vector (x of sample $corrupt_step off by 1 cm) must be caught"
 "$host" corrupt "$vectors" "$work/corrupt.bin" $corrupt_step
@@ -94,11 +103,22 @@ for s in f32 f64; do
 done
 
 echo "== the C ABI for $target and the Crazyflie out-of-tree controller against it"
-(cd ffi && "$cargo_bin" rustc --locked --release --target $target "${build_std[@]}" --crate-type staticlib)
+# In the MCU workspace (its lock; the images' quadflat and quad-controller), as a firmware links it.
+(cd mcu && "$cargo_bin" rustc --locked --release --target $target "${build_std[@]}" -p quadflat-ffi \
+  --crate-type staticlib -- -D warnings)
+arm-none-eabi-size -t "$images/libquadflat_ffi.a" | tail -1
+# The firmware's flags (its Makefile: PROCESSOR, -Os, the C library newlib-nano), CONFIG_CONTROLLER_OOT
+# as its Kconfig sets it; then linked as the firmware links it (--gc-sections, -lm), from the three
+# entry points, to show that every symbol resolves and what the controller adds to a firmware.
 cf_flags=(-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -std=c11 -Wall -Wextra -Werror -Os)
-arm-none-eabi-gcc "${cf_flags[@]}" -Iexamples/crazyflie/include -Iffi/include \
+arm-none-eabi-gcc "${cf_flags[@]}" -DCONFIG_CONTROLLER_OOT -Iexamples/crazyflie/include -Iffi/include \
   -c examples/crazyflie/controller_quadflat.c -o "$work/controller_quadflat.o"
-arm-none-eabi-size "$work/controller_quadflat.o"
+arm-none-eabi-gcc "${cf_flags[@]}" --specs=nosys.specs --specs=nano.specs -nostartfiles -Wl,--gc-sections \
+  -Wl,-z,noexecstack -Wl,-e,controllerOutOfTreeInit -Wl,--undefined=controllerOutOfTree \
+  -Wl,--undefined=controllerOutOfTreeTest "$work/controller_quadflat.o" "$images/libquadflat_ffi.a" -lm \
+  -o "$work/controller_quadflat.elf"
+arm-none-eabi-size "$work/controller_quadflat.o" "$work/controller_quadflat.elf"
+crazyflie_flash=$(arm-none-eabi-size "$work/controller_quadflat.elf" | awk 'NR == 2 { print $1 + $2 }')
 
 # The budget: one step in the 2 ms loop at 168 MHz, at one instruction per cycle (a lower bound
 # of the time: loads, branches, divisions and flash wait states take more).
@@ -114,11 +134,11 @@ for s in f32 f64; do
 done
 
 if [ -n "$update_benchmarks" ]; then
-  python3 scripts/mcu/benchmarks.py "$work/mcu.txt" BENCHMARKS.md \
-    --size "$(arm-none-eabi-size "$images/footprint-empty" "$images/footprint-f32" "$images/footprint-f64")" \
-    --toolchain "$("$RUSTC" --version); $(qemu-system-arm --version | head -1); $(arm-none-eabi-gcc --version | head -1)"
+  python3 scripts/mcu/benchmarks.py --mcu-output "$work/mcu.txt" --compare "$work/compare.txt" \
+    --images "$images" --crazyflie "$work/controller_quadflat.elf" --toolchain "$("$RUSTC" --version), $(qemu-system-arm --version | head -1)" BENCHMARKS.md
   echo "BENCHMARKS.md: the MCU section rewritten"
 fi
 echo "mcu check passed: f32 and f64 bit-equal to the host on $(grep -c '^f32 ' "$work/mcu.txt") steps, corruption caught;" \
+  "Crazyflie controller linked: $crazyflie_flash B flash;" \
   "f32 flash ${flash[f32]} B, RAM ${ram[f32]} B + stack ${stack_start[f32]}/${stack_step[f32]} B, step ${cost_max[f32]} instructions max;" \
   "f64 flash ${flash[f64]} B, RAM ${ram[f64]} B + stack ${stack_start[f64]}/${stack_step[f64]} B, step ${cost_max[f64]} instructions max"

@@ -14,7 +14,10 @@
 //!
 //! `compare` replays the vectors here in f32 and f64 and requires the MCU's lines of each
 //! scalar to be these, bit for bit; it prints one summary line per scalar and exits with status 1
-//! on the first difference (naming the step) or a missing line, 2 on a usage or file error.
+//! on the first difference (naming the step) or a missing line, 2 on a usage or file error. It
+//! also replays the f32 run through the C ABI (`quadflat-ffi`: the configuration as a
+//! `QuadflatConfig`, the controller in `QuadflatController` storage) and requires its commands to
+//! be the Rust replay's, bit for bit.
 use std::fs;
 use std::process::ExitCode;
 
@@ -199,7 +202,74 @@ fn compare(path: &str, mcu: &str) -> Result<bool, String> {
     let [a, b] = host_lines(&bytes)?;
     let f32_equal = compare_scalar::<f32>(&a, &mcu);
     let f64_equal = compare_scalar::<f64>(&b, &mcu);
-    Ok(f32_equal && f64_equal)
+    let abi_equal = compare_abi(&bytes, &a)?;
+    Ok(f32_equal && f64_equal && abi_equal)
+}
+
+/// The f32 replay through the C ABI: its commands (u1, u2) against the Rust replay's lines.
+fn compare_abi(bytes: &[u8], rust_lines: &str) -> Result<bool, String> {
+    use quadflat_ffi::controller::{
+        quadflat_controller_init, quadflat_controller_reset, quadflat_controller_step,
+    };
+    use quadflat_ffi::{QuadflatCommand, QuadflatConfig, QuadflatController, QuadflatStatus};
+
+    let vectors = Vectors::parse(bytes).map_err(|e| e.to_string())?;
+    let config = config::config().map_err(|e| format!("configuration: {e:?}"))?;
+    let c_config = QuadflatConfig::from_config(&config);
+    let mut storage = Box::new(QuadflatController {
+        words: [0; quadflat_ffi::QUADFLAT_CONTROLLER_WORDS],
+    });
+    let s0 = vectors.sample(0);
+    // SAFETY: valid pointers to initialized values of the types the C ABI takes.
+    let status = unsafe {
+        match quadflat_controller_init(&mut *storage, &c_config, std::ptr::null_mut(), 0) {
+            QuadflatStatus::Ok => {
+                quadflat_controller_reset(&mut *storage, s0.t, s0.chi.as_ptr(), s0.jet.as_ptr())
+            }
+            other => other,
+        }
+    };
+    if status != QuadflatStatus::Ok {
+        println!("C ABI: no controller ({status:?})");
+        return Ok(false);
+    }
+    for (k, line) in rust_lines.lines().enumerate() {
+        let s = vectors.sample(k);
+        let mut command = QuadflatCommand::default();
+        // SAFETY: as above.
+        let status = unsafe {
+            quadflat_controller_step(
+                &mut *storage,
+                s.t,
+                s.chi.as_ptr(),
+                s.jet.as_ptr(),
+                &mut command,
+            )
+        };
+        let values = [
+            command.thrust,
+            command.torque[0],
+            command.torque[1],
+            command.torque[2],
+        ]
+        .map(|x| format!("{:016x}", f64::from(x).to_bits()))
+        .join(" ");
+        let expected = line
+            .split(' ')
+            .skip(3)
+            .take(4)
+            .collect::<Vec<_>>()
+            .join(" ");
+        if status != QuadflatStatus::Ok || values != expected {
+            println!("C ABI step {k} differs: {status:?} {values}, Rust {expected}");
+            return Ok(false);
+        }
+    }
+    println!(
+        "C ABI: {} steps' commands bit-equal to the Rust f32 replay on the host",
+        vectors.len()
+    );
+    Ok(true)
 }
 
 fn corrupt(input: &str, out: &str, k: &str) -> Result<(), String> {

@@ -12,7 +12,8 @@ pub const SAMPLE_TIME: f64 = 2e-3;
 
 /// RotorPy's arm length of the Crazyflie, `d` \[m\].
 const ARM: f64 = 0.043;
-/// RotorPy's `0.70710678118` (the X layout's cos 45°).
+/// RotorPy's `0.70710678118` (the X layout's cos 45°), as RotorPy writes it (not 1/√2 exactly).
+#[allow(clippy::approx_constant)]
 const DIAGONAL: f64 = 0.707_106_781_18;
 
 /// RotorPy's `rotorpy/vehicles/crazyflie_params.py` (RotorPy 3.0.0), key for key as

@@ -76,7 +76,14 @@ macro_rules! say {
 fn fail(line: &mut Line, what: core::fmt::Arguments<'_>) -> ! {
     say!(line, "error {what}");
     debug::exit(debug::EXIT_FAILURE);
-    loop {}
+    halt()
+}
+
+/// After the semihosting exit (QEMU has stopped): never returns.
+fn halt() -> ! {
+    loop {
+        cortex_m::asm::wfi();
+    }
 }
 
 extern "C" {
@@ -179,7 +186,16 @@ fn print_run<R: Named>(
 }
 
 /// Arguments of the function costs: angles and magnitudes the controller sees.
-const ARGUMENTS: [f32; 8] = [0.0, 1e-6, 0.01, 0.3, 0.7853982, 1.5, 3.0, 40.0];
+const ARGUMENTS: [f32; 8] = [
+    0.0,
+    1e-6,
+    0.01,
+    0.3,
+    core::f32::consts::FRAC_PI_4,
+    1.5,
+    3.0,
+    40.0,
+];
 
 /// `function <name> min=… max=…` over [`ARGUMENTS`].
 fn function_cost<T>(line: &mut Line, counter: &Counter, name: &str, f: impl Fn(f32) -> T) {
@@ -256,7 +272,7 @@ fn main() -> ! {
     run::<f32>(&mut line, &counter, config, vectors);
     run::<f64>(&mut line, &counter, config, vectors);
     debug::exit(debug::EXIT_SUCCESS);
-    loop {}
+    halt()
 }
 
 #[panic_handler]
@@ -264,5 +280,5 @@ fn panic(info: &core::panic::PanicInfo) -> ! {
     let mut line = Line::new();
     say!(line, "panic {info}");
     debug::exit(debug::EXIT_FAILURE);
-    loop {}
+    halt()
 }

@@ -12,5 +12,6 @@ fn main() -> ! {
 
 #[panic_handler]
 fn panic(_: &core::panic::PanicInfo) -> ! {
-    loop {}
+    // A trap, as a firmware's would: no formatting code in the footprint.
+    cortex_m::asm::udf()
 }
