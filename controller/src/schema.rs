@@ -76,6 +76,35 @@ pub enum ModelName {
     RotorDrag,
 }
 
+/// `scalar`: the floating-point type the controller computes in. Not part of
+/// [`ControllerConfig`] — one configuration builds `Controller<f64>` or `Controller<f32>` — so
+/// [`resolve`] does not read it: the caller does, and builds that controller (quadsim), or
+/// refuses what it cannot build.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ScalarName {
+    /// `Controller<f64>` (the default).
+    #[default]
+    F64,
+    /// `Controller<f32>`, for a single-precision FPU: its inputs rounded to `f32` by the caller.
+    F32,
+}
+
+impl ScalarName {
+    /// Its name in files (equal to the serde name).
+    pub const fn name(self) -> &'static str {
+        match self {
+            ScalarName::F64 => "f64",
+            ScalarName::F32 => "f32",
+        }
+    }
+
+    /// Whether it is the default, `f64`.
+    pub fn is_f64(&self) -> bool {
+        *self == ScalarName::F64
+    }
+}
+
 /// The `[controller]` table. Every key is optional (module doc for the defaults); unknown keys
 /// are refused. The order of the fields is the order [`ControllerTable::explicit`] writes.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -145,6 +174,10 @@ pub struct ControllerTable {
     /// \[m/s⁴\].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub unmodelled_snap: Option<f64>,
+    /// The controller's scalar (default `"f64"`; [`ScalarName`]: read by the caller, not by
+    /// [`resolve`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub scalar: Option<ScalarName>,
 }
 
 /// A `[controller]` or `[vehicle]` table that does not resolve.

@@ -7,7 +7,7 @@ use pyo3::create_exception;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use quad_controller::schema::{self, ActuatorTable, ControllerTable};
+use quad_controller::schema::{self, ActuatorTable, ControllerTable, ScalarName};
 use quad_controller::{Command, Controller, Diagnostics, Params};
 
 use crate::arrays::Rows;
@@ -82,6 +82,12 @@ impl PyController {
             Some(c) => from_dict("controller", c)?,
             None => ControllerTable::default(),
         };
+        if table.scalar == Some(ScalarName::F32) {
+            return Err(PyValueError::new_err(
+                "invalid `controller.scalar` = \"f32\": expected \"f64\" (quadflat.Controller \
+                 runs the f64 controller; an f32 one is not available from Python yet)",
+            ));
+        }
         let vehicle = vehicle.map(vehicle_of).transpose()?;
         let nominal = match (params, &vehicle) {
             (Some(_), Some(_)) => {

@@ -131,10 +131,14 @@ def test_configuration_errors_are_the_scenario_files():
         ({"gains": {"x": 1.0}}, "[controller]: invalid type: map"),
         ({"gains": [1.0, None, 1.0, 1.0]}, "controller.gains[1]: unsupported value None"),
         ({1: 2}, "controller: keys must be strings"),
+        # The f32 controller is quadsim's only (issue 17): refused here, not dropped.
+        ({"scalar": "f32"}, 'invalid `controller.scalar` = "f32": expected "f64"'),
+        ({"scalar": "f16"}, "unknown variant `f16`, expected `f64` or `f32`"),
     ]:
         with pytest.raises(ValueError) as error:
             quadflat.Controller(config)
         assert message in str(error.value), (config, str(error.value))
+    quadflat.Controller({"scalar": "f64"})
     with pytest.raises(ValueError, match=r"invalid `nominal.mass` = 0: expected a finite number > 0"):
         quadflat.Controller(params=[0.0, 9.81, 1e-3, 1e-3, 1e-3])
     with pytest.raises(ValueError, match="params: expected shape"):

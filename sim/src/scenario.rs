@@ -16,7 +16,7 @@ use crate::plant::PlantTerms;
 use crate::reference::{Helix, Hover, Reference, SmoothHelix, StepHelix};
 use quad_controller::schema::{
     self, checked_params, finite_array, invalid, non_negative, non_negative_array, number,
-    positive, resolve_actuators, ActuatorTable, ControllerTable, SchemaError,
+    positive, resolve_actuators, ActuatorTable, ControllerTable, ScalarName, SchemaError,
 };
 use quad_controller::{ControllerConfig, Params, Vehicle};
 use serde::{Deserialize, Serialize};
@@ -63,6 +63,11 @@ pub struct Scenario {
     output_rate: f64,
     /// The controller, including its nominal model and the actuator limits.
     controller: ControllerConfig,
+    /// The scalar the controller computes in (`[controller] scalar`; default f64).
+    controller_scalar: ScalarName,
+    /// The precision of the controller's inputs (`[simulation] controller_inputs`; default the
+    /// scalar).
+    controller_inputs: ScalarName,
     /// The plant's parameters (the "real" vehicle).
     plant: Params,
     /// The plant's terms outside model (1) (`[plant] rotor_drag`, `motor_time_constant`;
@@ -116,6 +121,17 @@ impl Scenario {
     /// The controller, including its nominal model and the actuator limits.
     pub fn controller(&self) -> &ControllerConfig {
         &self.controller
+    }
+
+    /// The scalar the controller computes in (`[controller] scalar`).
+    pub fn controller_scalar(&self) -> ScalarName {
+        self.controller_scalar
+    }
+
+    /// The precision of the controller's inputs (`[simulation] controller_inputs`): its scalar,
+    /// or `f32` for the `f64` controller fed the `f32` controller's rounded inputs.
+    pub fn controller_inputs(&self) -> ScalarName {
+        self.controller_inputs
     }
 
     /// The plant's parameters (the "real" vehicle).
@@ -407,6 +423,9 @@ struct SimulationSection {
     end_time: f64,
     substeps: u32,
     output_rate: f64,
+    /// `"f32"`: the controller's inputs rounded to `f32` (with `controller.scalar = "f64"`: the
+    /// `f32` controller's inputs, the `f64` arithmetic). Default: the controller's scalar.
+    controller_inputs: Option<ScalarName>,
 }
 
 impl Default for SimulationSection {
@@ -415,6 +434,7 @@ impl Default for SimulationSection {
             end_time: 40.0,
             substeps: 1,
             output_rate: 200.0,
+            controller_inputs: None,
         }
     }
 }
@@ -1017,6 +1037,16 @@ fn resolve(file: ScenarioFile, default_name: &str) -> Result<Scenario, ScenarioE
         ErrorOn::Controller => (erroneous, given),
     };
     let allocation = file.actuators.map(resolve_actuators).transpose()?;
+    let controller_scalar = file.controller.scalar.unwrap_or_default();
+    let controller_inputs = sim.controller_inputs.unwrap_or(controller_scalar);
+    if (controller_scalar, controller_inputs) == (ScalarName::F32, ScalarName::F64) {
+        return Err(invalid(
+            "simulation.controller_inputs",
+            "\"f64\"",
+            "\"f32\" with controller.scalar = \"f32\" (its inputs are f32)",
+        )
+        .into());
+    }
     let controller = schema::resolve(file.controller, file.vehicle.as_ref(), nominal, allocation)?;
     let reference = resolve_reference(file.reference)?;
     let initial_state = match file.initial_state {
@@ -1091,6 +1121,8 @@ fn resolve(file: ScenarioFile, default_name: &str) -> Result<Scenario, ScenarioE
         substeps: sim.substeps,
         output_rate,
         controller,
+        controller_scalar,
+        controller_inputs,
         plant,
         plant_terms,
         reference,
