@@ -54,9 +54,20 @@ echo "== clippy (the MCU workspace: the images for $target, the host tool)"
 (cd mcu && CARGO=$cargo_bin "$clippy" clippy --locked --release -p quadflat-mcu-host -p quadflat-mcu-replay \
   --all-targets -- -D warnings)
 
+echo "== the replay's tests (vector format, lines) on the host"
+(cd mcu && "$cargo_bin" test --locked -q -p quadflat-mcu-replay --lib)
+
 echo "== building the firmware images ($target) and the host tool"
 (cd mcu && "$cargo_bin" build --locked --release --target $target "${build_std[@]}" -p quadflat-mcu-firmware --bins)
 (cd mcu && "$cargo_bin" build --locked --release -p quadflat-mcu-host)
+
+echo "== the committed test vectors are what the written command records"
+"$host" record "$work/recorded.bin"
+if ! cmp -s "$work/recorded.bin" "$vectors"; then
+  cp "$work/recorded.bin" "$vectors"
+  echo "check.sh: $vectors was not up-to-date (re-recorded now by \`quadflat-mcu-host record\`: review and commit it)" >&2
+  exit 1
+fi
 
 # One QEMU run of the check image on a vector file: its semihosting output to $2. -icount
 # shift=7: every instruction advances the virtual clock by 128 ns (SysTick counts it; see

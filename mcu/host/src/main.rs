@@ -10,7 +10,9 @@
 //! `record` closes the loop of the MCU's controller (`quadflat_mcu_replay::config`, in f32) on
 //! model (1) — RK4, 10 steps per sample, the vehicle's mass and inertia 5 % above the
 //! controller's model — along a small helix from 3 cm and 0.1 rad off it, for 500 samples
-//! (1 s at 500 Hz), and writes every sample's inputs (`quadflat_mcu_replay::vectors`).
+//! (1 s at 500 Hz), and writes every sample's inputs (`quadflat_mcu_replay::vectors`). The
+//! committed `mcu/vectors/closed_loop.bin` is its output (check.sh re-records and compares), so a
+//! change of the controller's numbers shows there as a re-recorded file to review.
 //!
 //! `compare` replays the vectors here in f32 and f64 and requires the MCU's lines of each
 //! scalar to be these, bit for bit; it prints one summary line per scalar and exits with status 1

@@ -7,3 +7,6 @@
 pub mod config;
 pub mod replay;
 pub mod vectors;
+
+#[cfg(test)]
+mod tests;
