@@ -299,3 +299,58 @@ def test_controller_sees_the_mocap_and_the_metrics_the_true_state():
         fly(hummingbird, recorder, hover, NoWind(), 0.1, mocap_seed=5, mocap_quantities=())
     with pytest.raises(ValueError, match="needs mocap_seed"):
         fly(hummingbird, recorder, hover, NoWind(), 0.1, mocap_quantities=("x",))
+
+
+def test_the_f32_controller_flies_as_the_f64_one():
+    """Controller<f32> (issue 17: the Crazyflie's single-precision FPU) through
+    ``HosmController(..., scalar="f32")``, the model-based sliding variables with RotorPy's rotor
+    drag, Crazyflie, 2 m circle at 0.2 Hz, 1 kHz, 3 s: the RMS position error over 1-3 s within
+    1 % of the f64 controller's (the issue's goal). Measured (5-s flights, window 2-5 s): within
+    0.5 % on the Hummingbird and Crazyflie circle and Lissajous. With the differentiator (the
+    rule's sliding variables of issue 8) f32 is 4-55 % off: rounding a position of a few metres
+    to f32 is a noise of ~1e-7 m that Levant's order-3 differentiator turns into
+    L^(3/4) eps^(1/4) ~ 0.7 m/s^3 on s''' (L = 131 m/s^4)."""
+    from rotorpy.vehicles.crazyflie_params import quad_params
+
+    from quadflat.studies.rotorpy import fly, metrics, trajectory, wind
+
+    def rms(scalar):
+        controller = HosmController(quad_params, scalar=scalar, derivative_source="model", model="rotor_drag")
+        assert controller.controller.scalar == scalar
+        flight = fly(quad_params, controller, trajectory("circle"), wind("none"), 3.0)
+        assert flight.diverged_at is None, flight.cause
+        return metrics(flight, quad_params, 1.0)["rms_norm"]
+
+    single, double = rms("f32"), rms("f64")
+    assert abs(single - double) <= 0.01 * double, (single, double)
+
+
+@pytest.mark.parametrize(
+    "key, index, value, message",
+    [
+        ("x", 0, 1e300, "position error"),
+        ("v", 2, -1e300, "velocity error"),
+        ("w", 1, 5e3, "body rate"),
+        ("x", 1, float("nan"), "non-finite state"),
+    ],
+)
+def test_an_absurd_measured_state_is_an_error_not_a_hover_command(key, index, value, message):
+    """Issue 19: a position or velocity of 1e300 got exactly the hover command (the saturated
+    law's answer). The controller's guards (quad_controller::GuardConfig: 10 km, 1000 m/s,
+    1000 rad/s) refuse it, with the sample's time, and the controller is unchanged: the next good
+    state gets the command a controller that never saw the bad one gives."""
+    reference = HoverTraj(x0=np.array([0.0, 0.0, 1.0]))
+    state = initial_state(hummingbird, reference.update(0.0))
+    ours, twin = HosmController(hummingbird), HosmController(hummingbird)
+    ours.update(0.0, state, reference.update(0.0))
+    twin.update(0.0, state, reference.update(0.0))
+    bad = {k: np.array(v, float) for k, v in state.items()}
+    bad[key][index] = value
+    with pytest.raises(quadflat.ControlError, match=message):
+        ours.update(1e-3, bad, reference.update(1e-3))
+    # The refused sample left the Rust controller unchanged: on a good state it commands what the
+    # twin's, which never saw the bad one, does.
+    chi = quadflat.rotorpy.StateConverter()(state)
+    jet = quadflat.rotorpy.jet_from_flat_output(reference.update(1e-3))
+    a, b = ours.controller.step(1e-3, chi, jet), twin.controller.step(1e-3, chi, jet)
+    assert (a.u1, list(a.u2)) == (b.u1, list(b.u2))
