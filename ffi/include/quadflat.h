@@ -13,8 +13,8 @@
 #define QUADFLAT_ROTORS 4
 
 // 64-bit words of a QuadflatController: room for the controller on every target (checked
-// when this crate compiles; 1,096 bytes on x86-64, 1,080 on the Cortex-M4F).
-#define QUADFLAT_CONTROLLER_WORDS 144
+// when this crate compiles; 1,160 bytes on x86-64).
+#define QUADFLAT_CONTROLLER_WORDS 160
 
 // Floats in the measured state χ.
 #define QUADFLAT_STATE_LEN 12
@@ -139,6 +139,8 @@ typedef enum QuadflatStatus {
   QUADFLAT_STATUS_THRUST_NOT_POSITIVE = 10,
   // The reference's or the state's roll or pitch is outside the domain.
   QUADFLAT_STATUS_TILT_OUT_OF_DOMAIN = 11,
+  // A measured position or velocity error, or a body rate, beyond its bound (guards).
+  QUADFLAT_STATUS_MEASUREMENT_OUT_OF_RANGE = 12,
 } QuadflatStatus;
 
 // `QuadflatConfig::linearization`, `QuadflatDesignRule::linearization`.
@@ -322,6 +324,12 @@ typedef struct QuadflatConfig {
   double min_thrust;
   // Largest admissible |φ|, |θ| \[rad\] (guards).
   double max_tilt;
+  // Largest admissible distance of the measured position from the reference's \[m\] (guards).
+  double max_position_error;
+  // Largest admissible distance of the measured velocity from the reference's \[m/s\] (guards).
+  double max_velocity_error;
+  // Largest admissible measured body rate, per axis \[rad/s\] (guards).
+  double max_body_rate;
 } QuadflatConfig;
 
 // The design rule's constants and choices (`DesignRule`); [`quadflat_design_rule_default`]

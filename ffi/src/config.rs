@@ -175,6 +175,12 @@ pub struct QuadflatConfig {
     pub min_thrust: f64,
     /// Largest admissible |φ|, |θ| \[rad\] (guards).
     pub max_tilt: f64,
+    /// Largest admissible distance of the measured position from the reference's \[m\] (guards).
+    pub max_position_error: f64,
+    /// Largest admissible distance of the measured velocity from the reference's \[m/s\] (guards).
+    pub max_velocity_error: f64,
+    /// Largest admissible measured body rate, per axis \[rad/s\] (guards).
+    pub max_body_rate: f64,
 }
 
 /// A quadrotor, as the design rule reads it (`Vehicle`; its module documents the conventions:
@@ -375,6 +381,9 @@ impl QuadflatConfig {
             ),
             min_thrust: config.guards.min_thrust,
             max_tilt: config.guards.max_tilt,
+            max_position_error: config.guards.max_position_error,
+            max_velocity_error: config.guards.max_velocity_error,
+            max_body_rate: config.guards.max_body_rate,
         }
     }
 
@@ -434,6 +443,9 @@ impl QuadflatConfig {
             guards: GuardConfig {
                 min_thrust: self.min_thrust,
                 max_tilt: self.max_tilt,
+                max_position_error: self.max_position_error,
+                max_velocity_error: self.max_velocity_error,
+                max_body_rate: self.max_body_rate,
             },
         })
     }

@@ -17,8 +17,8 @@ use crate::message::{write_message, Error};
 use crate::status::QuadflatStatus;
 
 /// 64-bit words of a QuadflatController: room for the controller on every target (checked
-/// when this crate compiles; 1,096 bytes on x86-64, 1,080 on the Cortex-M4F).
-pub const QUADFLAT_CONTROLLER_WORDS: usize = 144;
+/// when this crate compiles; 1,160 bytes on x86-64).
+pub const QUADFLAT_CONTROLLER_WORDS: usize = 160;
 
 /// Storage for one controller: declare one (`static QuadflatController controller;`, zeroed)
 /// and pass its address. Its contents are private.

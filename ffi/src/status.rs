@@ -32,6 +32,8 @@ pub enum QuadflatStatus {
     ThrustNotPositive = 10,
     /// The reference's or the state's roll or pitch is outside the domain.
     TiltOutOfDomain = 11,
+    /// A measured position or velocity error, or a body rate, beyond its bound (guards).
+    MeasurementOutOfRange = 12,
 }
 
 impl QuadflatStatus {
@@ -41,12 +43,13 @@ impl QuadflatStatus {
             ControlError::NonFinite { .. } => QuadflatStatus::NonFinite,
             ControlError::ThrustNotPositive { .. } => QuadflatStatus::ThrustNotPositive,
             ControlError::TiltOutOfDomain { .. } => QuadflatStatus::TiltOutOfDomain,
+            ControlError::MeasurementOutOfRange { .. } => QuadflatStatus::MeasurementOutOfRange,
         }
     }
 }
 
 /// Every status with its text (the text of any other value: "unknown status").
-const MESSAGES: [(QuadflatStatus, &core::ffi::CStr); 12] = [
+const MESSAGES: [(QuadflatStatus, &core::ffi::CStr); 13] = [
     (QuadflatStatus::Ok, c"ok"),
     (QuadflatStatus::NullPointer, c"a required pointer argument is null"),
     (QuadflatStatus::Misaligned, c"the controller storage is not aligned to 8 bytes"),
@@ -59,6 +62,7 @@ const MESSAGES: [(QuadflatStatus, &core::ffi::CStr); 12] = [
     (QuadflatStatus::NonFinite, c"non-finite input or result"),
     (QuadflatStatus::ThrustNotPositive, c"thrust not above the minimum"),
     (QuadflatStatus::TiltOutOfDomain, c"roll or pitch outside the domain"),
+    (QuadflatStatus::MeasurementOutOfRange, c"measured position error, velocity error or body rate beyond its bound"),
 ];
 
 /// The text of `status` (a `QuadflatStatus` value): a static, NUL-terminated string; "unknown

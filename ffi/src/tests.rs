@@ -460,7 +460,7 @@ fn bad_calls_are_typed_statuses() {
 
 #[test]
 fn every_status_has_its_text() {
-    let texts: std::vec::Vec<String> = (0..12)
+    let texts: std::vec::Vec<String> = (0..13)
         .map(|s| {
             // SAFETY: a static NUL-terminated string.
             unsafe { CStr::from_ptr(quadflat_status_message(s)) }
@@ -476,9 +476,9 @@ fn every_status_has_its_text() {
     let mut unique = texts.clone();
     unique.sort();
     unique.dedup();
-    assert_eq!(unique.len(), 12, "{texts:?}");
+    assert_eq!(unique.len(), 13, "{texts:?}");
     assert!(texts.iter().all(|t| t != "unknown status"));
-    for other in [-1, 12, i32::MAX] {
+    for other in [-1, 13, i32::MAX] {
         // SAFETY: as above.
         let t = unsafe { CStr::from_ptr(quadflat_status_message(other)) };
         assert_eq!(t.to_str(), Ok("unknown status"));
