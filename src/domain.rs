@@ -146,13 +146,12 @@ impl fmt::Display for DomainError {
 
 impl core::error::Error for DomainError {}
 
-/// The values of input `port` of `map` in its concatenated `inputs` (of length
-/// [`Map::input_len`]), if the map has that port.
-fn input<'a>(map: Map, inputs: &'a [f64], port: &str) -> Option<&'a [f64]> {
+/// The offset of input `port` in the concatenated inputs of `map`, if the map has that port.
+fn offset_of(map: Map, port: &str) -> Option<usize> {
     let mut offset = 0;
     for p in map.inputs() {
         if p.name == port {
-            return inputs.get(offset..offset + p.len);
+            return Some(offset);
         }
         offset += p.len;
     }
@@ -166,104 +165,157 @@ fn motion(values: &[f64], chain_start: &[usize; 4]) -> ([f64; 3], [f64; 3]) {
     (at(2), at(1))
 }
 
-/// Checks that `inputs` — the inputs of `map` concatenated in the order of [`Map::inputs`], as
-/// [`Map::evaluate`] takes them — lie in the maps' documented domain (module documentation).
-/// The first violation is returned, in port order (finiteness first).
-///
-/// # Errors
-/// [`DomainError`]: the port, the component and the value outside the domain.
-pub fn check(map: Map, inputs: &[f64]) -> Result<(), DomainError> {
-    if inputs.len() != map.input_len() {
-        return Err(DomainError::Length {
-            expected: map.input_len(),
-            got: inputs.len(),
-        });
+/// The domain of one map, its ports located once ([`Domain::of`]) for checking many points
+/// ([`Domain::check`]; [`check`] is `Domain::of(map).check(inputs)`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Domain {
+    map: Map,
+    /// Offsets of the ports the domain reads in the concatenated inputs.
+    params: Option<usize>,
+    drag: Option<usize>,
+    jet: Option<usize>,
+    z: Option<usize>,
+    chi: Option<usize>,
+    xi: Option<usize>,
+}
+
+impl Domain {
+    /// The domain of `map`, its ports found by their names.
+    #[must_use]
+    pub fn of(map: Map) -> Domain {
+        Domain {
+            map,
+            params: offset_of(map, "params"),
+            drag: offset_of(map, "drag"),
+            jet: offset_of(map, "jet"),
+            z: offset_of(map, "z"),
+            chi: offset_of(map, "chi"),
+            xi: offset_of(map, "xi"),
+        }
     }
+
+    /// [`check`] for this domain's map.
+    ///
+    /// # Errors
+    /// [`DomainError`]: the port, the component and the value outside the domain.
+    pub fn check(&self, inputs: &[f64]) -> Result<(), DomainError> {
+        let map = self.map;
+        if inputs.len() != map.input_len() {
+            return Err(DomainError::Length {
+                expected: map.input_len(),
+                got: inputs.len(),
+            });
+        }
+        // One pass without branches; the offending component is located only on failure.
+        if !inputs.iter().fold(true, |finite, v| finite & v.is_finite()) {
+            return Err(first_non_finite(map, inputs));
+        }
+        let slice = |offset: Option<usize>, len: usize| offset.map(|o| &inputs[o..o + len]);
+        let Some(params) = slice(self.params, layout::params::LEN) else {
+            return Ok(());
+        };
+        for (&value, component) in params.iter().zip(layout::params::NAMES) {
+            if value <= 0.0 {
+                return Err(DomainError::Parameter { component, value });
+            }
+        }
+        let gravity = params[layout::params::G];
+        // The drag maps' coefficients (none: the paper's maps, d = 0).
+        let drag = slice(self.drag, layout::drag::LEN);
+        if let Some(drag) = drag {
+            for (&value, component) in drag.iter().zip(layout::drag::NAMES) {
+                if value < 0.0 {
+                    return Err(DomainError::Drag { component, value });
+                }
+            }
+        }
+        let [d_xy, d_z] = drag.map_or([0.0, 0.0], |d| {
+            [d[layout::drag::D_XY], d[layout::drag::D_Z]]
+        });
+        // Thrust direction α = q̈ + g e3 + d_xy q̇; with drag, thrust per mass |α| + (d_z −
+        // d_xy) α·q̇/|α| (the inputs are finite, so with α3 > 0 it is a number).
+        let thrust_axis = |port: &'static str, (acceleration, velocity): ([f64; 3], [f64; 3])| {
+            let alpha: [f64; 3] = core::array::from_fn(|i| {
+                acceleration[i] + d_xy * velocity[i] + if i == 2 { gravity } else { 0.0 }
+            });
+            if alpha[2] <= 0.0 || alpha[2].is_nan() {
+                return Err(DomainError::Vertical {
+                    port,
+                    value: alpha[2],
+                    drag: drag.is_some(),
+                });
+            }
+            if drag.is_none() {
+                // Model (1): the thrust m |α| is positive with α3.
+                return Ok(());
+            }
+            let norm = libm::sqrt(alpha.iter().map(|a| a * a).sum::<f64>());
+            let along = alpha.iter().zip(&velocity).map(|(a, v)| a * v).sum::<f64>();
+            let thrust = norm + (d_z - d_xy) * along / norm;
+            if thrust > 0.0 {
+                Ok(())
+            } else {
+                Err(DomainError::DragThrust {
+                    port,
+                    value: thrust,
+                })
+            }
+        };
+        if let Some(jet) = slice(self.jet, layout::jet::LEN) {
+            thrust_axis("jet", motion(jet, &layout::jet::CHAIN_START))?;
+        }
+        if let Some(z) = slice(self.z, layout::z::LEN) {
+            thrust_axis("z", motion(z, &layout::z::CHAIN_START))?;
+        }
+        if let Some(chi) = slice(self.chi, layout::chi::LEN) {
+            let right = core::f64::consts::FRAC_PI_2;
+            for (index, component) in [(layout::chi::PHI, "phi"), (layout::chi::THETA, "theta")] {
+                if chi[index].abs() >= right {
+                    return Err(DomainError::Tilt {
+                        component,
+                        value: chi[index],
+                    });
+                }
+            }
+        }
+        if let Some(xi) = slice(self.xi, 1) {
+            if xi[0] <= 0.0 {
+                return Err(DomainError::Thrust { value: xi[0] });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The first non-finite component of `inputs` (some is), by port and component name.
+fn first_non_finite(map: Map, inputs: &[f64]) -> DomainError {
     let mut offset = 0;
     for port in map.inputs() {
         let values = &inputs[offset..offset + port.len];
         offset += port.len;
         if let Some((k, &value)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-            return Err(DomainError::NonFinite {
+            return DomainError::NonFinite {
                 port: port.name,
                 component: port.components[k],
                 value,
-            });
+            };
         }
     }
-    let Some(params) = input(map, inputs, "params") else {
-        return Ok(());
-    };
-    for (&value, component) in params.iter().zip(layout::params::NAMES) {
-        if value <= 0.0 {
-            return Err(DomainError::Parameter { component, value });
-        }
+    DomainError::Length {
+        expected: map.input_len(),
+        got: inputs.len(),
     }
-    let gravity = params[layout::params::G];
-    // The drag maps' coefficients (none: the paper's maps, d = 0).
-    let drag = input(map, inputs, "drag");
-    if let Some(drag) = drag {
-        for (&value, component) in drag.iter().zip(layout::drag::NAMES) {
-            if value < 0.0 {
-                return Err(DomainError::Drag { component, value });
-            }
-        }
-    }
-    let [d_xy, d_z] = drag.map_or([0.0, 0.0], |d| {
-        [d[layout::drag::D_XY], d[layout::drag::D_Z]]
-    });
-    // Thrust direction α = q̈ + g e3 + d_xy q̇; with drag, thrust per mass |α| + (d_z − d_xy)
-    // α·q̇/|α| (the inputs are finite, so with α3 > 0 it is a number).
-    let thrust_axis = |port: &'static str, (acceleration, velocity): ([f64; 3], [f64; 3])| {
-        let alpha: [f64; 3] = core::array::from_fn(|i| {
-            acceleration[i] + d_xy * velocity[i] + if i == 2 { gravity } else { 0.0 }
-        });
-        if alpha[2] <= 0.0 || alpha[2].is_nan() {
-            return Err(DomainError::Vertical {
-                port,
-                value: alpha[2],
-                drag: drag.is_some(),
-            });
-        }
-        if drag.is_none() {
-            // Model (1): the thrust m |α| is positive with α3.
-            return Ok(());
-        }
-        let norm = libm::sqrt(alpha.iter().map(|a| a * a).sum::<f64>());
-        let along = alpha.iter().zip(&velocity).map(|(a, v)| a * v).sum::<f64>();
-        let thrust = norm + (d_z - d_xy) * along / norm;
-        if thrust > 0.0 {
-            Ok(())
-        } else {
-            Err(DomainError::DragThrust {
-                port,
-                value: thrust,
-            })
-        }
-    };
-    if let Some(jet) = input(map, inputs, "jet") {
-        thrust_axis("jet", motion(jet, &layout::jet::CHAIN_START))?;
-    }
-    if let Some(z) = input(map, inputs, "z") {
-        thrust_axis("z", motion(z, &layout::z::CHAIN_START))?;
-    }
-    if let Some(chi) = input(map, inputs, "chi") {
-        let right = core::f64::consts::FRAC_PI_2;
-        for (index, component) in [(layout::chi::PHI, "phi"), (layout::chi::THETA, "theta")] {
-            if chi[index].abs() >= right {
-                return Err(DomainError::Tilt {
-                    component,
-                    value: chi[index],
-                });
-            }
-        }
-    }
-    if let Some(xi) = input(map, inputs, "xi") {
-        if xi[0] <= 0.0 {
-            return Err(DomainError::Thrust { value: xi[0] });
-        }
-    }
-    Ok(())
+}
+
+/// Checks that `inputs` — the inputs of `map` concatenated in the order of [`Map::inputs`], as
+/// [`Map::evaluate`] takes them — lie in the maps' documented domain (module documentation).
+/// The first violation is returned, in port order (finiteness first). To check many points of
+/// one map, locate its ports once with [`Domain::of`].
+///
+/// # Errors
+/// [`DomainError`]: the port, the component and the value outside the domain.
+pub fn check(map: Map, inputs: &[f64]) -> Result<(), DomainError> {
+    Domain::of(map).check(inputs)
 }
 
 #[cfg(test)]

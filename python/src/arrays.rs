@@ -15,7 +15,7 @@ use numpy::{
 };
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::sync::PyOnceLock;
 
 /// One input argument as row-major f64 data: a single point (`rows == None`, `size` values) or a
 /// batch of `rows` points.
@@ -37,68 +37,83 @@ fn shape_text(shape: &[usize]) -> String {
     }
 }
 
-/// `value` as a float64 numpy array, if its dtype casts to float64 safely.
+/// numpy's `asarray`, `ma.isMaskedArray` and `ma.getmaskarray`, imported once.
+static ASARRAY: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
+static IS_MASKED: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
+static GET_MASK: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
+
+/// Whether numpy casts values of `dtype` to float64 with `casting="safe"`: bool, signed and
+/// unsigned integers, floats of at most 64 bits (`numpy.can_cast`'s table for the built-in
+/// dtypes; float128, complex, object, strings, dates, structured and void are not).
+fn casts_safely(dtype: &Bound<'_, PyArrayDescr>) -> bool {
+    match dtype.kind() {
+        b'b' | b'i' | b'u' => true,
+        b'f' => dtype.itemsize() <= 8,
+        _ => false,
+    }
+}
+
+/// `value` as a float64 numpy array, if its dtype casts to float64 safely (module
+/// documentation). An exact ndarray of native float64 is taken as it is, without a Python call.
 fn float64_array<'py>(
     name: &str,
     value: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     let py = value.py();
-    let numpy = py.import("numpy")?;
+    let float64 = PyArrayDescr::of::<f64>(py);
+    if value.is_exact_instance_of::<PyUntypedArray>() {
+        if let Ok(array) = value.cast::<PyArrayDyn<f64>>() {
+            if array.dtype().is_equiv_to(&float64) {
+                return Ok(array.clone());
+            }
+        }
+    }
     let not_numbers =
         |e: PyErr| PyValueError::new_err(format!("{name}: expected an array of numbers ({e})"));
     // `asarray` would read a masked array's hidden values as if they were data.
-    let ma = numpy.getattr("ma")?;
-    if ma.call_method1("isMaskedArray", (value,))?.is_truthy()?
-        && ma
-            .call_method1("getmaskarray", (value,))?
-            .call_method0("any")?
-            .is_truthy()?
-    {
-        return Err(PyValueError::new_err(format!(
-            "{name}: a masked array with masked values refused (fill them first, e.g. \
-             `.filled(...)`)"
-        )));
+    if value.is_instance_of::<PyUntypedArray>() {
+        let masked = IS_MASKED.import(py, "numpy.ma", "isMaskedArray")?;
+        let mask = GET_MASK.import(py, "numpy.ma", "getmaskarray")?;
+        if masked.call1((value,))?.is_truthy()?
+            && mask.call1((value,))?.call_method0("any")?.is_truthy()?
+        {
+            return Err(PyValueError::new_err(format!(
+                "{name}: a masked array with masked values refused (fill them first, e.g. \
+                 `.filled(...)`)"
+            )));
+        }
     }
-    let array = numpy
-        .call_method1("asarray", (value,))
-        .map_err(not_numbers)?;
+    let asarray = ASARRAY.import(py, "numpy", "asarray")?;
+    let array = asarray.call1((value,)).map_err(not_numbers)?;
     let array = array
         .cast_into::<PyUntypedArray>()
         .map_err(|e| not_numbers(e.into()))?;
     let dtype = array.dtype();
-    let float64 = PyArrayDescr::of::<f64>(py);
-    let dtype_name = dtype
-        .str()
-        .map_or_else(|_| "?".to_string(), |s| s.to_string());
-    let refused = |what: &str, hint: &str| {
-        PyValueError::new_err(format!(
-            "{name}: {what} (dtype {dtype_name}) refused: expected real numbers of a dtype \
-             numpy casts to float64 safely (bool, integers, float16/32/64){hint}"
-        ))
+    if !casts_safely(&dtype) {
+        let what = match dtype.kind() {
+            b'c' => "complex values",
+            b'O' => "an array of Python objects",
+            _ => "values that numpy does not cast to float64 safely",
+        };
+        let hint = if dtype.kind() == b'c' {
+            "; pass `.real` to drop the imaginary part explicitly"
+        } else {
+            ""
+        };
+        return Err(PyValueError::new_err(format!(
+            "{name}: {what} (dtype {}) refused: expected real numbers of a dtype numpy casts to \
+             float64 safely (bool, integers, float16/32/64){hint}",
+            dtype
+                .str()
+                .map_or_else(|_| "?".to_string(), |s| s.to_string())
+        )));
+    }
+    let array = if dtype.is_equiv_to(&float64) {
+        array.into_any()
+    } else {
+        asarray.call1((array, float64))?
     };
-    match dtype.kind() {
-        b'c' => {
-            return Err(refused(
-                "complex values",
-                "; pass `.real` to drop the imaginary part explicitly",
-            ))
-        }
-        b'O' => return Err(refused("an array of Python objects", "")),
-        _ => {}
-    }
-    let kwargs = PyDict::new(py);
-    kwargs.set_item("casting", "safe")?;
-    let safe: bool = numpy
-        .call_method("can_cast", (&dtype, &float64), Some(&kwargs))?
-        .extract()?;
-    if !safe {
-        return Err(refused(
-            "values that numpy does not cast to float64 safely",
-            "",
-        ));
-    }
-    numpy
-        .call_method1("asarray", (array, float64))?
+    array
         .cast_into::<PyArrayDyn<f64>>()
         .map_err(|e| not_numbers(e.into()))
 }

@@ -12,7 +12,7 @@ use quadflat::maps::Map;
 use crate::arrays::Rows;
 
 /// Checks, evaluates and packs one call of `map` on `args` (its input ports, in order): every
-/// point's inputs are checked against the maps' domain ([`quadflat::domain::check`], the check
+/// point's inputs are checked against the maps' domain ([`quadflat::domain::Domain`], the check
 /// of `examples/eval_maps.rs`) before [`Map::evaluate`], and its outputs must be finite.
 fn call<'py>(
     py: Python<'py>,
@@ -53,6 +53,7 @@ fn call<'py>(
         .collect();
     let sizes: Vec<usize> = map.outputs().iter().map(|port| port.len).collect();
     let (input_len, output_len) = (map.input_len(), map.output_len());
+    let domain = quadflat::domain::Domain::of(map);
     let (columns, failure) = py.detach(|| {
         let mut columns: Vec<Vec<f64>> = sizes
             .iter()
@@ -61,18 +62,20 @@ fn call<'py>(
         let mut point = [0.0; Map::MAX_INPUT_LEN];
         let mut out = [0.0; Map::MAX_OUTPUT_LEN];
         for i in 0..n {
-            // The shapes were checked on extraction: every point has its `size` values (a
-            // short one, which cannot occur, stays NaN and fails the domain check).
-            point.fill(f64::NAN);
+            // The shapes were checked on extraction: every point has its `size` values.
             let mut offset = 0;
             for &(data, size, stride) in &slices {
-                if let Some(values) = data.get(i * stride..i * stride + size) {
-                    point[offset..offset + size].copy_from_slice(values);
-                }
+                let Some(values) = data.get(i * stride..i * stride + size) else {
+                    return (
+                        columns,
+                        Some((i, "internal error: a short input".to_string())),
+                    );
+                };
+                point[offset..offset + size].copy_from_slice(values);
                 offset += size;
             }
             let (point, out) = (&point[..input_len], &mut out[..output_len]);
-            if let Err(error) = quadflat::domain::check(map, point) {
+            if let Err(error) = domain.check(point) {
                 return (columns, Some((i, error.to_string())));
             }
             if let Err(error) = map.evaluate(point, out) {

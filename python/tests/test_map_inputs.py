@@ -88,6 +88,23 @@ def test_self_referencing_and_deep_lists_are_value_errors():
             quadflat.flat_to_state(value, PAPER_PARAMS)
 
 
+@pytest.mark.parametrize(
+    "dtype",
+    [bool, np.int8, np.uint8, np.int16, np.uint16, np.int32, np.uint32, np.int64, np.uint64]
+    + [np.float16, np.float32, np.float64, np.longdouble, np.complex64, np.complex128, object]
+    + ["U1", "S1", "m8[s]", "M8[s]", "V8", ">f8", "<i4"],
+)
+def test_accepted_exactly_when_numpy_casts_to_float64_safely(dtype):
+    """The binding's rule is numpy's own (`numpy.can_cast(dtype, float64, "safe")`)."""
+    value = np.zeros(18, dtype=dtype)
+    if np.can_cast(value.dtype, np.float64, casting="safe"):
+        out = quadflat.flat_to_state(value, PAPER_PARAMS)
+        assert bits(out["u1"]) == bits(quadflat.flat_to_state(np.zeros(18), PAPER_PARAMS)["u1"])
+    else:
+        with pytest.raises(ValueError, match="refused: expected real numbers"):
+            quadflat.flat_to_state(value, PAPER_PARAMS)
+
+
 def test_the_controller_refuses_complex_states_too():
     controller = quadflat.Controller()
     with pytest.raises(ValueError, match="chi: complex values"):
