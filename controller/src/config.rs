@@ -2,6 +2,7 @@
 use core::fmt;
 
 use crate::differentiator::MAX_ORDER;
+use crate::estimator::EstimatorConfig;
 pub use quadflat::model::{Params, RotorDrag};
 
 /// Which state the linearizing law (7) is evaluated on.
@@ -112,6 +113,10 @@ pub enum DerivativeSource {
     Model,
     /// Levant differentiators on measured x, y, z, ψ, minus the reference's derivatives.
     Differentiator(DifferentiatorConfig),
+    /// The Kalman filter of [`crate::estimator`] on the measured position and velocity (and an
+    /// accelerometer, if fed): s, ṡ from its p̂, v̂; s̈ and s⃛ from the model at the estimated
+    /// state plus its d̂ and r̂ (Eq. E0 there); ψ as with [`DerivativeSource::Model`].
+    Estimator(EstimatorConfig),
 }
 
 /// The HOSM battery, Eq. (10)–(11).
@@ -253,7 +258,7 @@ impl ControllerConfig {
                 return Err(invalid(
                     "disturbance_bandwidth",
                     w,
-                    "no value with differentiators (it corrects the model-based s̈)",
+                    "no value with differentiators or the estimator (it corrects the model-based s̈)",
                 ));
             }
         }
@@ -331,6 +336,9 @@ impl ControllerConfig {
                     });
                 }
             }
+        }
+        if let DerivativeSource::Estimator(e) = &self.derivative_source {
+            e.validate(self.sample_time)?;
         }
         if let Some(a) = &self.allocation {
             positive("allocation.arm_length", a.arm_length)?;

@@ -20,6 +20,7 @@ use crate::config::{
     ControllerConfig, DerivativeSource, FeedforwardSource, Linearization, PositionLaw,
 };
 use crate::differentiator::{Differentiator, MAX_ORDER};
+use crate::estimator::{Estimator, Filter, KnownInput};
 use crate::extension::Extension;
 use crate::guards::{finite, ControlError, Guards};
 use crate::hosm::SlidingLaw;
@@ -104,6 +105,8 @@ struct Memory<R> {
     estimators: Option<Estimators<R>>,
     /// Per axis x, y, z, with [`ControllerConfig::disturbance_bandwidth`].
     observers: Option<[DisturbanceObserver<R>; 3]>,
+    /// With [`DerivativeSource::Estimator`] (in `f64` for either scalar: [`crate::estimator`]).
+    estimator: Option<Estimator>,
     /// [x⃛* y⃛* z⃛* ψ̇*] of the last successful step's reference, for
     /// [`FeedforwardSource::ReferenceRate`] (none right after a reset).
     previous_rates: Option<[R; 4]>,
@@ -241,6 +244,8 @@ pub struct Controller<R = f64> {
     allocator: Option<Allocator<R>>,
     laws: [SlidingLaw<R>; 4],
     guards: Guards<R>,
+    /// The estimator's constants, with [`DerivativeSource::Estimator`].
+    filter: Option<Filter>,
     memory: Option<Memory<R>>,
 }
 
@@ -322,6 +327,16 @@ impl<R: Real> TryFrom<ControllerConfig> for Controller<R> {
             position(2),
             SlidingLaw::second_order(h.gains[3], h.time_scales[3], h.yaw_coefficient),
         ];
+        let filter = match &config.derivative_source {
+            DerivativeSource::Estimator(e) => Some(Filter::new(
+                e,
+                config.sample_time,
+                config.nominal.gravity,
+                config.nominal.mass,
+                config.nominal_drag.map_or(0.0, |d| d.horizontal),
+            )),
+            _ => None,
+        };
         Ok(Controller {
             params: array_from_f64(&config.nominal.to_array()),
             sample_time: R::from_f64(config.sample_time),
@@ -329,6 +344,7 @@ impl<R: Real> TryFrom<ControllerConfig> for Controller<R> {
             allocator: config.allocation.as_ref().map(Allocator::new),
             guards: Guards::new(config.guards, &config.nominal),
             laws,
+            filter,
             config,
             memory: None,
         })
@@ -375,7 +391,7 @@ impl<R: Real> Controller<R> {
         finite("initial estimate", &[extension.xi, extension.xi_dot])?;
         self.guards.state(chi, reference, extension.xi)?;
         let estimators = match &self.config.derivative_source {
-            DerivativeSource::Model => None,
+            DerivativeSource::Model | DerivativeSource::Estimator(_) => None,
             DerivativeSource::Differentiator(d) => {
                 let flat = model.flat_state(chi, extension.xi, extension.xi_dot, &self.params);
                 finite("initial estimate", &flat)?;
@@ -408,13 +424,52 @@ impl<R: Real> Controller<R> {
                 DisturbanceObserver::new(w, ts, chi[POSITION[c]], chi[VELOCITY[c]])
             })
         });
+        let estimator = self.filter.as_ref().map(|filter| {
+            Estimator::reset(
+                filter,
+                POSITION.map(|i| chi[i].to_f64()),
+                VELOCITY.map(|i| chi[i].to_f64()),
+                extension.xi.to_f64(),
+            )
+        });
         self.memory = Some(Memory {
             extension,
             estimators,
             observers,
+            estimator,
             previous_rates: None,
         });
         Ok(())
+    }
+
+    /// A specific force `f` \[m/s²\] in the body frame (an accelerometer's sample) measured at
+    /// the sample of the last step (or of the reset, before the first step), for the estimator:
+    /// the next step uses it (E6–E7 of [`crate::estimator`]); a second call before that step
+    /// replaces it.
+    ///
+    /// # Errors
+    /// [`ControlError::NotReset`] before a reset; [`ControlError::NoAccelerometer`] without an
+    /// estimator with an accelerometer ([`crate::SensorNoise::accelerometer`]);
+    /// [`ControlError::NonFinite`] (`"accelerometer"`) for a non-finite entry. The controller is
+    /// unchanged on error.
+    pub fn accelerometer(&mut self, f: &[R; 3]) -> Result<(), ControlError> {
+        let memory = self.memory.as_mut().ok_or(ControlError::NotReset)?;
+        let has_accelerometer = matches!(
+            &self.config.derivative_source,
+            DerivativeSource::Estimator(e) if e.sensors.accelerometer.is_some()
+        );
+        let estimator = match (memory.estimator.as_mut(), has_accelerometer) {
+            (Some(estimator), true) => estimator,
+            _ => return Err(ControlError::NoAccelerometer),
+        };
+        finite("accelerometer", f)?;
+        estimator.set_accelerometer(f.map(R::to_f64));
+        Ok(())
+    }
+
+    /// The estimator's state after the last step (or reset), with [`DerivativeSource::Estimator`].
+    pub fn estimate(&self) -> Option<&Estimator> {
+        self.memory.as_ref().and_then(|m| m.estimator.as_ref())
     }
 
     /// One sample at time t (checked for finiteness only; the controller assumes it is called
@@ -503,6 +558,31 @@ impl<R: Real> Controller<R> {
         self.guards.state(chi, reference, ext.xi)?;
 
         let feedback = self.config.linearization == Linearization::Feedback;
+        // The estimator advanced to this sample (on a copy: committed below), and the state with
+        // its position and velocity in place of the measured ones.
+        let estimator = match (&memory.estimator, &self.filter) {
+            (Some(e), Some(filter)) => {
+                let mut e = *e;
+                e.advance(
+                    filter,
+                    &POSITION.map(|i| chi[i].to_f64()),
+                    &VELOCITY.map(|i| chi[i].to_f64()),
+                );
+                finite("estimate", e.axes().as_flattened())?;
+                Some(e)
+            }
+            _ => None,
+        };
+        let estimated = estimator.as_ref().map(|e| {
+            let mut estimated = *chi;
+            for c in 0..3 {
+                let [p, v, _, _] = e.axis(c);
+                estimated[POSITION[c]] = R::from_f64(p);
+                estimated[VELOCITY[c]] = R::from_f64(v);
+            }
+            estimated
+        });
+        let state = estimated.as_ref().unwrap_or(chi);
         // Built in place: the z the law uses, the sliding vectors, v, and the extension's ξ̈
         // (every field is written below).
         let d = &mut command.diagnostics;
@@ -510,7 +590,7 @@ impl<R: Real> Controller<R> {
         d.xi_dot = ext.xi_dot;
         // z_meas, needed by the feedback law and by model-based sliding variables.
         if feedback || memory.estimators.is_none() {
-            d.z = model.flat_state(chi, ext.xi, ext.xi_dot, &self.params);
+            d.z = model.flat_state(state, ext.xi, ext.xi_dot, &self.params);
             finite("flat state", &d.z)?;
         }
         d.sliding = match &memory.estimators {
@@ -524,6 +604,34 @@ impl<R: Real> Controller<R> {
             for (s, o) in d.sliding.iter_mut().zip(observers) {
                 s[2] += o.disturbance();
             }
+        }
+        // The estimator's: the model's acceleration and jerk at the estimated state with the
+        // lagged thrust (E9 of `estimator`; the next prediction's known input), plus d̂ and r̂.
+        let mut known_input = None;
+        if let (Some(e), Some(filter)) = (&estimator, &self.filter) {
+            let at = |k: usize| -> [f64; 3] {
+                core::array::from_fn(|c| d.z[z::CHAIN_START[c] + k].to_f64())
+            };
+            let (velocity, acceleration, jerk) = (at(1), at(2), at(3));
+            let (lagged, lagged_jerk) = e.lagged(
+                filter,
+                acceleration,
+                jerk,
+                velocity,
+                ext.xi.to_f64(),
+                ext.xi_dot.to_f64(),
+            );
+            for c in 0..3 {
+                let [_, _, disturbance, rate] = e.axis(c);
+                d.sliding[c][2] += R::from_f64(lagged[c] - acceleration[c] + disturbance);
+                d.sliding[c][3] += R::from_f64(lagged_jerk[c] - jerk[c] + rate);
+            }
+            known_input = Some(KnownInput {
+                acceleration: lagged,
+                jerk: lagged_jerk,
+                attitude: [chi[chi::PHI], chi[chi::THETA], chi[chi::PSI]].map(R::to_f64),
+                thrust: [ext.xi.to_f64(), ext.xi_dot.to_f64()],
+            });
         }
         // Finite inputs far apart (|χ − jet*| beyond 1e308) overflow here. One sum per channel
         // is finite only if its terms are (or themselves beyond 4e307, which is then reported
@@ -576,6 +684,10 @@ impl<R: Real> Controller<R> {
         if let Some(memory) = &mut self.memory {
             memory.extension = ext.advanced(law.xi_ddot, ts);
             memory.previous_rates = Some(rates);
+            if let (Some(mut e), Some(input)) = (estimator, known_input) {
+                e.set_input(input);
+                memory.estimator = Some(e);
+            }
             if let Some(observers) = &mut memory.observers {
                 for ((o, index), a) in observers.iter_mut().zip(POSITION).zip(model_acceleration) {
                     o.update(chi[index], a);

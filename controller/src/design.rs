@@ -296,7 +296,7 @@ mod tests {
     fn lipschitz(c: &ControllerConfig) -> [f64; 4] {
         match c.derivative_source {
             DerivativeSource::Differentiator(d) => d.lipschitz,
-            DerivativeSource::Model => panic!("expected differentiators"),
+            _ => panic!("expected differentiators"),
         }
     }
 

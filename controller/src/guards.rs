@@ -44,8 +44,12 @@ pub enum Tilt {
 pub enum ControlError {
     /// [`crate::Controller::step`] before a successful [`crate::Controller::reset`].
     NotReset,
+    /// [`crate::Controller::accelerometer`] on a controller whose derivative source is not an
+    /// estimator with an accelerometer.
+    NoAccelerometer,
     /// A non-finite input (`"t"`, `"state"`, `"reference"`) or result (`"command"`,
-    /// `"initial estimate"`, `"flat state"`, `"sliding variable"`; with a drag model also
+    /// `"initial estimate"`, `"flat state"`, `"sliding variable"`, `"accelerometer"`,
+    /// `"estimate"` (the estimator's p̂, v̂, d̂, r̂); with a drag model also
     /// `"reference thrust"`, undefined at α* = 0 or beyond overflow).
     NonFinite { what: &'static str },
     /// Thrust at or below `guards.min_thrust` \[N\].
@@ -73,6 +77,11 @@ impl fmt::Display for ControlError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             ControlError::NotReset => write!(f, "controller stepped before reset"),
+            ControlError::NoAccelerometer => write!(
+                f,
+                "accelerometer sample given to a controller without an estimator with an \
+                 accelerometer (controller.estimator.accelerometer_noise_density)"
+            ),
             ControlError::NonFinite { what } => write!(f, "non-finite {what}"),
             ControlError::ThrustNotPositive {
                 subject,

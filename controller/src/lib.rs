@@ -6,8 +6,9 @@
 //! step(t, χ, jet*):
 //!   guards                      reference thrust/tilt, state tilt, ξ > 0, finiteness
 //!   s, ṡ, s̈, s⃛                 Eq. (9): measured − reference, yaw error wrapped to (−π, π];
-//!                               derivatives from the model (z_meas = state_to_flat(χ, ξ, ξ̇)) or
-//!                               from Levant differentiators on measured x, y, z, ψ
+//!                               derivatives from the model (z_meas = state_to_flat(χ, ξ, ξ̇)),
+//!                               from Levant differentiators on measured x, y, z, ψ, or from the
+//!                               estimator (p̂, v̂, model + d̂, model jerk + r̂)
 //!   v = v* + v_sm               Eq. (10)–(11), v* = [x⁗* y⁗* z⁗* ψ̈*] or, with
 //!                               FeedforwardSource::ReferenceRate, the rate of [x⃛* y⃛* z⃛* ψ̇*]
 //!                               over the last sample
@@ -20,7 +21,8 @@
 //! description), [`design`](mod@design) (issue 8's configuration rule from a vehicle's
 //! authority), `schema` (feature `schema`: the `[controller]` table and its resolution, shared by
 //! quadsim and Python), [`hosm`] (Eq. 11 laws and the
-//! time scale λ), [`differentiator`] (discrete Levant differentiator), [`extension`] (ξ),
+//! time scale λ), [`differentiator`] (discrete Levant differentiator), [`estimator`] (state and
+//! disturbance Kalman filter for the sliding variables), [`extension`] (ξ),
 //! [`allocation`] (u ↔ F1..F4 with clipping), [`guards`] (domain checks and [`ControlError`]),
 //! [`controller`] (the step), [`real`] (the scalar it computes in).
 //!
@@ -77,6 +79,7 @@ pub mod config;
 pub mod controller;
 pub mod design;
 pub mod differentiator;
+pub mod estimator;
 pub mod extension;
 pub mod guards;
 pub mod hosm;
@@ -92,6 +95,7 @@ pub use config::{
 };
 pub use controller::{Command, Controller, Diagnostics};
 pub use design::{design, DesignError, DesignRule, VehicleAuthority};
+pub use estimator::{AccelerometerConfig, EstimatorConfig, SensorNoise};
 pub use guards::{ControlError, Measured, Subject, Tilt};
 pub use real::Real;
 pub use vehicle::{SpeedCurve, Vehicle, VehicleError};

@@ -24,6 +24,7 @@ use crate::config::{
     FeedforwardSource, Linearization, Params, PositionLaw, RotorDrag,
 };
 use crate::design::{design, DesignError, DesignRule};
+use crate::estimator::{disturbance_density, AccelerometerConfig, EstimatorConfig, SensorNoise};
 use crate::vehicle::{Vehicle, VehicleError};
 
 /// `derivative_source`: the kind only; the differentiator's settings are keys of their own.
@@ -34,6 +35,9 @@ pub enum DerivativeSourceName {
     Model,
     /// [`DerivativeSource::Differentiator`].
     Differentiator,
+    /// [`DerivativeSource::Estimator`], with the keys of `[controller.estimator]`
+    /// ([`EstimatorTable`]).
+    Estimator,
 }
 
 /// `differentiator_input`: what the differentiators are told of x⁗, ψ̈.
@@ -125,7 +129,8 @@ pub struct ControllerTable {
     /// λ per channel, explicit tables only (paper: 1).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub time_scales: Option<[f64; 4]>,
-    /// Sliding-variable derivatives (paper: `"model"`, rule: `"differentiator"`).
+    /// Sliding-variable derivatives (paper: `"model"`, rule: `"differentiator"`; `"estimator"`
+    /// with `[controller.estimator]`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub derivative_source: Option<DerivativeSourceName>,
     /// L per channel, explicit tables with differentiators only
@@ -135,6 +140,10 @@ pub struct ControllerTable {
     /// With differentiators only (default `"none"`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub differentiator_input: Option<DifferentiatorInput>,
+    /// `[controller.estimator]`, with `derivative_source = "estimator"` only (every key
+    /// optional: [`EstimatorTable`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub estimator: Option<EstimatorTable>,
     /// With model-based derivatives only: the disturbance observer's bandwidth \[rad/s\]
     /// ([`ControllerConfig::disturbance_bandwidth`]).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -178,6 +187,150 @@ pub struct ControllerTable {
     /// [`resolve`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub scalar: Option<ScalarName>,
+}
+
+/// `[controller.estimator]`: what the estimator ([`crate::estimator`]) assumes of the sensors,
+/// and its disturbance model. Every key is optional; the defaults are RotorPy's `Environment`
+/// motion capture sampled every controller sample ([`SensorNoise::ROTORPY`]), no accelerometer,
+/// q derived from `disturbance_snap` (E10), no motor lag in an explicit table and the vehicle's
+/// (the larger of its spin-up and spin-down constants) with `design = "authority"`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EstimatorTable {
+    /// [`SensorNoise::position_noise_density`] \[m/√Hz\] (default 5e-4).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub position_noise_density: Option<f64>,
+    /// [`SensorNoise::velocity_noise_density`] \[m/s/√Hz\] (default 1e-3).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub velocity_noise_density: Option<f64>,
+    /// [`SensorNoise::attitude_noise_density`] \[rad/√Hz\] (default 5e-4).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub attitude_noise_density: Option<f64>,
+    /// [`SensorNoise::measurement_rate`] \[Hz\] (default: every controller sample).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub measurement_rate: Option<f64>,
+    /// [`AccelerometerConfig::noise_density`] \[m/s²/√Hz\]; absent: no accelerometer.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub accelerometer_noise_density: Option<f64>,
+    /// [`AccelerometerConfig::rate`] \[Hz\], with an accelerometer only (default: every sample).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub accelerometer_rate: Option<f64>,
+    /// U \[m/s⁴\], the bound of the disturbance's |d̈| from which q is derived (E10,
+    /// [`disturbance_density`]); default [`DesignRule::DEFAULT`]'s `unmodelled_snap`, 20. Not with
+    /// `disturbance_density`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub disturbance_snap: Option<f64>,
+    /// q \[(m/s⁴)²/Hz\] itself ([`EstimatorConfig::disturbance_density`]), instead of
+    /// `disturbance_snap`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub disturbance_density: Option<f64>,
+    /// [`EstimatorConfig::motor_time_constant`] \[s\] (default: 0, or the vehicle's with the rule).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub motor_time_constant: Option<f64>,
+}
+
+impl EstimatorTable {
+    /// The estimator of this table for sample time `sample_time`, gravity `gravity` (of the
+    /// controller's model) and the motors' lag `motor_time_constant` where the key is unset.
+    pub fn resolve(
+        &self,
+        sample_time: f64,
+        gravity: f64,
+        motor_time_constant: f64,
+    ) -> Result<EstimatorConfig, SchemaError> {
+        let key = |name: &str| format!("controller.estimator.{name}");
+        let r = SensorNoise::ROTORPY;
+        let rate = |name: &str, v: Option<f64>| v.map(|v| positive(&key(name), v)).transpose();
+        let accelerometer = match (self.accelerometer_noise_density, self.accelerometer_rate) {
+            (None, Some(v)) => {
+                return Err(invalid(
+                    &key("accelerometer_rate"),
+                    number(v),
+                    "no value without controller.estimator.accelerometer_noise_density",
+                ))
+            }
+            (None, None) => None,
+            (Some(n), rate_hz) => Some(AccelerometerConfig {
+                noise_density: positive(&key("accelerometer_noise_density"), n)?,
+                rate: rate("accelerometer_rate", rate_hz)?,
+            }),
+        };
+        let sensors = SensorNoise {
+            position_noise_density: positive(
+                &key("position_noise_density"),
+                self.position_noise_density
+                    .unwrap_or(r.position_noise_density),
+            )?,
+            velocity_noise_density: Some(positive(
+                &key("velocity_noise_density"),
+                self.velocity_noise_density
+                    .or(r.velocity_noise_density)
+                    .unwrap_or(f64::NAN),
+            )?),
+            attitude_noise_density: positive(
+                &key("attitude_noise_density"),
+                self.attitude_noise_density
+                    .unwrap_or(r.attitude_noise_density),
+            )?,
+            measurement_rate: rate("measurement_rate", self.measurement_rate)?,
+            accelerometer,
+        };
+        let motor_time_constant = non_negative(
+            &key("motor_time_constant"),
+            self.motor_time_constant.unwrap_or(motor_time_constant),
+        )?;
+        let probe = EstimatorConfig {
+            sensors,
+            disturbance_density: 1.0,
+            motor_time_constant,
+        };
+        // The sensors' rates against the sample time, before (E10) runs on them.
+        probe.validate(sample_time)?;
+        let disturbance_density = match (self.disturbance_density, self.disturbance_snap) {
+            (Some(_), Some(u)) => {
+                return Err(invalid(
+                    &key("disturbance_snap"),
+                    number(u),
+                    "no value with controller.estimator.disturbance_density",
+                ))
+            }
+            (Some(q), None) => positive(&key("disturbance_density"), q)?,
+            (None, snap) => {
+                let u = positive(
+                    &key("disturbance_snap"),
+                    snap.unwrap_or(DesignRule::DEFAULT.unmodelled_snap),
+                )?;
+                disturbance_density(&sensors, u, sample_time, gravity).ok_or_else(|| {
+                    invalid(
+                        &key("disturbance_snap"),
+                        number(u),
+                        "a bound for which (E10) has a finite optimum",
+                    )
+                })?
+            }
+        };
+        Ok(EstimatorConfig {
+            disturbance_density,
+            ..probe
+        })
+    }
+
+    /// The table that resolves to `e` (every key written; `None` if the keys cannot express it:
+    /// no velocity measurement).
+    pub fn explicit(e: &EstimatorConfig) -> Option<EstimatorTable> {
+        let s = &e.sensors;
+        Some(EstimatorTable {
+            position_noise_density: Some(s.position_noise_density),
+            velocity_noise_density: Some(s.velocity_noise_density?),
+            attitude_noise_density: Some(s.attitude_noise_density),
+            measurement_rate: s.measurement_rate,
+            accelerometer_noise_density: s.accelerometer.map(|a| a.noise_density),
+            accelerometer_rate: s.accelerometer.and_then(|a| a.rate),
+            disturbance_snap: None,
+            disturbance_density: Some(e.disturbance_density),
+            motor_time_constant: Some(e.motor_time_constant),
+        })
+    }
 }
 
 /// A `[controller]` or `[vehicle]` table that does not resolve.
@@ -325,7 +478,12 @@ impl ControllerTable {
                     Some(d.lipschitz),
                     d.model_input.then_some(DifferentiatorInput::Model),
                 ),
+                DerivativeSource::Estimator(_) => (DerivativeSourceName::Estimator, None, None),
             };
+        let estimator = match &config.derivative_source {
+            DerivativeSource::Estimator(e) => Some(EstimatorTable::explicit(e)?),
+            _ => None,
+        };
         let table = ControllerTable {
             linearization: Some(config.linearization),
             sample_time: Some(config.sample_time),
@@ -335,6 +493,7 @@ impl ControllerTable {
             derivative_source: Some(derivative_source),
             differentiator_lipschitz,
             differentiator_input,
+            estimator,
             disturbance_bandwidth: config.disturbance_bandwidth,
             feedforward: Some(config.feedforward),
             rotor_drag: config.nominal_drag.map(|d| [d.horizontal, d.vertical]),
@@ -504,13 +663,22 @@ impl ControllerTable {
             .derivative_source
             .unwrap_or(DerivativeSourceName::Model);
         config.derivative_source = match (source, self.differentiator_lipschitz) {
-            (DerivativeSourceName::Model, _) if self.differentiator_input.is_some() => {
+            (DerivativeSourceName::Model | DerivativeSourceName::Estimator, _)
+                if self.differentiator_input.is_some() =>
+            {
                 return Err(differentiator_input_without_differentiator(
                     self.differentiator_input,
                 ))
             }
             (DerivativeSourceName::Model, None) => DerivativeSource::Model,
-            (DerivativeSourceName::Model, Some(l)) => {
+            (DerivativeSourceName::Estimator, None) => {
+                DerivativeSource::Estimator(self.estimator.clone().unwrap_or_default().resolve(
+                    config.sample_time,
+                    nominal.gravity,
+                    0.0,
+                )?)
+            }
+            (DerivativeSourceName::Model | DerivativeSourceName::Estimator, Some(l)) => {
                 return Err(invalid(
                     "controller.differentiator_lipschitz",
                     format!("{l:?}"),
@@ -661,6 +829,14 @@ pub fn resolve(
     nominal: Params,
     allocation: Option<AllocationConfig>,
 ) -> Result<ControllerConfig, SchemaError> {
+    let estimator = table.derivative_source == Some(DerivativeSourceName::Estimator);
+    if table.estimator.is_some() && !estimator {
+        return Err(invalid(
+            "controller.estimator",
+            "a table",
+            "no table unless derivative_source = \"estimator\"",
+        ));
+    }
     let mut config = match (table.design, vehicle) {
         (None, None) => table.explicit_config(nominal)?,
         (None, Some(_)) => {
@@ -680,9 +856,19 @@ pub fn resolve(
         (Some(DesignName::Authority), Some(v)) => {
             let rule = table.rule()?;
             v.validate()?;
-            let mut config = design(&v.authority(), &rule)?;
+            let authority = v.authority();
+            let mut config = design(&authority, &rule)?;
             if table.model == Some(ModelName::RotorDrag) {
                 config.nominal_drag = Some(v.rotor_drag());
+            }
+            if estimator {
+                // The rule's model-based configuration with the estimator in front of it.
+                let e = table.estimator.clone().unwrap_or_default().resolve(
+                    config.sample_time,
+                    config.nominal.gravity,
+                    authority.motor_time_constant,
+                )?;
+                config.derivative_source = DerivativeSource::Estimator(e);
             }
             config
         }
@@ -703,6 +889,107 @@ mod tests {
         assert_eq!(number(1e-12), "1e-12");
         assert_eq!(number(0.1 + 0.2), "0.30000000000000004");
         assert_eq!(number(1e6), "1000000");
+    }
+
+    /// `derivative_source = "estimator"`: the defaults of [`EstimatorTable`] (RotorPy's motion
+    /// capture, no accelerometer, q of (E10) at U = 20, no lag), the rule's motor lag from the
+    /// vehicle, the explicit table written back, and each refusal naming its key.
+    #[test]
+    fn the_estimator_keys() {
+        let table = |text: &str| -> ControllerTable { serde_json::from_str(text).unwrap() };
+        let c = resolve(
+            table(r#"{"derivative_source": "estimator"}"#),
+            None,
+            Params::PAPER,
+            None,
+        )
+        .unwrap();
+        let DerivativeSource::Estimator(e) = c.derivative_source else {
+            panic!("{:?}", c.derivative_source);
+        };
+        let mut rotorpy = SensorNoise::ROTORPY;
+        rotorpy.accelerometer = None;
+        assert_eq!(e.sensors, rotorpy);
+        assert_eq!(e.motor_time_constant, 0.0);
+        let q = disturbance_density(&rotorpy, 20.0, c.sample_time, Params::PAPER.gravity);
+        assert_eq!(Some(e.disturbance_density), q);
+        let back = ControllerTable::explicit(&c).unwrap();
+        assert_eq!(resolve(back, None, Params::PAPER, None).unwrap(), c);
+
+        let v = crate::vehicle::tests::crazyflie();
+        let rule = resolve(
+            table(
+                r#"{"design": "authority", "derivative_source": "estimator",
+                      "estimator": {"accelerometer_noise_density": 0.002}}"#,
+            ),
+            Some(&v),
+            Params::PAPER,
+            None,
+        )
+        .unwrap();
+        let DerivativeSource::Estimator(e) = rule.derivative_source else {
+            panic!("{:?}", rule.derivative_source);
+        };
+        assert_eq!(e.motor_time_constant, v.authority().motor_time_constant);
+        assert_eq!(e.sensors.accelerometer.unwrap().noise_density, 0.002);
+
+        let error = |text: &str| match resolve(table(text), None, Params::PAPER, None).unwrap_err()
+        {
+            SchemaError::Invalid { key, .. } => key,
+            other => panic!("{text}: {other}"),
+        };
+        assert_eq!(error(r#"{"estimator": {}}"#), "controller.estimator");
+        assert_eq!(
+            error(
+                r#"{"derivative_source": "estimator",
+                     "estimator": {"disturbance_snap": 5, "disturbance_density": 3}}"#
+            ),
+            "controller.estimator.disturbance_snap"
+        );
+        assert_eq!(
+            error(
+                r#"{"derivative_source": "estimator", "estimator": {"accelerometer_rate": 500}}"#
+            ),
+            "controller.estimator.accelerometer_rate"
+        );
+        assert_eq!(
+            error(
+                r#"{"derivative_source": "estimator",
+                     "estimator": {"position_noise_density": -1}}"#
+            ),
+            "controller.estimator.position_noise_density"
+        );
+        assert_eq!(
+            error(
+                r#"{"derivative_source": "estimator", "differentiator_lipschitz": [1, 1, 1, 1]}"#
+            ),
+            "controller.differentiator_lipschitz"
+        );
+        // A rate that is no whole number of samples: the controller's error.
+        let rate = resolve(
+            table(r#"{"derivative_source": "estimator", "estimator": {"measurement_rate": 3000}}"#),
+            None,
+            Params::PAPER,
+            None,
+        );
+        assert!(
+            matches!(
+                rate,
+                Err(SchemaError::Controller(ConfigError::InvalidValue {
+                    field: "estimator.measurement_rate",
+                    ..
+                }))
+            ),
+            "{rate:?}"
+        );
+        // With the observer: refused (both estimate the disturbance).
+        assert!(resolve(
+            table(r#"{"derivative_source": "estimator", "disturbance_bandwidth": 10}"#),
+            None,
+            Params::PAPER,
+            None
+        )
+        .is_err());
     }
 
     /// The names in error texts are the names serde reads.

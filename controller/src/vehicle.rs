@@ -393,7 +393,7 @@ impl Vehicle {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// RotorPy's arm factor 0.70710678118 (its value of 1/√2, as its file writes it).

@@ -4,8 +4,9 @@
 //! `Controller<f32>` (whose inputs are the draws rounded to `f32`, as a flight computer would
 //! get them: ±1e300 become ±∞ there, so its finite extremes include `f32`'s own).
 //!
-//! Inputs are episodes: a random configuration (both linearizations, both derivative sources,
-//! both position laws, both feedforward sources, with and without allocation), a reset at a random perturbation of a point
+//! Inputs are episodes: a random configuration (both linearizations, the three derivative
+//! sources — the estimator with and without an accelerometer, whose samples, finite or not, are
+//! given between the steps —, both position laws, both feedforward sources, with and without allocation), a reset at a random perturbation of a point
 //! of the paper's helix, then steps at random perturbations of the following samples. Each
 //! input is drawn in one of four modes: close to the reference (mostly accepted, so the laws,
 //! the differentiators and the extension run), moderately off (domain errors, saturations),
@@ -17,7 +18,8 @@
 //! reproduced by `QUAD_STEP_PROPERTY_SEED=<seed>` alone.
 use quad_controller::{
     AllocationConfig, Command, ControlError, Controller, ControllerConfig, DerivativeSource,
-    DifferentiatorConfig, FeedforwardSource, Linearization, PositionLaw, Real, RotorDrag,
+    DifferentiatorConfig, EstimatorConfig, FeedforwardSource, Linearization, PositionLaw, Real,
+    RotorDrag, SensorNoise,
 };
 use quadflat::maps::{self, layout::chi};
 use quadflat::testing::XorShift;
@@ -118,9 +120,29 @@ impl Draw {
     fn config(&mut self) -> ControllerConfig {
         let linearization = [Linearization::Feedback, Linearization::Feedforward];
         let mut config = ControllerConfig::paper(linearization[self.below(2) as usize]);
-        if self.below(2) == 0 {
-            config.derivative_source =
-                DerivativeSource::Differentiator(DifferentiatorConfig::PAPER);
+        config.sample_time = [1e-4, 1e-3, 1e-2][self.below(3) as usize];
+        match self.below(3) {
+            0 => {
+                config.derivative_source =
+                    DerivativeSource::Differentiator(DifferentiatorConfig::PAPER)
+            }
+            1 => {
+                // The estimator: RotorPy's sensors, held or not, with or without accelerometer,
+                // a slow to fast disturbance model, with or without the motors' lag.
+                let mut sensors = SensorNoise::ROTORPY;
+                if self.below(2) == 0 {
+                    sensors.measurement_rate = Some(0.1 / config.sample_time);
+                }
+                if self.below(2) == 0 {
+                    sensors.accelerometer = None;
+                }
+                config.derivative_source = DerivativeSource::Estimator(EstimatorConfig {
+                    sensors,
+                    disturbance_density: [0.1, 10.0, 1e3][self.below(3) as usize],
+                    motor_time_constant: [0.0, 0.05][self.below(2) as usize],
+                });
+            }
+            _ => {}
         }
         if self.below(2) == 0 {
             config.hosm.position_law = PositionLaw::QuasiContinuous;
@@ -133,7 +155,6 @@ impl Draw {
                 max_rotor_thrust: 4.0,
             });
         }
-        config.sample_time = [1e-4, 1e-3, 1e-2][self.below(3) as usize];
         if self.below(2) == 0 {
             config.feedforward = FeedforwardSource::ReferenceRate;
         }
@@ -148,8 +169,8 @@ impl Draw {
     }
 }
 
-/// Every number of a command, for the finiteness check.
-fn numbers<R: Real>(command: &Command<R>) -> Vec<f64> {
+/// Every number of a command and of the controller's estimate, for the finiteness check.
+fn numbers<R: Real>(command: &Command<R>, controller: &Controller<R>) -> Vec<f64> {
     let d = &command.diagnostics;
     let mut all = vec![command.u1, d.xi, d.xi_dot, d.xi_ddot];
     all.extend(command.u2);
@@ -157,7 +178,12 @@ fn numbers<R: Real>(command: &Command<R>) -> Vec<f64> {
     all.extend(d.z);
     all.extend(d.sliding.iter().flatten());
     all.extend(d.v);
-    all.into_iter().map(R::to_f64).collect()
+    let mut all: Vec<f64> = all.into_iter().map(R::to_f64).collect();
+    if let Some(e) = controller.estimate() {
+        all.extend(e.axes().iter().flatten());
+        all.extend(e.covariance().iter().flatten());
+    }
+    all
 }
 
 /// The controller's whole state, as text (`Debug` prints every float exactly).
@@ -217,10 +243,32 @@ fn episode<R: Real>(seed: u64, tally: &mut Tally) {
         let t = start + n as f64 * ts;
         let reference = Helix::PAPER.jet(t);
         let (measured, wanted, time) = (draw.vector(&state), draw.vector(&reference), draw.time(t));
+        // An accelerometer sample now and then (finite or not, near 1 g or extreme).
+        if draw.below(3) == 0 {
+            let f = draw.vector(&[0.3, -0.2, 9.81]);
+            let before = snapshot(&controller);
+            if let Err(error) = controller.accelerometer(&to(&f)) {
+                assert!(
+                    matches!(
+                        error,
+                        ControlError::NoAccelerometer
+                            | ControlError::NonFinite {
+                                what: "accelerometer"
+                            }
+                    ),
+                    "seed {seed}, step {n}: accelerometer: {error:?}"
+                );
+                assert_eq!(
+                    snapshot(&controller),
+                    before,
+                    "seed {seed}, step {n}: a refused accelerometer sample changed the state"
+                );
+            }
+        }
         let before = controller.clone();
         match controller.step(R::from_f64(time), &to(&measured), &to(&wanted)) {
             Ok(command) => {
-                let values = numbers(&command);
+                let values = numbers(&command, &controller);
                 assert!(
                     values.iter().all(|v| v.is_finite()),
                     "seed {seed}, step {n}: non-finite command {command:?} for t {time}, \
@@ -260,6 +308,7 @@ fn check_error<R: Real>(seed: u64, call: &str, error: &ControlError) {
     assert!(!error.to_string().is_empty());
     match *error {
         ControlError::NotReset => panic!("seed {seed}: {call} says NotReset after a reset"),
+        ControlError::NoAccelerometer => panic!("seed {seed}: {call} says NoAccelerometer"),
         ControlError::NonFinite { what } => assert!(
             [
                 "t",
@@ -269,7 +318,8 @@ fn check_error<R: Real>(seed: u64, call: &str, error: &ControlError) {
                 "initial estimate",
                 "flat state",
                 "sliding variable",
-                "reference thrust"
+                "reference thrust",
+                "estimate"
             ]
             .contains(&what),
             "seed {seed}: {call}: {what}"

@@ -1,0 +1,776 @@
+//! State and disturbance estimator for the sliding variables (issue 16): a Kalman filter per
+//! position axis on the controller's own model, fed by a motion-capture measurement of position
+//! (and velocity) and, when there is one, by an accelerometer.
+//!
+//! # Why
+//!
+//! The sliding variables of Eq. (9) need s … s⃛ of each position channel. Levant's
+//! differentiator on the measured position gets them from the measurement alone and diverges on
+//! motion-capture noise (docs/ROTORPY_DESIGN.md); the model-based ones (`state_to_flat` at the
+//! measured state) are immune to noise but blind to whatever the model misses (wind, drag left
+//! over, the motor lag), which becomes a bias of s̈ that no 4-SMC rejects. Here the model's
+//! acceleration is the *known input* of a filter whose state carries the *unknown* part, so
+//!
+//! ```text
+//! s = p̂ − x*,   ṡ = v̂ − ẋ*,   s̈ = a + d̂ − ẍ*,   s⃛ = j + r̂ − x⃛*          (E0)
+//! ```
+//!
+//! with `a`, `j` the model's acceleration and jerk at the estimated state (`state_to_flat` /
+//! `drag_state_to_flat` at χ with p̂, v̂ in place of the measured position and velocity) and
+//! d̂, r̂ the estimated disturbance acceleration and its rate. Nothing differentiates the
+//! measured position.
+//!
+//! # Model (per axis x, y, z)
+//!
+//! ```text
+//! ṗ = v,   v̇ = a(t) + d + n_a,   ḋ = r,   ṙ = w                                (E1)
+//! ```
+//!
+//! `a(t) = a_k + j_k (t − t_k)` over the sample [t_k, t_k + h) (h = Ts), from the model at
+//! sample k (with the motors' lag, (E9)); `n_a` is the error of `a` from the measured attitude
+//! (below); `d` is everything the model misses, with rate `r`; `w` is white noise of density q
+//! driving `r` (d an integrated random walk: the continuous Wiener-process acceleration model of
+//! Bar-Shalom, Li & Kirubarajan, *Estimation with Applications to Tracking and Navigation*,
+//! 2001, §6.2.3, one order up). Exact over a sample, with X = [p, v, d, r]ᵀ:
+//!
+//! ```text
+//! X_{k+1} = Φ X_k + b_a a_k + b_j j_k + noise                                   (E2)
+//! Φ = [[1, h, h²/2, h³/6], [0, 1, h, h²/2], [0, 0, 1, h], [0, 0, 0, 1]]
+//! b_a = [h²/2, h, 0, 0]ᵀ,  b_j = [h³/6, h²/2, 0, 0]ᵀ
+//! ```
+//!
+//! The three axes share Φ, b and, with isotropic noise (below), the covariance: one covariance
+//! recursion serves all three state vectors.
+//!
+//! # Noise: from the sensors' stated densities and one physical bound
+//!
+//! A sensor of (one-sided) noise density N sampled at f_s gives white samples of standard
+//! deviation `σ = N √(f_s / 2)` (RotorPy's `MotionCapture` and `Imu`; [`SensorNoise`]):
+//!
+//! ```text
+//! σ_p = N_p √(f_m/2),  σ_v = N_v √(f_m/2),  σ_θ = N_θ √(f_m/2),  σ_f = N_f √(f_i/2)   (E3)
+//! ```
+//!
+//! (f_m the motion capture's rate, f_i the accelerometer's). The process noise over a sample is
+//!
+//! ```text
+//! Q = q ∫₀ʰ Φ(τ) e4 e4ᵀ Φ(τ)ᵀ dτ + m (g σ_θ)² b_a b_aᵀ                            (E4)
+//! (q ∫…)_ij = q h^(7−i−j) / ((3−i)! (3−j)! (7−i−j)),   i, j = 0..3
+//! ```
+//!
+//! - **Model acceleration** (second term): `a` uses the measured attitude R̃; an attitude error
+//!   δφ moves the thrust direction by `(ξ/m) R (δφ × e3)`, i.e. `|n_a| ≈ g σ_θ` near hover on
+//!   the horizontal axes (taken for all three: conservative on z). The measured attitude is held
+//!   for the m = `1/(f_m h)` controller samples between two motion-capture samples, so its error
+//!   acts coherently over them: the factor m makes the white noise of (E4) add the same variance
+//!   to v over the hold.
+//! - **Disturbance** (first term): q, [`EstimatorConfig::disturbance_density`], is *derived*
+//!   (E10, [`disturbance_density`]) from one physical bound and the sensors' densities, never
+//!   tuned: U, a bound of the disturbance's |d̈| (the design rule's `unmodelled_snap`, the snap
+//!   the model does not predict: `|x⁗ − v| ≤ U`, the same bound the model-aided differentiator
+//!   uses as its L). The sliding law is most sensitive to s⃛ = j + r̂ (its weight is highest in
+//!   the law's homogeneity), so q minimises the worst-case error of r̂:
+//!
+//!   ```text
+//!   q* = argmin_q  U · max_t |e_r(t; q)| + 3 σ_r(q)                                  (E10)
+//!   ```
+//!
+//!   with `e_r` the error of r̂ when d̈ switches to 1 and stays there (the lag of the filter
+//!   behind a disturbance at the bound) and σ_r the standard deviation of r̂ from the
+//!   measurement noise alone (the filter's noise), both of the steady-state recursion (E7) with
+//!   the motion capture only; the search runs over q on a grid of quarter decades
+//!   (10⁻³ … 10⁶ (m/s⁴)²/Hz, 37 points). For RotorPy's default motion capture at 1 kHz and
+//!   U = 20 m/s⁴ it gives q = 10 (r̂'s worst error 2.8 m/s³ lag + 1.4 m/s³ noise); smaller q lags
+//!   more, larger q is noisier.
+//!
+//! # Measurements
+//!
+//! ```text
+//! y_p = p + ε_p,   y_v = v + ε_v          on samples k ≡ 0 (mod m) after the reset     (E5)
+//! y_d = R̃_{k−1} f̃_{k−1} − g e3 − a_{k−1} = d_{k−1} + ε_f                                  (E6)
+//! ```
+//!
+//! (E6) is the accelerometer (the INDI idea: Smeur, Chu & de Croon, JGCD 2016; Tal & Karaman,
+//! IEEE T-CST 2021): f̃ is the measured specific force in the body frame, `R f = a_true + g e3`,
+//! and `a = (ξ/m) R̃ e3 − g e3 − R̃ D R̃ᵀ v̂` uses the *same* measured attitude, so the thrust term
+//! cancels: `y_d − d = ((T − ξ)/m)(R̃ − R) e3 + (R̃ Rᵀ − I) δ + …` is of order σ_θ times the
+//! (small) disturbance itself, and y_d measures d with the accelerometer's noise σ_f (rotated,
+//! isotropic for an isotropic sensor). A sample is taken at the previous controller sample
+//! (RotorPy hands the estimator the IMU one step old): it updates the estimate at k − 1 before
+//! the prediction to k, with the attitude and the model acceleration stored at k − 1 — exact,
+//! not a delayed update.
+//!
+//! # The motors' lag in the known input
+//!
+//! The model's thrust is the command ξ; the motors deliver it with a first-order lag τ_m
+//! ([`EstimatorConfig::motor_time_constant`], RotorPy's `tau_m`). Left in d, the difference
+//! `(T − ξ)/m b3` moves as fast as the command and d̂ lags it (on the Crazyflie's 72 ms motors a
+//! 1-Hz limit cycle in z, measured); so the known input uses the lagged thrust
+//!
+//! ```text
+//! T̂' = (ξ − T̂)/τ_m  (exact over a sample for ξ(t) = ξ_k + ξ̇_k t),                         (E9)
+//! a = ẍ_z + (T̂ − ξ)/m b3,   j = x⃛_z + ((ξ − T̂)/τ_m − ξ̇)/m b3 + (T̂ − ξ)/m ḃ3
+//! ```
+//!
+//! with ẍ_z, x⃛_z the flat state's (the model with ξ) and the thrust direction from it: with
+//! `D = diag(d_xy, d_xy, d_z)`, `w = ẍ_z + g e3 + d_xy v = (ξ/m − (d_z − d_xy) b3·v) b3`, so
+//! `b3 = w/|w|` and `ḃ3 = (ẇ − (ẇ·b3) b3)/|w|` (no trigonometry). s̈ and s⃛ of (E0) use this
+//! a and j: the sliding variables are those of the thrust the vehicle has, as a differentiator of
+//! the measured motion would see them.
+//!
+//! # Recursion (each step k ≥ 1 after the reset)
+//!
+//! ```text
+//! accelerometer sample pending:  K = P e3 / (P_33 + σ_f²),  X += K (y_d − d̂),  P −= K e3ᵀ P    (E7)
+//! predict:                        X = Φ X + b_a a_{k−1} + b_j j_{k−1},  P = Φ P Φᵀ + Q
+//! fresh motion capture:           the same scalar update with y_p (index 1), then y_v (index 2)
+//! ```
+//!
+//! Scalar updates in sequence are the joint update since the noises are independent.
+//!
+//! **Measurement noise estimated online** (covariance matching, Mehra 1972 / Sage–Husa): the
+//! innovation ν of a sensor has the variance `P⁻_ii + σ²` if σ² is its noise, so its running mean
+//! square (over the three axes, weight β = [`ADAPTATION`] per sample) gives
+//!
+//! ```text
+//! σ̂² = clamp(⟨ν²⟩ − P⁻_ii,  FLOOR σ²,  σ²)                                          (E11)
+//! ```
+//!
+//! used in place of σ² in (E7): the stated density is an upper bound (the estimator never
+//! assumes a sensor noisier than stated), and a sensor quieter than stated — the simulator's true
+//! state, the extreme case — is trusted accordingly, so the filter's bandwidth rises where the
+//! measurements allow it (on the true state to that of a differentiator of the exact states).
+//! β = 0.01 averages about 2/β · 3 = 600 squared innovations (relative accuracy of σ̂² ≈ 6 %).
+//! The process noise (E4) stays as derived. The
+//! **reset** is the first measurement: X = [y_p, y_v, 0, 0] with P = P∞, the posterior
+//! covariance of the recursion's periodic steady state without accelerometer (E8, computed in
+//! [`Filter::new`] by iterating (E7) from a diffuse prior), so the filter starts at its
+//! stationary gain (no start transient of the gain itself) and tightens when accelerometer
+//! samples come. The step at the reset's sample neither predicts nor updates (its measurement
+//! is the reset's).
+//!
+//! `no_std`, no allocation, fixed cost per step (one 4 × 4 covariance recursion shared by the
+//! axes, three state vectors).
+//!
+//! # Scalar
+//!
+//! The filter computes in `f64` inside either [`crate::Controller<R>`]: the measurements are
+//! widened at its input (exactly, for `f32`) and p̂, v̂, d̂, r̂ rounded to `R` where the step uses
+//! them. An `f32` covariance recursion has not been checked (its positive definiteness in
+//! single precision is the known weak point of the conventional Kalman form; the usual remedy is
+//! the square-root or UD form), so it is left for the `f32` port. On a Cortex-M4F (no
+//! double-precision FPU) the `f64` filter runs in software floating point: its cost there is not
+//! measured.
+//!
+//! `U` defaults to 20 m/s⁴ ([`crate::DesignRule::DEFAULT`]'s `unmodelled_snap`); the
+//! `[controller]` table names these settings `controller.estimator.*` (`schema`).
+
+use crate::config::ConfigError;
+
+/// What the estimator assumes of the sensors: their noise densities and rates (RotorPy's
+/// `mocap_params` and `Imu` parameters, or a datasheet's).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SensorNoise {
+    /// Position noise density N_p \[m/√Hz\] of the motion capture (one-sided: σ_p = N_p √(f_m/2)).
+    pub position_noise_density: f64,
+    /// Velocity noise density N_v \[m/s/√Hz\]; `None`: the velocity is not measured (the measured
+    /// state's velocity is then used at the reset only).
+    pub velocity_noise_density: Option<f64>,
+    /// Attitude noise density N_θ \[rad/√Hz\] of the measured attitude (enters as the model
+    /// acceleration's noise, (E4)).
+    pub attitude_noise_density: f64,
+    /// f_m \[Hz\]: the motion capture's sample rate, `None`: every controller sample (1/Ts). A
+    /// fresh position (and velocity) every `1/(f_m Ts)` controller samples (an integer), counted
+    /// from the reset; in between the measured state is a held sample and the estimator only
+    /// predicts.
+    pub measurement_rate: Option<f64>,
+    /// The accelerometer, if one is fed ([`crate::Controller::accelerometer`]).
+    pub accelerometer: Option<AccelerometerConfig>,
+}
+
+impl SensorNoise {
+    /// RotorPy's `Environment` defaults (its `MotionCapture`: position 0.0005 m/√Hz, velocity
+    /// 0.001 m/s/√Hz, attitude 0.0005 rad/√Hz; its `Imu`: 0.038² m/s²/√Hz, as RotorPy writes
+    /// it), both sampled every controller sample.
+    pub const ROTORPY: SensorNoise = SensorNoise {
+        position_noise_density: 5e-4,
+        velocity_noise_density: Some(1e-3),
+        attitude_noise_density: 5e-4,
+        measurement_rate: None,
+        accelerometer: Some(AccelerometerConfig {
+            noise_density: 0.038 * 0.038,
+            rate: None,
+        }),
+    };
+}
+
+/// An accelerometer: white noise of density N_f \[m/s²/√Hz\] sampled at `rate` \[Hz\] (`None`:
+/// every controller sample).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AccelerometerConfig {
+    pub noise_density: f64,
+    pub rate: Option<f64>,
+}
+
+/// The sensors the estimator fuses, the one physical bound of the disturbance model, and the
+/// motors' lag of the model's thrust.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EstimatorConfig {
+    pub sensors: SensorNoise,
+    /// q \[(m/s⁴)²/Hz\]: the density of the white noise driving the disturbance's rate (E1, E4),
+    /// derived by [`disturbance_density`] from a bound of |d̈| (E10).
+    pub disturbance_density: f64,
+    /// τ_m \[s\]: the motors' first-order lag of the thrust behind the command ξ (E9); 0: none.
+    pub motor_time_constant: f64,
+}
+
+impl EstimatorConfig {
+    /// f_m \[Hz\] (1/Ts unless the sensors say otherwise).
+    pub fn measurement_rate(&self, sample_time: f64) -> f64 {
+        self.sensors.measurement_rate.unwrap_or(1.0 / sample_time)
+    }
+
+    /// Controller samples per motion-capture sample, m = 1/(f_m Ts), if it is an integer in
+    /// 1..=10⁶ (within 1e-9 relative).
+    pub fn period(&self, sample_time: f64) -> Option<u32> {
+        let ratio = 1.0 / (self.measurement_rate(sample_time) * sample_time);
+        let m = libm::round(ratio);
+        (ratio.is_finite() && (1.0..=1e6).contains(&m) && libm::fabs(ratio - m) <= 1e-9 * m)
+            .then_some(m as u32)
+    }
+
+    /// Checks every field (named `estimator.*`, as the scenario schema's keys).
+    pub fn validate(&self, sample_time: f64) -> Result<(), ConfigError> {
+        let positive = |field: &'static str, value: f64| {
+            if value.is_finite() && value > 0.0 {
+                Ok(())
+            } else {
+                Err(ConfigError::InvalidValue {
+                    field,
+                    value,
+                    expected: "a finite value > 0",
+                })
+            }
+        };
+        let s = &self.sensors;
+        positive("estimator.position_noise_density", s.position_noise_density)?;
+        if let Some(v) = s.velocity_noise_density {
+            positive("estimator.velocity_noise_density", v)?;
+        }
+        positive("estimator.attitude_noise_density", s.attitude_noise_density)?;
+        if let Some(rate) = s.measurement_rate {
+            positive("estimator.measurement_rate", rate)?;
+            if self.period(sample_time).is_none() {
+                return Err(ConfigError::InvalidValue {
+                    field: "estimator.measurement_rate",
+                    value: rate,
+                    expected: "1/(n sample_time) for an integer n in 1..=1e6",
+                });
+            }
+        }
+        if let Some(a) = &s.accelerometer {
+            positive("estimator.accelerometer_noise_density", a.noise_density)?;
+            if let Some(rate) = a.rate {
+                positive("estimator.accelerometer_rate", rate)?;
+            }
+        }
+        positive("estimator.disturbance_density", self.disturbance_density)?;
+        let tau = self.motor_time_constant;
+        if !(tau.is_finite() && tau >= 0.0) {
+            return Err(ConfigError::InvalidValue {
+                field: "estimator.motor_time_constant",
+                value: tau,
+                expected: "a finite value >= 0",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// A symmetric 4 × 4 matrix, stored in full (the recursion writes both triangles).
+type Matrix = [[f64; 4]; 4];
+
+/// Index of the disturbance d in X = [p, v, d, r] (the accelerometer's row).
+const DISTURBANCE: usize = 2;
+
+/// The filter's constants: (E2)–(E4) for one sample time, and P∞ (E8).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Filter {
+    /// h, h²/2, h³/6 (Φ's entries, b_a, b_j).
+    taylor: [f64; 4],
+    /// Q of (E4).
+    process: Matrix,
+    /// σ_p², σ_v² (None: no velocity measurement), σ_f² (None: no accelerometer).
+    position_variance: f64,
+    velocity_variance: Option<f64>,
+    accelerometer_variance: Option<f64>,
+    /// m of (E5).
+    period: u32,
+    /// P∞ (E8): the covariance at a reset.
+    initial: Matrix,
+    /// g of (E6).
+    gravity: f64,
+    /// m and d_xy of the model (E9).
+    mass: f64,
+    drag_horizontal: f64,
+    /// (τ_m, e^(−h/τ_m)) of (E9), with a lag.
+    lag: Option<(f64, f64)>,
+}
+
+impl Filter {
+    /// The constants for a valid `config` (see [`EstimatorConfig::validate`]), sample time
+    /// `h`, the model's gravity, mass and horizontal rotor drag d_xy (0 for model (1)).
+    pub fn new(
+        config: &EstimatorConfig,
+        h: f64,
+        gravity: f64,
+        mass: f64,
+        drag_horizontal: f64,
+    ) -> Filter {
+        let period = config.period(h).unwrap_or(1);
+        let per_sample = |density: f64, rate: f64| {
+            let s = density * libm::sqrt(0.5 * rate);
+            s * s
+        };
+        let m = config.measurement_rate(h);
+        let sensors = &config.sensors;
+        let taylor = [1.0, h, 0.5 * h * h, h * h * h / 6.0];
+        let b_a = [taylor[2], h, 0.0, 0.0];
+        let attitude = gravity * gravity * per_sample(sensors.attitude_noise_density, m);
+        let input = f64::from(period) * attitude;
+        // (E4): q h^(7−i−j) / ((3−i)! (3−j)! (7−i−j)) + m (g σ_θ)² b_a,i b_a,j.
+        const FACTORIAL: [f64; 4] = [1.0, 1.0, 2.0, 6.0];
+        let q = config.disturbance_density;
+        let process: Matrix = core::array::from_fn(|i| {
+            core::array::from_fn(|j| {
+                let n = 7 - i - j;
+                let mut power = 1.0;
+                for _ in 0..n {
+                    power *= h;
+                }
+                q * power / (FACTORIAL[3 - i] * FACTORIAL[3 - j] * n as f64)
+                    + input * b_a[i] * b_a[j]
+            })
+        });
+
+        let mut filter = Filter {
+            taylor,
+            process,
+            position_variance: per_sample(sensors.position_noise_density, m),
+            velocity_variance: sensors.velocity_noise_density.map(|n| per_sample(n, m)),
+            accelerometer_variance: sensors
+                .accelerometer
+                .map(|a| per_sample(a.noise_density, a.rate.unwrap_or(1.0 / h))),
+            period,
+            initial: [[0.0; 4]; 4],
+            gravity,
+            mass,
+            drag_horizontal,
+            lag: (config.motor_time_constant > 0.0).then(|| {
+                let tau = config.motor_time_constant;
+                (tau, libm::exp(-h / tau))
+            }),
+        };
+        filter.initial = filter.stationary_covariance();
+        filter
+    }
+
+    /// (E8): P after the fresh measurement of the recursion's periodic steady state without
+    /// accelerometer, from P = diag(σ_p², σ_v², g², g²/s²)·10⁶ (diffuse), until a period changes no
+    /// entry by more than 1e-12 of its diagonal scale (at most 10⁶ samples).
+    fn stationary_covariance(&self) -> Matrix {
+        let v = self.velocity_variance.unwrap_or(self.position_variance);
+        let g2 = self.gravity * self.gravity;
+        let mut p = [[0.0; 4]; 4];
+        for (i, d) in [self.position_variance, v, g2, g2].into_iter().enumerate() {
+            p[i][i] = 1e6 * d;
+        }
+        let periods = 1_000_000 / self.period;
+        for _ in 0..periods {
+            let previous = p;
+            for _ in 0..self.period {
+                p = self.predict_covariance(&p);
+            }
+            self.measure_covariance(&mut p);
+            let converged = (0..4).all(|i| {
+                (0..4).all(|j| {
+                    let scale = libm::sqrt(p[i][i] * p[j][j]);
+                    libm::fabs(p[i][j] - previous[i][j]) <= 1e-12 * scale
+                })
+            });
+            if converged {
+                break;
+            }
+        }
+        p
+    }
+
+    /// Φ P Φᵀ + Q (E7), Φ = I + the upper Taylor entries.
+    fn predict_covariance(&self, p: &Matrix) -> Matrix {
+        self.propagate(p, &self.process)
+    }
+
+    /// Φ P Φᵀ + `process`.
+    fn propagate(&self, p: &Matrix, process: &Matrix) -> Matrix {
+        let t = &self.taylor;
+        // A = Φ P: row i of Φ is t[0..4−i] placed from column i.
+        let mut a = [[0.0; 4]; 4];
+        for i in 0..4 {
+            for c in 0..4 {
+                let mut s = 0.0;
+                for l in i..4 {
+                    s += t[l - i] * p[l][c];
+                }
+                a[i][c] = s;
+            }
+        }
+        // Φ P Φᵀ = A Φᵀ: entry (i, j) = Σ_{l ≥ j} A_il t[l − j]; the upper triangle, mirrored.
+        let mut out = [[0.0; 4]; 4];
+        for i in 0..4 {
+            for j in i..4 {
+                let mut s = process[i][j];
+                for l in j..4 {
+                    s += a[i][l] * t[l - j];
+                }
+                out[i][j] = s;
+                out[j][i] = s;
+            }
+        }
+        out
+    }
+
+    /// The covariance part of the fresh motion-capture update (E7).
+    fn measure_covariance(&self, p: &mut Matrix) {
+        scalar_update_covariance(p, 0, self.position_variance);
+        if let Some(v) = self.velocity_variance {
+            scalar_update_covariance(p, 1, v);
+        }
+    }
+
+    /// Controller samples per motion-capture sample (m of (E5)).
+    pub fn period(&self) -> u32 {
+        self.period
+    }
+
+    /// The two terms of (E10) for this filter from its steady state, motion capture only:
+    /// `(max_t |e_r|, σ_r)` — the largest error of r̂ after d̈ switches to 1 m/s⁴ and stays
+    /// there, and r̂'s standard deviation from the measurement noise alone — over
+    /// [`RATE_ERROR_SECONDS`] (at least 10⁴ samples, at most 10⁵; a whole number of periods).
+    pub fn rate_error(&self) -> (f64, f64) {
+        let h = self.taylor[1];
+        let periods = (libm::ceil(RATE_ERROR_SECONDS / h) as u64).clamp(10_000, 100_000)
+            / u64::from(self.period)
+            + 1;
+        // A unit d̈ over one sample moves [p, v, d, r] by [h⁴/24, h³/6, h²/2, h].
+        let step = [h * self.taylor[3] / 4.0, self.taylor[3], self.taylor[2], h];
+        let zero = [[0.0; 4]; 4];
+        let mut p = self.initial;
+        let mut error = [0.0; 4];
+        let mut noise = zero;
+        let mut lag: f64 = 0.0;
+        for _ in 0..periods {
+            for _ in 0..self.period {
+                p = self.predict_covariance(&p);
+                noise = self.propagate(&noise, &zero);
+                let t = &self.taylor;
+                let [e0, e1, e2, e3] = error;
+                error = [
+                    e0 + t[1] * e1 + t[2] * e2 + t[3] * e3 + step[0],
+                    e1 + t[1] * e2 + t[2] * e3 + step[1],
+                    e2 + t[1] * e3 + step[2],
+                    e3 + step[3],
+                ];
+            }
+            let mut measure = |i: usize, variance: f64| {
+                let gain = scalar_update_covariance(&mut p, i, variance);
+                let e = error[i];
+                for (x, k) in error.iter_mut().zip(&gain) {
+                    *x -= k * e;
+                }
+                // (I − k eᵢᵀ) Σ (I − k eᵢᵀ)ᵀ + k σ² kᵀ.
+                let column: [f64; 4] = core::array::from_fn(|a| noise[a][i]);
+                let corner = noise[i][i];
+                for a in 0..4 {
+                    for b in a..4 {
+                        let value = noise[a][b] - gain[a] * column[b] - gain[b] * column[a]
+                            + gain[a] * gain[b] * (corner + variance);
+                        noise[a][b] = value;
+                        noise[b][a] = value;
+                    }
+                }
+            };
+            measure(0, self.position_variance);
+            if let Some(v) = self.velocity_variance {
+                measure(1, v);
+            }
+            lag = lag.max(libm::fabs(error[3]));
+        }
+        (lag, libm::sqrt(noise[3][3]))
+    }
+}
+
+/// How long (E10)'s step response and noise are run \[s\] (the slowest filter of its grid
+/// settles within a few seconds).
+pub const RATE_ERROR_SECONDS: f64 = 20.0;
+
+/// q of (E10): the density of the disturbance's driving noise that minimises
+/// `U · max|e_r| + 3 σ_r` over quarter decades from 10⁻³ to 10⁶ (a decade grid, then the
+/// quarter decades around its best), for the motion capture of `sensors` (its accelerometer is
+/// left out: the bound holds without it), sample time `sample_time` and gravity `gravity`;
+/// `None` if the sensors or the bound `U` (\[m/s⁴\], > 0) are invalid.
+pub fn disturbance_density(
+    sensors: &SensorNoise,
+    bound: f64,
+    sample_time: f64,
+    gravity: f64,
+) -> Option<f64> {
+    if !(bound.is_finite() && bound > 0.0 && gravity.is_finite() && gravity > 0.0) {
+        return None;
+    }
+    let sensors = SensorNoise {
+        accelerometer: None,
+        ..*sensors
+    };
+    let cost = |quarter: i32| -> Option<f64> {
+        let config = EstimatorConfig {
+            sensors,
+            disturbance_density: libm::pow(10.0, f64::from(quarter) / 4.0),
+            motor_time_constant: 0.0,
+        };
+        config.validate(sample_time).ok()?;
+        let (lag, noise) = Filter::new(&config, sample_time, gravity, 1.0, 0.0).rate_error();
+        let c = bound * lag + 3.0 * noise;
+        c.is_finite().then_some(c)
+    };
+    let best = |range: core::ops::RangeInclusive<i32>, step: usize| {
+        let mut best: Option<(f64, i32)> = None;
+        for quarter in range.step_by(step) {
+            let c = cost(quarter)?;
+            if best.is_none_or(|(b, _)| c < b) {
+                best = Some((c, quarter));
+            }
+        }
+        best
+    };
+    let (_, coarse) = best(-12..=24, 4)?;
+    let (_, fine) = best((coarse - 3).max(-12)..=(coarse + 3).min(24), 1)?;
+    Some(libm::pow(10.0, f64::from(fine) / 4.0))
+}
+
+/// `P −= P e_i e_iᵀ P / (P_ii + variance)`, returning the gain `P e_i / (P_ii + variance)`.
+fn scalar_update_covariance(p: &mut Matrix, i: usize, variance: f64) -> [f64; 4] {
+    let innovation_variance = p[i][i] + variance;
+    let column = [p[0][i], p[1][i], p[2][i], p[3][i]];
+    let gain = column.map(|c| c / innovation_variance);
+    for a in 0..4 {
+        for b in a..4 {
+            let value = p[a][b] - gain[a] * column[b];
+            p[a][b] = value;
+            p[b][a] = value;
+        }
+    }
+    gain
+}
+
+/// The model's acceleration and jerk per axis at a sample, and the measured attitude there:
+/// the known input of the next prediction (E2) and the accelerometer's rotation (E6).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct KnownInput {
+    /// a_k per axis x, y, z \[m/s²\] (with the lagged thrust, (E9)).
+    pub acceleration: [f64; 3],
+    /// j_k per axis \[m/s³\].
+    pub jerk: [f64; 3],
+    /// The measured (φ, θ, ψ) at the sample \[rad\] (ZXY, `quadflat::model::rotation`).
+    pub attitude: [f64; 3],
+    /// The commanded thrust ξ and its rate ξ̇ at the sample (the lag's input over the next, (E9)).
+    pub thrust: [f64; 2],
+}
+
+/// The estimate between two samples (Copy: a step works on a copy and commits it at its end).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Estimator {
+    /// Per axis x, y, z: [p̂, v̂, d̂, r̂].
+    axes: [[f64; 4]; 3],
+    /// The covariance shared by the three axes.
+    covariance: Matrix,
+    /// Controller samples since the last fresh motion-capture sample (mod m).
+    phase: u32,
+    /// The previous sample's known input; `None` right after the reset.
+    input: Option<KnownInput>,
+    /// T̂: the lagged thrust of (E9) \[N\] (ξ without a lag).
+    thrust: f64,
+
+    /// A specific force \[m/s²\], body frame, measured at the previous sample, not yet used.
+    accelerometer: Option<[f64; 3]>,
+    /// (E11): the innovations' mean square per sensor (position, velocity, accelerometer).
+    innovation_variance: [f64; 3],
+}
+
+/// The sensors of (E11), by index of `Estimator::innovation_variance`.
+const POSITION: usize = 0;
+const VELOCITY: usize = 1;
+const ACCELEROMETER: usize = 2;
+
+/// β of (E11): the weight of a sample's innovations in their running mean square.
+pub const ADAPTATION: f64 = 0.01;
+
+/// The smallest measurement variance (E11) estimates, relative to the stated one.
+pub const FLOOR: f64 = 1e-6;
+
+impl Estimator {
+    /// The reset (E8): the measured position and velocity, no disturbance, P = P∞, and the
+    /// thrust T̂ = ξ (the motors at the command).
+    pub fn reset(
+        filter: &Filter,
+        position: [f64; 3],
+        velocity: [f64; 3],
+        thrust: f64,
+    ) -> Estimator {
+        Estimator {
+            axes: core::array::from_fn(|c| [position[c], velocity[c], 0.0, 0.0]),
+            covariance: filter.initial,
+            phase: 0,
+            input: None,
+            thrust,
+            accelerometer: None,
+            // At the stated noise: ν² = P_ii + σ² in the steady state.
+            innovation_variance: [
+                filter.initial[0][0] + filter.position_variance,
+                filter.initial[1][1] + filter.velocity_variance.unwrap_or(0.0),
+                filter.initial[2][2] + filter.accelerometer_variance.unwrap_or(0.0),
+            ],
+        }
+    }
+
+    /// (E9): the model's acceleration and jerk `(a, j)` with the lagged thrust T̂ instead of the
+    /// command ξ, from the model's `acceleration` and `jerk` with ξ (the flat state z at the
+    /// estimated state), its `velocity` and the command `xi`, `xi_dot`.
+    pub fn lagged(
+        &self,
+        filter: &Filter,
+        acceleration: [f64; 3],
+        jerk: [f64; 3],
+        velocity: [f64; 3],
+        xi: f64,
+        xi_dot: f64,
+    ) -> ([f64; 3], [f64; 3]) {
+        let Some((tau, _)) = filter.lag else {
+            return (acceleration, jerk);
+        };
+        // The thrust direction b3 and its rate from the model's own acceleration: with
+        // D = diag(d_xy, d_xy, d_z), w = ẍ + g e3 + d_xy v = (ξ/m − (d_z − d_xy) b3·v) b3.
+        let d = filter.drag_horizontal;
+        let w = [
+            acceleration[0] + d * velocity[0],
+            acceleration[1] + d * velocity[1],
+            acceleration[2] + filter.gravity + d * velocity[2],
+        ];
+        let w_dot: [f64; 3] = core::array::from_fn(|i| jerk[i] + d * acceleration[i]);
+        let norm = libm::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+        let b3 = w.map(|x| x / norm);
+        let along = b3[0] * w_dot[0] + b3[1] * w_dot[1] + b3[2] * w_dot[2];
+        let b3_dot: [f64; 3] = core::array::from_fn(|i| (w_dot[i] - along * b3[i]) / norm);
+        let missing = (self.thrust - xi) / filter.mass;
+        let missing_rate = ((xi - self.thrust) / tau - xi_dot) / filter.mass;
+        (
+            core::array::from_fn(|i| acceleration[i] + missing * b3[i]),
+            core::array::from_fn(|i| jerk[i] + missing_rate * b3[i] + missing * b3_dot[i]),
+        )
+    }
+
+    /// p̂, v̂, d̂, r̂ per axis x, y, z.
+    pub fn axes(&self) -> &[[f64; 4]; 3] {
+        &self.axes
+    }
+
+    /// p̂, v̂, d̂, r̂ of axis `c` (0, 1, 2 = x, y, z).
+    pub fn axis(&self, c: usize) -> [f64; 4] {
+        self.axes[c]
+    }
+
+    /// The covariance of each axis's [p, v, d, r] (shared by the axes).
+    pub fn covariance(&self) -> [[f64; 4]; 4] {
+        self.covariance
+    }
+
+    /// Keep a specific force `f` \[m/s²\] (body frame) measured at the previous sample for the
+    /// next [`Estimator::advance`] (a second one before it replaces the first).
+    pub fn set_accelerometer(&mut self, f: [f64; 3]) {
+        self.accelerometer = Some(f);
+    }
+
+    /// Advance to the current sample (E7): the pending accelerometer sample at the previous
+    /// one, the prediction, and, on a fresh sample, the measured `position` and `velocity`.
+    /// Right after the reset (no known input yet) nothing changes.
+    pub fn advance(&mut self, filter: &Filter, position: &[f64; 3], velocity: &[f64; 3]) {
+        let Some(input) = self.input else {
+            return;
+        };
+        if let (Some(f), Some(variance)) =
+            (self.accelerometer.take(), filter.accelerometer_variance)
+        {
+            let r =
+                quadflat::model::rotation(input.attitude[0], input.attitude[1], input.attitude[2]);
+            let world: [f64; 3] =
+                core::array::from_fn(|i| r[i][0] * f[0] + r[i][1] * f[1] + r[i][2] * f[2]);
+            let measured = core::array::from_fn(|c| {
+                let gravity = if c == 2 { filter.gravity } else { 0.0 };
+                world[c] - gravity - input.acceleration[c]
+            });
+            self.measure(ACCELEROMETER, DISTURBANCE, variance, &measured);
+        }
+        if let Some((tau, decay)) = filter.lag {
+            // T̂' = (ξ − T̂)/τ over the sample for ξ(t) = ξ_k + ξ̇_k t (exact for that ramp).
+            let [xi, xi_dot] = input.thrust;
+            let h = filter.taylor[1];
+            let steady = xi - tau * xi_dot;
+            self.thrust = steady + xi_dot * h + (self.thrust - steady) * decay;
+        }
+        let t = &filter.taylor;
+        for c in 0..3 {
+            let [p, v, d, r] = self.axes[c];
+            let (a, j) = (input.acceleration[c], input.jerk[c]);
+            self.axes[c] = [
+                p + t[1] * v + t[2] * (a + d) + t[3] * (j + r),
+                v + t[1] * (a + d) + t[2] * (j + r),
+                d + t[1] * r,
+                r,
+            ];
+        }
+        self.covariance = filter.predict_covariance(&self.covariance);
+        self.phase = (self.phase + 1) % filter.period;
+        if self.phase == 0 {
+            self.measure(POSITION, 0, filter.position_variance, position);
+            if let Some(variance) = filter.velocity_variance {
+                self.measure(VELOCITY, 1, variance, velocity);
+            }
+        }
+    }
+
+    /// The scalar update (E7) of state index `index` on each axis with `measured`, the sensor
+    /// `sensor`'s variance estimated online (E11) below its stated `variance`.
+    fn measure(&mut self, sensor: usize, index: usize, variance: f64, measured: &[f64; 3]) {
+        let innovation: [f64; 3] = core::array::from_fn(|c| measured[c] - self.axes[c][index]);
+        let square = (innovation[0] * innovation[0]
+            + innovation[1] * innovation[1]
+            + innovation[2] * innovation[2])
+            / 3.0;
+        let mean = &mut self.innovation_variance[sensor];
+        *mean += ADAPTATION * (square - *mean);
+        let estimated = (*mean - self.covariance[index][index]).clamp(FLOOR * variance, variance);
+        let gain = scalar_update_covariance(&mut self.covariance, index, estimated);
+        for (axis, nu) in self.axes.iter_mut().zip(innovation) {
+            for (x, k) in axis.iter_mut().zip(&gain) {
+                *x += k * nu;
+            }
+        }
+    }
+
+    /// Record the current sample's known input (called when the step commits).
+    pub fn set_input(&mut self, input: KnownInput) {
+        self.input = Some(input);
+    }
+}
+
+#[cfg(test)]
+mod tests;
