@@ -27,3 +27,4 @@ pub mod reference;
 pub mod results;
 pub mod run;
 pub mod scenario;
+pub mod sensors;

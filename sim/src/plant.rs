@@ -88,6 +88,20 @@ impl Plant {
         derivative
     }
 
+    /// The world-frame acceleration v̇ \[m/s²\] of `chi` at time `t` with the applied thrust `u1`
+    /// and torques `u2` (disturbance and drag included): what an accelerometer measures, with
+    /// gravity (`crate::sensors::specific_force`).
+    pub fn acceleration(&self, t: f64, chi: &[f64; 12], u1: f64, u2: &[f64; 3]) -> [f64; 3] {
+        let attitude = Attitude::of_state(chi);
+        let world = self.disturbance.as_ref().map(|d| d.world(t));
+        let derivative = self.derivative(world.as_ref(), chi, &attitude, u1, u2);
+        [
+            derivative[chi::X_D1],
+            derivative[chi::Y_D1],
+            derivative[chi::Z_D1],
+        ]
+    }
+
     /// Advances `chi` from `t` over `duration` with the command held (zero-order hold), in
     /// `substeps` equal RK4 steps.
     pub fn advance(

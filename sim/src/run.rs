@@ -13,6 +13,7 @@ use crate::disturbance::NoiseSource;
 use crate::metrics::{DegenerateWindow, Metrics, MetricsAccumulator};
 use crate::plant::Plant;
 use crate::scenario::{DivergenceLimits, InitialState, Scenario};
+use crate::sensors::{specific_force, Sensors};
 use quad_controller::schema::ScalarName;
 use quad_controller::{Command, ConfigError, Controller, Real};
 use quadflat::maps::layout;
@@ -269,6 +270,7 @@ fn simulate_in<B: Boundary>(
         terms: *scenario.plant_terms(),
     };
     let mut noise = scenario.noise().map(NoiseSource::new);
+    let mut sensors = scenario.sensors().map(|s| Sensors::new(s, ts));
     let (steps, decimation) = (size.steps, size.decimation);
     // Grows as it is filled (at most `size.rows`): nothing is reserved from the end time.
     let mut samples = Vec::new();
@@ -285,15 +287,20 @@ fn simulate_in<B: Boundary>(
     };
     let mut saturated_steps = 0u64;
     let mut divergence = None;
-    let mut measure = |chi: &[f64; 12]| match noise.as_mut() {
-        Some(n) => n.measure(chi),
-        None => *chi,
+    // The controller's measurement of χ at controller sample k ([noise] or [sensors]: never both).
+    let mut measure = |k: u64, chi: &[f64; 12], sensors: &mut Option<Sensors>| match (
+        noise.as_mut(),
+        sensors.as_mut(),
+    ) {
+        (Some(n), _) => n.measure(chi),
+        (None, Some(s)) => s.measure(k, chi),
+        (None, None) => *chi,
     };
 
     let jet0 = scenario.reference().jet(0.0);
     let reset = controller.reset(
         B::Scalar::from_f64(0.0),
-        &B::boundary(&measure(&chi)),
+        &B::boundary(&measure(0, &chi, &mut sensors)),
         &B::boundary(&jet0),
     );
     if let Err(e) = reset {
@@ -316,7 +323,7 @@ fn simulate_in<B: Boundary>(
         }
         metrics.add_error(t, error);
         // Written in place into the loop's one command (no copy of the result per sample).
-        let sensed = measure(&chi);
+        let sensed = measure(k, &chi, &mut sensors);
         let (time, measured, wanted) = (
             B::Scalar::from_f64(t),
             B::boundary(&sensed),
@@ -358,6 +365,21 @@ fn simulate_in<B: Boundary>(
                 metrics.add_held_input(t, ts, applied);
             }
             _ => metrics.add_held_input(t, ts, input),
+        }
+        // The accelerometer's sample of this sample's state and applied input, for the next step.
+        if let Some(s) = sensors.as_mut().filter(|s| s.has_accelerometer()) {
+            let u = if lagged { applied } else { input };
+            let a = plant.acceleration(t, &chi, u[0], &[u[1], u[2], u[3]]);
+            let f = specific_force(&chi, &a, plant.params.gravity);
+            if let Some(f) = s.accelerometer(&f) {
+                if let Err(e) = controller.accelerometer(&B::boundary(&f)) {
+                    divergence = Some(Divergence {
+                        time: t,
+                        cause: DivergenceCause::Controller(e.to_string()),
+                    });
+                    break;
+                }
+            }
         }
         if lagged {
             plant.advance_lagged(t, &mut chi, &mut applied, &input, ts, scenario.substeps());

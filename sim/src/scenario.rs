@@ -14,11 +14,12 @@ use crate::disturbance::{
 use crate::name::{NameError, ScenarioName};
 use crate::plant::PlantTerms;
 use crate::reference::{Helix, Hover, Reference, SmoothHelix, StepHelix};
+use crate::sensors::{Inertial, SensorModel};
 use quad_controller::schema::{
     self, checked_params, finite_array, invalid, non_negative, non_negative_array, number,
     positive, resolve_actuators, ActuatorTable, ControllerTable, ScalarName, SchemaError,
 };
-use quad_controller::{ControllerConfig, Params, Vehicle};
+use quad_controller::{ControllerConfig, DerivativeSource, Params, Vehicle};
 use serde::{Deserialize, Serialize};
 use std::io::Read;
 use std::path::{Path, PathBuf};
@@ -83,6 +84,8 @@ pub struct Scenario {
     disturbance_reading: DisturbanceReading,
     /// Measurement noise, if any.
     noise: Option<MeasurementNoise>,
+    /// The sensors (`[sensors]`), if any (not with `noise`).
+    sensors: Option<SensorModel>,
     /// Start of the metrics window [s] (paper: 10).
     metrics_start: f64,
     /// The ISI integrates the plant's input u + du instead of the command u (`metrics.isi_input
@@ -174,6 +177,11 @@ impl Scenario {
         self.noise.as_ref()
     }
 
+    /// The sensors of `[sensors]`, if any.
+    pub fn sensors(&self) -> Option<&SensorModel> {
+        self.sensors.as_ref()
+    }
+
     /// Start of the metrics window \[s\] (paper: 10).
     pub fn metrics_start(&self) -> f64 {
         self.metrics_start
@@ -246,6 +254,7 @@ impl Scenario {
             || self.plant_terms.motor_time_constant != 0.0
             || disturbed
             || self.noise.is_some()
+            || self.sensors.is_some()
         {
             Condition::Perturbed
         } else {
@@ -410,6 +419,7 @@ pub struct ScenarioFile {
     initial_state: InitialStateSection,
     disturbance: Option<DisturbanceSection>,
     noise: Option<NoiseSection>,
+    sensors: Option<SensorsSection>,
     actuators: Option<ActuatorTable>,
     #[serde(default)]
     metrics: MetricsSection,
@@ -589,6 +599,103 @@ struct NoiseSection {
     #[serde(default)]
     body_rate: f64,
     seed: u64,
+}
+
+/// `[sensors]`: the simulated sensors (`crate::sensors`); unset densities are RotorPy's
+/// `Environment` defaults (`SensorModel::rotorpy`).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SensorsSection {
+    seed: u64,
+    /// The motion capture's rate [Hz]; default 1/controller.sample_time.
+    rate: Option<f64>,
+    position_noise_density: Option<f64>,
+    velocity_noise_density: Option<f64>,
+    attitude_noise_density: Option<f64>,
+    rate_noise_density: Option<f64>,
+    accelerometer: Option<InertialSection>,
+    gyro: Option<InertialSection>,
+}
+
+/// `[sensors.accelerometer]`, `[sensors.gyro]`.
+#[derive(Debug, Deserialize, Clone, Copy)]
+#[serde(deny_unknown_fields)]
+struct InertialSection {
+    noise_density: f64,
+    #[serde(default)]
+    bias: [f64; 3],
+}
+
+/// The sensors of a `[sensors]` table for a controller of sample time `sample_time` that takes
+/// accelerometer samples only if `takes_accelerometer` (its estimator has one).
+fn resolve_sensors(
+    section: SensorsSection,
+    sample_time: f64,
+    takes_accelerometer: bool,
+) -> Result<SensorModel, ScenarioError> {
+    let d = SensorModel::rotorpy(section.seed);
+    let density = |key: &str, value: Option<f64>, default: f64| {
+        non_negative(&format!("sensors.{key}"), value.unwrap_or(default))
+    };
+    let inertial = |key: &str, i: Option<InertialSection>| -> Result<_, SchemaError> {
+        i.map(|i| {
+            Ok(Inertial {
+                noise_density: non_negative(
+                    &format!("sensors.{key}.noise_density"),
+                    i.noise_density,
+                )?,
+                bias: finite_array(&format!("sensors.{key}.bias"), i.bias)?,
+            })
+        })
+        .transpose()
+    };
+    let model = SensorModel {
+        seed: section.seed,
+        rate: section
+            .rate
+            .map(|r| positive("sensors.rate", r))
+            .transpose()?,
+        position: density(
+            "position_noise_density",
+            section.position_noise_density,
+            d.position,
+        )?,
+        velocity: density(
+            "velocity_noise_density",
+            section.velocity_noise_density,
+            d.velocity,
+        )?,
+        attitude: density(
+            "attitude_noise_density",
+            section.attitude_noise_density,
+            d.attitude,
+        )?,
+        body_rate: density(
+            "rate_noise_density",
+            section.rate_noise_density,
+            d.body_rate,
+        )?,
+        accelerometer: inertial("accelerometer", section.accelerometer)?,
+        gyro: inertial("gyro", section.gyro)?,
+    };
+    if model.period(sample_time).is_none() {
+        return Err(invalid(
+            "sensors.rate",
+            number(model.rate.unwrap_or(f64::NAN)),
+            "1/(n controller.sample_time) for an integer n in 1..=1e6",
+        )
+        .into());
+    }
+    if model.accelerometer.is_some() && !takes_accelerometer {
+        return Err(invalid(
+            "sensors.accelerometer",
+            "a table",
+            "a controller whose estimator takes it (derivative_source = \"estimator\" with \
+             controller.estimator.accelerometer_noise_density)",
+        )
+        .into());
+    }
+    Ok(model)
 }
 
 #[derive(Debug, Deserialize, Clone, Copy, PartialEq)]
@@ -1095,6 +1202,22 @@ fn resolve(file: ScenarioFile, default_name: &str) -> Result<Scenario, ScenarioE
             })
         })
         .transpose()?;
+    if noise.is_some() && file.sensors.is_some() {
+        return Err(invalid(
+            "sensors",
+            "a table",
+            "no [sensors] table with [noise] (one measurement model)",
+        )
+        .into());
+    }
+    let takes_accelerometer = matches!(
+        controller.derivative_source,
+        DerivativeSource::Estimator(e) if e.sensors.accelerometer.is_some()
+    );
+    let sensors = file
+        .sensors
+        .map(|s| resolve_sensors(s, controller.sample_time, takes_accelerometer))
+        .transpose()?;
     let metrics_start = non_negative("metrics.skip", file.metrics.skip)?;
     if metrics_start >= end_time {
         return Err(invalid(
@@ -1130,6 +1253,7 @@ fn resolve(file: ScenarioFile, default_name: &str) -> Result<Scenario, ScenarioE
         disturbance,
         disturbance_reading,
         noise,
+        sensors,
         metrics_start,
         isi_of_applied_input: file.metrics.isi_input == IsiInput::Applied,
         divergence: DivergenceLimits {

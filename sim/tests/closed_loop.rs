@@ -19,6 +19,11 @@ fn drag_and_lag_scenario(derivatives: &str) -> scenario::Scenario {
 /// [`drag_and_lag_scenario`] with the motor time constant `lag` [s] (0: drag only) and the
 /// `[controller]` lines `derivatives`.
 fn drag_scenario(derivatives: &str, lag: f64) -> scenario::Scenario {
+    drag_scenario_with(derivatives, lag, "")
+}
+
+/// [`drag_scenario`] with the tables `tables` after the others (e.g. `[sensors]`).
+fn drag_scenario_with(derivatives: &str, lag: f64, tables: &str) -> scenario::Scenario {
     scenario::parse(
         &format!(
             r#"
@@ -40,6 +45,7 @@ fn drag_scenario(derivatives: &str, lag: f64) -> scenario::Scenario {
             motor_time_constant = {lag}
             [metrics]
             skip = 10.0
+            {tables}
             "#
         ),
         "drag_and_lag",
@@ -271,4 +277,89 @@ fn the_disturbance_observer_removes_a_constant_bias_of_the_model_based_design() 
     let observed = max_position_error_after(&scenario, config, terms, 10.0);
     assert!(plain > 0.5, "{plain}");
     assert!(observed < 1e-6, "{observed}");
+}
+
+/// The state and disturbance estimator (`derivative_source = "estimator"`, quad_controller's
+/// `estimator`) on the drag + 5-ms-lag plant of [`drag_and_lag_scenario`] made 10 % heavier than
+/// the controller's model, whose model has the plant's drag: the unmodelled 0.89 m/s² of the
+/// mass error is the estimator's d, added to s̈, and the helix is tracked to 1.4e-5 m
+/// (max |error| from t = 10 s, measurements exact), where the model-based design with the same
+/// model settles 1.28 m off (cause 1 of docs/ROTORPY_DESIGN.md). Bounds 1e-3 m and 0.1 m: a
+/// d̂ of the wrong sign in s̈ or a frozen estimator (the bias) break them.
+#[test]
+fn the_estimator_removes_the_bias_of_an_unmodelled_mass_on_the_drag_and_lag_plant() {
+    let model = worst(heavier(drag_scenario("rotor_drag = [0.45, 0.0]", 0.005)));
+    let estimated = worst(heavier(drag_scenario(
+        "rotor_drag = [0.45, 0.0]\nderivative_source = \"estimator\"\n\
+         [controller.estimator]\nmotor_time_constant = 0.005",
+        0.005,
+    )));
+    println!("mass error: model {model:?} m, estimator {estimated:?} m");
+    assert!(model.iter().any(|&e| e > 0.1), "{model:?}");
+    assert!(estimated.iter().all(|&e| e < 1e-3), "{estimated:?}");
+}
+
+/// The same plant measured by `[sensors]` (RotorPy's `Environment` motion capture: 11 mm,
+/// 22 mm/s, 11 mrad per sample at 1 kHz, seeded): the estimator tracks to 5.8 mm (max |error|
+/// from t = 10 s, measured), Levant's differentiator on the measured positions (L = 100 m/s⁴)
+/// is metres off (measured 18 m in x: its third derivative of 11 mm noise), inside the 20 m
+/// divergence bound. Bound: the estimator under 5 cm and within a tenth of the differentiator.
+#[test]
+fn on_measured_states_the_estimator_tracks_where_the_differentiator_is_noisy() {
+    let sensors = "\n[sensors]\nseed = 3\n";
+    let measured = |controller: &str| {
+        let text = format!("rotor_drag = [0.45, 0.0]\n{controller}");
+        let s = drag_scenario_with(&text, 0.005, sensors);
+        worst(heavier(s))
+    };
+    let estimated = measured(
+        "derivative_source = \"estimator\"\n[controller.estimator]\nmotor_time_constant = 0.005",
+    );
+    let differentiated = measured(
+        "derivative_source = \"differentiator\"\n\
+         differentiator_lipschitz = [100.0, 100.0, 100.0, 2.0]",
+    );
+    println!("measured: estimator {estimated:?} m, differentiator {differentiated:?} m");
+    let e = estimated.iter().copied().fold(0.0, f64::max);
+    let d = differentiated.iter().copied().fold(0.0, f64::max);
+    assert!(
+        e < 0.05 && e < 0.1 * d,
+        "estimator {e} m, differentiator {d} m"
+    );
+}
+
+/// Max |error| in x, y, z over the metrics window of a run that must not diverge.
+fn worst(s: scenario::Scenario) -> [f64; 3] {
+    let o = simulate(&s).unwrap();
+    assert!(o.divergence.is_none(), "{:?}", o.divergence);
+    let m = o.metrics.expect("completed").max_abs;
+    [m.x, m.y, m.z]
+}
+
+/// The motors' lag in the estimator's known input ((E9) of quad_controller's `estimator`: the
+/// model's acceleration with the lagged thrust, not the command): on the plant of the test above
+/// with a 72 ms lag (the Crazyflie's), the z error, where the thrust acts, is 2.0 mm with the
+/// lag modelled and 10.4 mm without (max from t = 10 s); the claim tested is that modelling
+/// it at least halves the z error (a lag of the wrong sign or none would not).
+#[test]
+fn the_motor_lag_in_the_known_input_reduces_the_thrust_axis_error() {
+    let z = |model_lag: f64| {
+        let s = heavier(drag_scenario(
+            &format!(
+                "rotor_drag = [0.45, 0.0]\nderivative_source = \"estimator\"\n\
+                 [controller.estimator]\nmotor_time_constant = {model_lag}"
+            ),
+            0.072,
+        ));
+        worst(s)[2]
+    };
+    let (modelled, unmodelled) = (z(0.072), z(0.0));
+    println!("72 ms lag: z {modelled:e} m modelled, {unmodelled:e} m not");
+    assert!(modelled < 0.5 * unmodelled, "{modelled} vs {unmodelled}");
+}
+
+/// `scenario` on a plant 10 % heavier (mass and inertia) than the controller's model.
+fn heavier(scenario: scenario::Scenario) -> scenario::Scenario {
+    let plant = scenario.plant().scaled(1.1);
+    scenario.with_plant(plant).expect("a valid plant")
 }
