@@ -141,6 +141,12 @@ class Controller:
         """Whether the rotor allocation is on."""
     def reset(self, t: float, chi: ArrayLike, jet: ArrayLike) -> None: ...
     def step(self, t: float, chi: ArrayLike, jet: ArrayLike) -> Command: ...
+    def accelerometer(self, f: ArrayLike) -> None:
+        """A specific force [m/s^2] (body frame) measured at the last step's sample, for the
+        estimator's next step."""
+    def estimate(self) -> Optional[dict[str, FloatArray]]:
+        """position, velocity, disturbance, disturbance_rate (3 each) and covariance (4x4) of the
+        estimator after the last step, or None without one."""
 
 def campaign_shard(
     campaign: Optional[Union[str, "os.PathLike[str]"]] = None,

@@ -263,7 +263,11 @@ class HosmController:
         ``Environment`` feeds by default (differentiators on the measured positions). **With
         measured, noisy positions** (``use_mocap=True``, a real vehicle) use
         ``derivative_source="model", model="rotor_drag"``: the default fails from 0.1 mm of
-        position noise on (docs/ROTORPY_DESIGN.md). Giving both is an error.
+        position noise on (docs/ROTORPY_DESIGN.md). ``derivative_source="estimator"`` puts the
+        state and disturbance estimator (``quad_controller::estimator``, a Kalman filter on the
+        measured position and velocity) in front of the sliding variables, its settings in
+        ``estimator={...}`` (noise densities, ``accelerometer_noise_density`` to fuse RotorPy's
+        ``Imu`` through :class:`ImuFeed`): an option, not the default. Giving both is an error.
 
     Sample time: the controller runs at its own Ts = ``config["sample_time"]``, on the samples
     t0, t0 + Ts, ... (t0 = the first update's t). Each ``update(t, ...)`` runs every sample that
@@ -309,6 +313,9 @@ class HosmController:
         self._samples = 0
         self._output: Optional[dict[str, Any]] = None
         self.last_command: Optional[Command] = None
+        # Accelerometer samples by the time of the update whose state they were measured on.
+        self._last_t: Optional[float] = None
+        self._accelerometer: list[tuple[float, np.ndarray]] = []
 
     def reset(self) -> None:
         """Forget the past: the next update re-initialises the controller at its t."""
@@ -317,11 +324,51 @@ class HosmController:
         self._samples = 0
         self._output = None
         self.last_command = None
+        self._last_t = None
+        self._accelerometer = []
+
+    @property
+    def takes_accelerometer(self) -> bool:
+        """Whether the controller's estimator fuses an accelerometer
+        (``estimator={"accelerometer_noise_density": ...}``)."""
+        estimator = (self.config or {}).get("estimator") or {}
+        return estimator.get("accelerometer_noise_density") is not None
+
+    def accelerometer(self, specific_force: Any) -> None:
+        """An accelerometer sample [m/s^2] (body frame, RotorPy's ``Imu`` ``accel``) measured on
+        the state of the last :meth:`update` (as RotorPy's loop measures it, :class:`ImuFeed`).
+        The estimator takes it as the measurement at the controller sample of that time, at the
+        next sample; a sample measured between two controller samples (RotorPy's step shorter
+        than Ts) is not used.
+
+        Raises ValueError for a wrong shape or a non-finite value, before the first update, or
+        for a controller whose estimator takes no accelerometer."""
+        f = np.asarray(specific_force, float)
+        if f.shape != (3,) or not np.all(np.isfinite(f)):
+            raise ValueError(f"accelerometer: expected 3 finite numbers, got {specific_force!r}")
+        if not self.takes_accelerometer:
+            raise ValueError(
+                'accelerometer: the controller takes none (derivative_source="estimator", '
+                'estimator={"accelerometer_noise_density": ...})'
+            )
+        if self._last_t is None:
+            raise ValueError("accelerometer: no update yet (the sample belongs to an update's state)")
+        self._accelerometer = [(t, g) for t, g in self._accelerometer[-3:] if t != self._last_t]
+        self._accelerometer.append((self._last_t, f))
+
+    def _feed_accelerometer(self, t_k: float) -> None:
+        """Hand the controller the accelerometer sample of the controller sample before t_k."""
+        previous = t_k - self.sample_time
+        for t, f in self._accelerometer:
+            if abs(t - previous) <= 1e-6 * self.sample_time:
+                self.controller.accelerometer(f)
+                return
 
     def update(self, t: float, state: Mapping[str, Any], flat_output: Mapping[str, Any]) -> dict[str, Any]:
         """RotorPy's controller interface: the command for time t (see the class doc)."""
         jet = jet_from_flat_output(flat_output)
         chi = self._state(state, reference_yaw=jet[15])
+        self._last_t = t
         if self._t0 is None:
             self.controller.reset(t, chi, jet)
             self._t0 = t
@@ -336,6 +383,8 @@ class HosmController:
         while self._samples < due:
             t_k = self._t0 + self._samples * self.sample_time
             try:
+                if self._accelerometer:
+                    self._feed_accelerometer(t_k)
                 self.last_command = self.controller.step(t_k, chi, jet)
             except ControlError as e:
                 raise ControlError(f"t = {t_k:.6f} s: {e}") from None
@@ -360,4 +409,49 @@ class HosmController:
             "cmd_motor_speeds": self.geometry.motor_speeds(thrusts),
             "cmd_q": quaternion_from_euler_zxy(*reference[3:6]),
             "cmd_w": reference[9:12],
+        }
+
+
+class ImuFeed:
+    """RotorPy's estimator hook (``Environment(..., estimator=ImuFeed(controller))``) that hands
+    RotorPy's ``Imu`` accelerometer to a :class:`HosmController` whose estimator fuses it with the
+    motion capture (``derivative_source="estimator"``, ``estimator={"accelerometer_noise_density":
+    ...}``: the fusion is the Rust estimator's, ``quad_controller::estimator``, (E6) there).
+
+    RotorPy calls ``step(ground_truth_state, control, imu_measurement, mocap_measurement)`` before
+    every ``controller.update`` with the IMU sample of the previous step's state: this passes
+    ``imu_measurement["accel"]`` to :meth:`HosmController.accelerometer` and never reads the
+    ground truth (the motion capture reaches the controller through ``update``, with
+    ``use_mocap=True``). It returns RotorPy's estimator dict: ``filter_state`` = the controller's
+    estimate after its last sample: position, velocity, disturbance acceleration and its rate,
+    each x, y, z (12), and ``covariance`` its 12 x 12 covariance (the axes are independent and
+    share one 4 x 4 covariance).
+
+    Raises ValueError if the controller's estimator takes no accelerometer.
+    """
+
+    def __init__(self, controller: HosmController):
+        if not controller.takes_accelerometer:
+            raise ValueError(
+                'ImuFeed: the controller takes no accelerometer (derivative_source="estimator", '
+                'estimator={"accelerometer_noise_density": ...})'
+            )
+        self.controller = controller
+
+    def step(
+        self,
+        ground_truth_state: Mapping[str, Any],
+        controller_command: Mapping[str, Any],
+        imu_measurement: Mapping[str, Any],
+        mocap_measurement: Mapping[str, Any],
+    ) -> dict[str, Any]:
+        del ground_truth_state  # never read: an estimator sees the sensors only
+        self.controller.accelerometer(imu_measurement["accel"])
+        estimate = self.controller.controller.estimate()
+        if estimate is None:
+            return {"filter_state": np.zeros(12), "covariance": np.zeros((12, 12))}
+        keys = ("position", "velocity", "disturbance", "disturbance_rate")
+        return {
+            "filter_state": np.concatenate([estimate[k] for k in keys]),
+            "covariance": np.kron(estimate["covariance"], np.eye(3)),
         }

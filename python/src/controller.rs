@@ -36,7 +36,9 @@ fn point<const N: usize>(name: &'static str, value: &Bound<'_, PyAny>) -> PyResu
 /// config: the keys of a scenario file's `[controller]` table (scenarios/README.md; the schema
 ///     of `quad_controller::schema`). Explicit: linearization ("feedback" | "feedforward"),
 ///     sample_time [s], position_law ("nested" | "quasi_continuous"), gains [g1..g4],
-///     time_scales [4], derivative_source ("model" | "differentiator"),
+///     time_scales [4], derivative_source ("model" | "differentiator" | "estimator": the
+///     state and disturbance Kalman filter, its keys in the dict estimator: sensor noise
+///     densities and rates, accelerometer_noise_density, disturbance_snap, motor_time_constant),
 ///     differentiator_lipschitz [4], differentiator_input ("none" | "model": the
 ///     differentiators told the law's v as the known x'''', psi''), disturbance_bandwidth
 ///     (rad/s, with derivative_source = "model": a disturbance observer's estimate of the
@@ -200,6 +202,50 @@ impl PyController {
             Scalar::Single(c) => c.reset(single(t), &chi.map(single), &jet.map(single)),
         }
         .map_err(control_error)
+    }
+
+    /// An accelerometer sample: the specific force f (3) [m/s^2] in the body frame measured at
+    /// the sample of the last step (or of the reset, before the first step), for the estimator
+    /// (derivative_source = "estimator" with estimator.accelerometer_noise_density); the next
+    /// step uses it, a second call before that step replaces it. Raises ValueError for a wrong
+    /// shape, ControlError before a reset, without such an estimator, or for a non-finite f (the
+    /// controller is then unchanged).
+    #[pyo3(signature = (f))]
+    fn accelerometer(&mut self, f: &Bound<'_, PyAny>) -> PyResult<()> {
+        let f = point::<3>("f", f)?;
+        match &mut self.inner {
+            Scalar::Double(c) => c.accelerometer(&f),
+            Scalar::Single(c) => c.accelerometer(&f.map(single)),
+        }
+        .map_err(control_error)
+    }
+
+    /// The estimator's state after the last step or reset (derivative_source = "estimator"),
+    /// else None: a dict of numpy arrays position, velocity, disturbance, disturbance_rate (3
+    /// each, world frame x, y, z: p^, v^, d^, r^ of quad_controller::estimator) and covariance
+    /// (4x4, of each axis's [p, v, d, r], shared by the axes).
+    fn estimate<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let estimate = match &self.inner {
+            Scalar::Double(c) => c.estimate(),
+            Scalar::Single(c) => c.estimate(),
+        };
+        let Some(e) = estimate else {
+            return Ok(None);
+        };
+        let out = PyDict::new(py);
+        for (k, name) in ["position", "velocity", "disturbance", "disturbance_rate"]
+            .into_iter()
+            .enumerate()
+        {
+            let values: [f64; 3] = core::array::from_fn(|c| e.axis(c)[k]);
+            out.set_item(name, PyArray1::from_slice(py, &values))?;
+        }
+        let rows: Vec<Vec<f64>> = e.covariance().iter().map(|r| r.to_vec()).collect();
+        out.set_item(
+            "covariance",
+            PyArray2::from_vec2(py, &rows).map_err(value_error)?,
+        )?;
+        Ok(Some(out))
     }
 
     /// One sample at time t [s]: measured state chi (12), reference jet (18) -> Command (apply it

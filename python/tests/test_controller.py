@@ -228,3 +228,50 @@ def test_command_without_allocation_has_no_rotor_thrusts():
     assert command.rotor_thrusts is None and not command.saturated
     assert command.u1 == pytest.approx(0.5 * 9.81, rel=1e-15)
     assert command.diagnostics.sliding.shape == (4, 4) and command.diagnostics.z.shape == (14,)
+
+
+def test_the_estimator_option_its_keys_estimate_and_accelerometer():
+    """derivative_source = "estimator" through the one schema: its keys written back (q derived
+    from the default U = 20 m/s^4), the estimate before and after a step (a hover measured 1 cm
+    high: p^ moves from the reset's measurement towards the new one, never past it), and the
+    accelerometer refused without one configured or with a non-finite value."""
+    plain = quadflat.Controller({"sample_time": 1e-3, "derivative_source": "estimator"})
+    table = plain.explicit_config()
+    assert table["derivative_source"] == "estimator"
+    assert table["estimator"]["position_noise_density"] == 5e-4
+    assert table["estimator"]["disturbance_density"] > 0
+    assert "accelerometer_noise_density" not in table["estimator"]
+    assert quadflat.Controller(table).explicit_config() == table
+    assert plain.estimate() is None
+    chi, jet = hover()
+    plain.reset(0.0, chi, jet)
+    e = plain.estimate()
+    assert set(e) == {"position", "velocity", "disturbance", "disturbance_rate", "covariance"}
+    np.testing.assert_array_equal(e["position"], chi[:3])
+    assert e["covariance"].shape == (4, 4)
+    np.testing.assert_array_equal(e["covariance"], e["covariance"].T)
+    with pytest.raises(quadflat.ControlError, match="without an estimator with an accelerometer"):
+        plain.accelerometer([0.0, 0.0, 9.81])
+    plain.step(0.0, chi, jet)  # the reset's sample: nothing new
+    high = chi.copy()
+    high[2] += 0.01
+    plain.step(1e-3, high, jet)
+    z = plain.estimate()["position"][2]
+    assert chi[2] < z < high[2], z
+    fused = quadflat.Controller(
+        {
+            "sample_time": 1e-3,
+            "derivative_source": "estimator",
+            "estimator": {"accelerometer_noise_density": 1.444e-3},
+        }
+    )
+    fused.reset(0.0, chi, jet)
+    fused.accelerometer([0.0, 0.0, 9.81])
+    with pytest.raises(quadflat.ControlError, match="non-finite accelerometer"):
+        fused.accelerometer([0.0, np.nan, 9.81])
+    with pytest.raises(ValueError, match=r"f: expected shape \(3,\)"):
+        fused.accelerometer([0.0, 9.81])
+    with pytest.raises(ValueError, match="controller.estimator"):
+        quadflat.Controller({"estimator": {}})
+    with pytest.raises(ValueError, match="unknown field"):
+        quadflat.Controller({"derivative_source": "estimator", "estimator": {"density": 1.0}})

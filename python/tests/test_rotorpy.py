@@ -22,6 +22,7 @@ from scipy.spatial.transform import Rotation
 import quadflat
 from quadflat.rotorpy import (
     HosmController,
+    ImuFeed,
     RotorGeometry,
     StateConverter,
     euler_zxy_from_quaternion,
@@ -354,3 +355,40 @@ def test_an_absurd_measured_state_is_an_error_not_a_hover_command(key, index, va
     jet = quadflat.rotorpy.jet_from_flat_output(reference.update(1e-3))
     a, b = ours.controller.step(1e-3, chi, jet), twin.controller.step(1e-3, chi, jet)
     assert (a.u1, list(a.u2)) == (b.u1, list(b.u2))
+
+
+def use_mocap_flight(controller, estimator=None, t_final=3.0):
+    """RotorPy's own measured-state path, Environment(...).run(use_mocap=True) with its default
+    motion capture and IMU (numpy's global generator seeded), on the 2 m circle: the RMS of the
+    true position's distance from the reference over t >= 2 s."""
+    traj = ThreeDCircularTraj(radius=np.array([2.0, 2.0, 0.0]), freq=np.array([0.2, 0.2, 0.0]))
+    start = initial_state(hummingbird, traj.update(0.0))
+    vehicle = Multirotor(hummingbird, initial_state=start, control_abstraction="cmd_ctbm")
+    env = Environment(vehicle, controller, traj, sim_rate=1000, estimator=estimator)
+    np.random.seed(11)
+    result = env.run(
+        t_final=t_final, terminate=False, use_mocap=True, plot=False, animate_bool=False, verbose=False
+    )
+    error = np.linalg.norm(result["state"]["x"] - result["flat"]["x"], axis=1)
+    return float(np.sqrt(np.mean(error[result["time"] >= 2.0] ** 2)))
+
+
+def test_the_estimator_option_flies_rotorpys_use_mocap_path_and_the_accelerometer_helps():
+    """On Environment(...).run(use_mocap=True) (the default raises a pitch-guard error at 1.45 s
+    there, issue 16), HosmController(hummingbird, derivative_source="estimator") tracks the circle
+    with an RMS of 2.9 mm over 2-3 s, and with RotorPy's accelerometer fused through ImuFeed
+    1.2 mm (measured, seed 11; SE3Control on the same measurements: 125 mm). Bounds: below
+    0.2 x SE3Control's 125 mm (the issue's goal), and the accelerometer below 0.7 x the motion
+    capture alone (a wrongly rotated or signed specific force would raise it)."""
+    alone = use_mocap_flight(HosmController(hummingbird, derivative_source="estimator"))
+    fused = HosmController(
+        hummingbird, derivative_source="estimator", estimator={"accelerometer_noise_density": 0.038**2}
+    )
+    feed = ImuFeed(fused)
+    with_imu = use_mocap_flight(fused, feed)
+    assert alone < 0.2 * 0.125, alone
+    assert with_imu < 0.7 * alone, (with_imu, alone)
+    estimate = feed.step(None, None, {"accel": np.array([0.0, 0.0, 9.81])}, None)
+    assert estimate["filter_state"].shape == (12,) and estimate["covariance"].shape == (12, 12)
+    with pytest.raises(ValueError, match="takes no accelerometer"):
+        ImuFeed(HosmController(hummingbird, derivative_source="estimator"))
