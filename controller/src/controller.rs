@@ -20,7 +20,7 @@ use crate::config::{
     ControllerConfig, DerivativeSource, FeedforwardSource, Linearization, PositionLaw,
 };
 use crate::differentiator::{Differentiator, MAX_ORDER};
-use crate::estimator::{Estimator, Filter, KnownInput};
+use crate::estimator::{Estimator, Filter, KnownInput, Slot};
 use crate::extension::Extension;
 use crate::guards::{finite, ControlError, Guards};
 use crate::hosm::SlidingLaw;
@@ -100,13 +100,13 @@ impl<R: Real> Estimators<R> {
 
 /// State carried between samples (present after a successful reset).
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct Memory<R> {
+struct Memory<R: Real> {
     extension: Extension<R>,
     estimators: Option<Estimators<R>>,
     /// Per axis x, y, z, with [`ControllerConfig::disturbance_bandwidth`].
     observers: Option<[DisturbanceObserver<R>; 3]>,
-    /// With [`DerivativeSource::Estimator`] (in `f64` for either scalar: [`crate::estimator`]).
-    estimator: Option<Estimator>,
+    /// With [`DerivativeSource::Estimator`] (`f64` only: [`crate::estimator`]).
+    estimator: R::EstimatorState,
     /// [x⃛* y⃛* z⃛* ψ̇*] of the last successful step's reference, for
     /// [`FeedforwardSource::ReferenceRate`] (none right after a reset).
     previous_rates: Option<[R; 4]>,
@@ -235,7 +235,7 @@ impl<R: Real> FlatModel<R> for WithDrag<R> {
 /// the default, or `f32`). `Controller::new(config)` builds the `f64` one;
 /// `Controller::<f32>::try_from(config)` (or `Controller::<R>::try_from`) either.
 #[derive(Clone, Debug)]
-pub struct Controller<R = f64> {
+pub struct Controller<R: Real = f64> {
     config: ControllerConfig,
     /// The configuration's numbers the step reads, in `R`.
     params: [R; 5],
@@ -245,7 +245,7 @@ pub struct Controller<R = f64> {
     laws: [SlidingLaw<R>; 4],
     guards: Guards<R>,
     /// The estimator's constants, with [`DerivativeSource::Estimator`].
-    filter: Option<Filter>,
+    filter: R::EstimatorFilter,
     memory: Option<Memory<R>>,
 }
 
@@ -337,6 +337,16 @@ impl<R: Real> TryFrom<ControllerConfig> for Controller<R> {
             )),
             _ => None,
         };
+        let mut slot = R::EstimatorFilter::empty();
+        if let Some(filter) = filter {
+            if !slot.put(filter) {
+                return Err(crate::ConfigError::NotForScalar {
+                    field: "derivative_source = estimator",
+                    scalar: R::NAME,
+                    why: "the estimator computes in f64",
+                });
+            }
+        }
         Ok(Controller {
             params: array_from_f64(&config.nominal.to_array()),
             sample_time: R::from_f64(config.sample_time),
@@ -344,7 +354,7 @@ impl<R: Real> TryFrom<ControllerConfig> for Controller<R> {
             allocator: config.allocation.as_ref().map(Allocator::new),
             guards: Guards::new(config.guards, &config.nominal),
             laws,
-            filter,
+            filter: slot,
             config,
             memory: None,
         })
@@ -424,14 +434,16 @@ impl<R: Real> Controller<R> {
                 DisturbanceObserver::new(w, ts, chi[POSITION[c]], chi[VELOCITY[c]])
             })
         });
-        let estimator = self.filter.as_ref().map(|filter| {
-            Estimator::reset(
+        let mut estimator = R::EstimatorState::empty();
+        if let Some(filter) = self.filter.get() {
+            // Held: the state slot is of the filter's kind (`Option` for f64).
+            estimator.put(Estimator::reset(
                 filter,
                 POSITION.map(|i| chi[i].to_f64()),
                 VELOCITY.map(|i| chi[i].to_f64()),
                 extension.xi.to_f64(),
-            )
-        });
+            ));
+        }
         self.memory = Some(Memory {
             extension,
             estimators,
@@ -458,7 +470,7 @@ impl<R: Real> Controller<R> {
             &self.config.derivative_source,
             DerivativeSource::Estimator(e) if e.sensors.accelerometer.is_some()
         );
-        let estimator = match (memory.estimator.as_mut(), has_accelerometer) {
+        let estimator = match (memory.estimator.get_mut(), has_accelerometer) {
             (Some(estimator), true) => estimator,
             _ => return Err(ControlError::NoAccelerometer),
         };
@@ -469,7 +481,7 @@ impl<R: Real> Controller<R> {
 
     /// The estimator's state after the last step (or reset), with [`DerivativeSource::Estimator`].
     pub fn estimate(&self) -> Option<&Estimator> {
-        self.memory.as_ref().and_then(|m| m.estimator.as_ref())
+        self.memory.as_ref().and_then(|m| m.estimator.get())
     }
 
     /// One sample at time t (checked for finiteness only; the controller assumes it is called
@@ -560,7 +572,7 @@ impl<R: Real> Controller<R> {
         let feedback = self.config.linearization == Linearization::Feedback;
         // The estimator advanced to this sample (on a copy: committed below), and the state with
         // its position and velocity in place of the measured ones.
-        let estimator = match (&memory.estimator, &self.filter) {
+        let estimator = match (memory.estimator.get(), self.filter.get()) {
             (Some(e), Some(filter)) => {
                 let mut e = *e;
                 e.advance(
@@ -608,7 +620,7 @@ impl<R: Real> Controller<R> {
         // The estimator's: the model's acceleration and jerk at the estimated state with the
         // lagged thrust (E9 of `estimator`; the next prediction's known input), plus d̂ and r̂.
         let mut known_input = None;
-        if let (Some(e), Some(filter)) = (&estimator, &self.filter) {
+        if let (Some(e), Some(filter)) = (&estimator, self.filter.get()) {
             let at = |k: usize| -> [f64; 3] {
                 core::array::from_fn(|c| d.z[z::CHAIN_START[c] + k].to_f64())
             };
@@ -684,9 +696,11 @@ impl<R: Real> Controller<R> {
         if let Some(memory) = &mut self.memory {
             memory.extension = ext.advanced(law.xi_ddot, ts);
             memory.previous_rates = Some(rates);
-            if let (Some(mut e), Some(input)) = (estimator, known_input) {
+            if let (Some(mut e), Some(input), Some(slot)) =
+                (estimator, known_input, memory.estimator.get_mut())
+            {
                 e.set_input(input);
-                memory.estimator = Some(e);
+                *slot = e;
             }
             if let Some(observers) = &mut memory.observers {
                 for ((o, index), a) in observers.iter_mut().zip(POSITION).zip(model_acceleration) {
@@ -719,6 +733,7 @@ impl<R: Real> Controller<R> {
 
 pub(crate) mod sealed {
     use super::{Command, ControlError, Controller};
+    use crate::estimator::{Absent, Estimator, Filter, Slot};
 
     /// The controller's `reset` and `step_into`, compiled in this crate for each scalar: a
     /// supertrait of [`crate::Real`], implemented for `f64` and `f32` only (so `Real` is sealed).
@@ -729,22 +744,35 @@ pub(crate) mod sealed {
     /// scalar once, here — as quadflat compiles the maps once per scalar — so every caller runs
     /// the same machine code, the one the callgrind counts of BENCHMARKS.md measure.
     pub trait Compiled: Sized {
+        /// Its name in errors: `"f64"`, `"f32"`.
+        const NAME: &'static str;
+        /// Where the controller keeps the estimator's constants and state (`f64`: `Option`;
+        /// `f32`: [`Absent`], the estimator is `f64` only).
+        type EstimatorFilter: Slot<Filter>;
+        type EstimatorState: Slot<Estimator>;
         fn reset(
             controller: &mut Controller<Self>,
             t: Self,
             chi: &[Self; 12],
             reference: &[Self; 18],
-        ) -> Result<(), ControlError>;
+        ) -> Result<(), ControlError>
+        where
+            Self: crate::Real;
         fn step_into(
             controller: &mut Controller<Self>,
             t: Self,
             chi: &[Self; 12],
             reference: &[Self; 18],
             command: &mut Command<Self>,
-        ) -> Result<(), ControlError>;
+        ) -> Result<(), ControlError>
+        where
+            Self: crate::Real;
     }
 
     impl Compiled for f64 {
+        const NAME: &'static str = "f64";
+        type EstimatorFilter = Option<Filter>;
+        type EstimatorState = Option<Estimator>;
         fn reset(
             controller: &mut Controller<f64>,
             t: f64,
@@ -765,6 +793,9 @@ pub(crate) mod sealed {
     }
 
     impl Compiled for f32 {
+        const NAME: &'static str = "f32";
+        type EstimatorFilter = Absent;
+        type EstimatorState = Absent;
         fn reset(
             controller: &mut Controller<f32>,
             t: f32,

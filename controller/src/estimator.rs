@@ -154,18 +154,67 @@
 //!
 //! # Scalar
 //!
-//! The filter computes in `f64` inside either [`crate::Controller<R>`]: the measurements are
-//! widened at its input (exactly, for `f32`) and p̂, v̂, d̂, r̂ rounded to `R` where the step uses
-//! them. An `f32` covariance recursion has not been checked (its positive definiteness in
-//! single precision is the known weak point of the conventional Kalman form; the usual remedy is
-//! the square-root or UD form), so it is left for the `f32` port. On a Cortex-M4F (no
-//! double-precision FPU) the `f64` filter runs in software floating point: its cost there is not
-//! measured.
+//! `f64` only: `Controller<f32>` refuses `DerivativeSource::Estimator`
+//! ([`ConfigError::NotForScalar`]) and keeps no room for it ([`Slot`], [`Absent`]: the `f32`
+//! controller of the C ABI and the microcontroller is as large as before). An `f32` covariance
+//! recursion has not been checked (its positive definiteness in single precision is the known
+//! weak point of the conventional Kalman form; the usual remedy is the square-root or UD form),
+//! and an `f64` filter inside the `f32` controller would be software floating point on a
+//! Cortex-M4F and would add its storage to the controller's, so both are left for the `f32`
+//! port.
 //!
 //! `U` defaults to 20 m/s⁴ ([`crate::DesignRule::DEFAULT`]'s `unmodelled_snap`); the
 //! `[controller]` table names these settings `controller.estimator.*` (`schema`).
 
 use crate::config::ConfigError;
+
+/// Where a controller keeps the estimator's constants ([`Filter`]) or state ([`Estimator`]):
+/// `Option<T>` in `Controller<f64>`, [`Absent`] in `Controller<f32>` (which refuses the
+/// estimator: the module's "Scalar"), so the `f32` controller — the C ABI's and the
+/// microcontroller's — is as large as without it.
+pub trait Slot<T>: Clone + Copy + core::fmt::Debug + PartialEq {
+    /// An empty slot.
+    fn empty() -> Self;
+    /// Keep `value`; `false` (and still empty) if this slot cannot hold one ([`Absent`]).
+    fn put(&mut self, value: T) -> bool;
+    fn get(&self) -> Option<&T>;
+    fn get_mut(&mut self) -> Option<&mut T>;
+}
+
+impl<T: Clone + Copy + core::fmt::Debug + PartialEq> Slot<T> for Option<T> {
+    fn empty() -> Self {
+        None
+    }
+    fn put(&mut self, value: T) -> bool {
+        *self = Some(value);
+        true
+    }
+    fn get(&self) -> Option<&T> {
+        self.as_ref()
+    }
+    fn get_mut(&mut self) -> Option<&mut T> {
+        self.as_mut()
+    }
+}
+
+/// A slot that holds nothing (zero-sized).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Absent;
+
+impl<T> Slot<T> for Absent {
+    fn empty() -> Self {
+        Absent
+    }
+    fn put(&mut self, _: T) -> bool {
+        false
+    }
+    fn get(&self) -> Option<&T> {
+        None
+    }
+    fn get_mut(&mut self) -> Option<&mut T> {
+        None
+    }
+}
 
 /// What the estimator assumes of the sensors: their noise densities and rates (RotorPy's
 /// `mocap_params` and `Imu` parameters, or a datasheet's).

@@ -273,5 +273,9 @@ def test_the_estimator_option_its_keys_estimate_and_accelerometer():
         fused.accelerometer([0.0, 9.81])
     with pytest.raises(ValueError, match="controller.estimator"):
         quadflat.Controller({"estimator": {}})
+    with pytest.raises(
+        ValueError, match=r"not available in Controller<f32> \(the estimator computes in f64\)"
+    ):
+        quadflat.Controller({"scalar": "f32", "derivative_source": "estimator"})
     with pytest.raises(ValueError, match="unknown field"):
         quadflat.Controller({"derivative_source": "estimator", "estimator": {"density": 1.0}})
