@@ -156,7 +156,7 @@ fn replay(path: &str) -> Result<(), String> {
 
 /// One scalar's comparison: `true` if the MCU printed exactly the host's lines.
 fn compare_scalar<R: Named>(host: &str, mcu: &str) -> bool {
-    let prefix = format!("{} ", R::NAME);
+    let prefix = format!("{} ", <R as Named>::NAME);
     let mcu_lines: Vec<&str> = mcu.lines().filter(|l| l.starts_with(&prefix)).collect();
     let host_lines: Vec<&str> = host.lines().collect();
     for (k, expected) in host_lines.iter().enumerate() {
@@ -165,14 +165,14 @@ fn compare_scalar<R: Named>(host: &str, mcu: &str) -> bool {
             Some(got) => {
                 println!(
                     "{} step {k} differs:\n  mcu  {got}\n  host {expected}",
-                    R::NAME
+                    <R as Named>::NAME
                 );
                 return false;
             }
             None => {
                 println!(
                     "{}: the MCU printed {} of the host's {} lines",
-                    R::NAME,
+                    <R as Named>::NAME,
                     mcu_lines.len(),
                     host_lines.len()
                 );
@@ -183,7 +183,7 @@ fn compare_scalar<R: Named>(host: &str, mcu: &str) -> bool {
     if mcu_lines.len() != host_lines.len() {
         println!(
             "{}: the MCU printed {} lines, the host {}",
-            R::NAME,
+            <R as Named>::NAME,
             mcu_lines.len(),
             host_lines.len()
         );
@@ -192,7 +192,7 @@ fn compare_scalar<R: Named>(host: &str, mcu: &str) -> bool {
     let errors = host_lines.iter().filter(|l| !l.contains(" ok ")).count();
     println!(
         "{}: {} steps bit-equal on the MCU and the host ({errors} of them errors)",
-        R::NAME,
+        <R as Named>::NAME,
         host_lines.len()
     );
     true

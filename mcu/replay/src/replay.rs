@@ -38,7 +38,7 @@ impl fmt::Display for StartError {
 }
 
 /// A controller in `R` and the vectors it replays.
-pub struct Replay<'a, R> {
+pub struct Replay<'a, R: Real> {
     controller: Controller<R>,
     vectors: Vectors<'a>,
     command: Command<R>,
@@ -114,7 +114,7 @@ pub fn write_line<R: Named>(
     k: usize,
     result: Result<&Command<R>, ControlError>,
 ) -> fmt::Result {
-    write!(out, "{} {k}", R::NAME)?;
+    write!(out, "{} {k}", <R as Named>::NAME)?;
     match result {
         Ok(c) => {
             out.write_str(" ok")?;
@@ -148,6 +148,6 @@ pub fn replay_lines<R: Named>(
             }
             Ok(())
         }
-        Err(e) => writeln!(out, "{} start error {e}", R::NAME),
+        Err(e) => writeln!(out, "{} start error {e}", <R as Named>::NAME),
     }
 }

@@ -152,7 +152,7 @@ fn run<R: Named>(
     say!(
         line,
         "cost {} steps={steps} min={} median={} max={} total={total}",
-        R::NAME,
+        <R as Named>::NAME,
         costs[0],
         costs[steps / 2],
         costs[steps - 1]
@@ -160,9 +160,9 @@ fn run<R: Named>(
     say!(
         line,
         "stack {} start={start_stack} step={step_stack}",
-        R::NAME
+        <R as Named>::NAME
     );
-    say!(line, "size {} controller={size}", R::NAME);
+    say!(line, "size {} controller={size}", <R as Named>::NAME);
     print_run::<R>(line, config, vectors);
 }
 
@@ -181,7 +181,7 @@ fn print_run<R: Named>(
                 line.flush();
             }
         }
-        Err(e) => say!(line, "{} start error {e}", R::NAME),
+        Err(e) => say!(line, "{} start error {e}", <R as Named>::NAME),
     }
 }
 
