@@ -2,6 +2,7 @@
 use core::fmt;
 
 use crate::differentiator::MAX_ORDER;
+use crate::estimator::EstimatorConfig;
 use crate::feasibility::ReferenceBounds;
 use crate::lag::MotorLag;
 pub use quadflat::model::{Params, RotorDrag};
@@ -114,6 +115,10 @@ pub enum DerivativeSource {
     Model,
     /// Levant differentiators on measured x, y, z, ψ, minus the reference's derivatives.
     Differentiator(DifferentiatorConfig),
+    /// The Kalman filter of [`crate::estimator`] on the measured position and velocity (and an
+    /// accelerometer, if fed): s, ṡ from its p̂, v̂; s̈ and s⃛ from the model at the estimated
+    /// state plus its d̂ and r̂ (Eq. E0 there); ψ as with [`DerivativeSource::Model`].
+    Estimator(EstimatorConfig),
 }
 
 /// The HOSM battery, Eq. (10)–(11).
@@ -271,7 +276,7 @@ impl ControllerConfig {
                 return Err(invalid(
                     "disturbance_bandwidth",
                     w,
-                    "no value with differentiators (it corrects the model-based s̈)",
+                    "no value with differentiators or the estimator (it corrects the model-based s̈)",
                 ));
             }
         }
@@ -349,6 +354,9 @@ impl ControllerConfig {
                     });
                 }
             }
+        }
+        if let DerivativeSource::Estimator(e) = &self.derivative_source {
+            e.validate(self.sample_time)?;
         }
         if let Some(a) = &self.allocation {
             positive("allocation.arm_length", a.arm_length)?;
@@ -477,6 +485,12 @@ pub enum ConfigError {
         value: usize,
         expected: &'static str,
     },
+    /// An option the controller's scalar does not have (`scalar`: `"f32"`).
+    NotForScalar {
+        field: &'static str,
+        scalar: &'static str,
+        why: &'static str,
+    },
 }
 
 impl fmt::Display for ConfigError {
@@ -502,6 +516,11 @@ impl fmt::Display for ConfigError {
                     "invalid controller configuration: {field} = {value}, expected {expected}"
                 )
             }
+            ConfigError::NotForScalar { field, scalar, why } => write!(
+                f,
+                "invalid controller configuration: {field} is not available in \
+                 Controller<{scalar}> ({why})"
+            ),
         }
     }
 }

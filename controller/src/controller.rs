@@ -20,6 +20,7 @@ use crate::config::{
     ControllerConfig, DerivativeSource, FeedforwardSource, Linearization, PositionLaw,
 };
 use crate::differentiator::{Differentiator, MAX_ORDER};
+use crate::estimator::{Estimator, Filter, KnownInput, Slot};
 use crate::extension::Extension;
 use crate::feasibility::ReferenceExcess;
 use crate::guards::{finite, ControlError, Guards};
@@ -105,11 +106,13 @@ impl<R: Real> Estimators<R> {
 
 /// State carried between samples (present after a successful reset).
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct Memory<R> {
+struct Memory<R: Real> {
     extension: Extension<R>,
     estimators: Option<Estimators<R>>,
     /// Per axis x, y, z, with [`ControllerConfig::disturbance_bandwidth`].
     observers: Option<[DisturbanceObserver<R>; 3]>,
+    /// With [`DerivativeSource::Estimator`] (`f64` only: [`crate::estimator`]).
+    estimator: R::EstimatorState,
     /// [x⃛* y⃛* z⃛* ψ̇*] of the last successful step's reference, for
     /// [`FeedforwardSource::ReferenceRate`] (none right after a reset).
     previous_rates: Option<[R; 4]>,
@@ -250,7 +253,7 @@ impl<R: Real> FlatModel<R> for WithDrag<R> {
 /// the default, or `f32`). `Controller::new(config)` builds the `f64` one;
 /// `Controller::<f32>::try_from(config)` (or `Controller::<R>::try_from`) either.
 #[derive(Clone, Debug)]
-pub struct Controller<R = f64> {
+pub struct Controller<R: Real = f64> {
     config: ControllerConfig,
     /// The configuration's numbers the step reads, in `R`.
     params: [R; 5],
@@ -261,6 +264,8 @@ pub struct Controller<R = f64> {
     allocator: Option<Allocator<R>>,
     laws: [SlidingLaw<R>; 4],
     guards: Guards<R>,
+    /// The estimator's constants, with [`DerivativeSource::Estimator`].
+    filter: R::EstimatorFilter,
     memory: Option<Memory<R>>,
 }
 
@@ -342,6 +347,26 @@ impl<R: Real> TryFrom<ControllerConfig> for Controller<R> {
             position(2),
             SlidingLaw::second_order(h.gains[3], h.time_scales[3], h.yaw_coefficient),
         ];
+        let filter = match &config.derivative_source {
+            DerivativeSource::Estimator(e) => Some(Filter::new(
+                e,
+                config.sample_time,
+                config.nominal.gravity,
+                config.nominal.mass,
+                config.nominal_drag.map_or(0.0, |d| d.horizontal),
+            )),
+            _ => None,
+        };
+        let mut slot = R::EstimatorFilter::empty();
+        if let Some(filter) = filter {
+            if !slot.put(filter) {
+                return Err(crate::ConfigError::NotForScalar {
+                    field: "derivative_source = estimator",
+                    scalar: R::NAME,
+                    why: "the estimator computes in f64",
+                });
+            }
+        }
         Ok(Controller {
             params: array_from_f64(&config.nominal.to_array()),
             sample_time: R::from_f64(config.sample_time),
@@ -350,6 +375,7 @@ impl<R: Real> TryFrom<ControllerConfig> for Controller<R> {
             allocator: config.allocation.as_ref().map(Allocator::new),
             guards: Guards::new(config.guards, &config.nominal),
             laws,
+            filter: slot,
             config,
             memory: None,
         })
@@ -442,7 +468,7 @@ impl<R: Real> Controller<R> {
         finite("initial estimate", &[extension.xi, extension.xi_dot])?;
         self.guards.state(chi, reference, extension.xi)?;
         let estimators = match &self.config.derivative_source {
-            DerivativeSource::Model => None,
+            DerivativeSource::Model | DerivativeSource::Estimator(_) => None,
             DerivativeSource::Differentiator(d) => {
                 let flat = model.flat_state(chi, extension.xi, extension.xi_dot, &self.params);
                 finite("initial estimate", &flat)?;
@@ -475,13 +501,54 @@ impl<R: Real> Controller<R> {
                 DisturbanceObserver::new(w, ts, chi[POSITION[c]], chi[VELOCITY[c]])
             })
         });
+        let mut estimator = R::EstimatorState::empty();
+        if let Some(filter) = self.filter.get() {
+            // Held: the state slot is of the filter's kind (`Option` for f64).
+            estimator.put(Estimator::reset(
+                filter,
+                POSITION.map(|i| chi[i].to_f64()),
+                VELOCITY.map(|i| chi[i].to_f64()),
+                extension.xi.to_f64(),
+            ));
+        }
         self.memory = Some(Memory {
             extension,
             estimators,
             observers,
+            estimator,
             previous_rates: None,
         });
         Ok(())
+    }
+
+    /// A specific force `f` \[m/s²\] in the body frame (an accelerometer's sample) measured at
+    /// the sample of the last step (or of the reset, before the first step), for the estimator:
+    /// the next step uses it (E6–E7 of [`crate::estimator`]); a second call before that step
+    /// replaces it.
+    ///
+    /// # Errors
+    /// [`ControlError::NotReset`] before a reset; [`ControlError::NoAccelerometer`] without an
+    /// estimator with an accelerometer ([`crate::SensorNoise::accelerometer`]);
+    /// [`ControlError::NonFinite`] (`"accelerometer"`) for a non-finite entry. The controller is
+    /// unchanged on error.
+    pub fn accelerometer(&mut self, f: &[R; 3]) -> Result<(), ControlError> {
+        let memory = self.memory.as_mut().ok_or(ControlError::NotReset)?;
+        let has_accelerometer = matches!(
+            &self.config.derivative_source,
+            DerivativeSource::Estimator(e) if e.sensors.accelerometer.is_some()
+        );
+        let estimator = match (memory.estimator.get_mut(), has_accelerometer) {
+            (Some(estimator), true) => estimator,
+            _ => return Err(ControlError::NoAccelerometer),
+        };
+        finite("accelerometer", f)?;
+        estimator.set_accelerometer(f.map(R::to_f64));
+        Ok(())
+    }
+
+    /// The estimator's state after the last step (or reset), with [`DerivativeSource::Estimator`].
+    pub fn estimate(&self) -> Option<&Estimator> {
+        self.memory.as_ref().and_then(|m| m.estimator.get())
     }
 
     /// One sample at time t (checked for finiteness only; the controller assumes it is called
@@ -571,6 +638,31 @@ impl<R: Real> Controller<R> {
         command.reference_excess = self.reference_excess(model, reference);
 
         let feedback = self.config.linearization == Linearization::Feedback;
+        // The estimator advanced to this sample (on a copy: committed below), and the state with
+        // its position and velocity in place of the measured ones.
+        let estimator = match (memory.estimator.get(), self.filter.get()) {
+            (Some(e), Some(filter)) => {
+                let mut e = *e;
+                e.advance(
+                    filter,
+                    &POSITION.map(|i| chi[i].to_f64()),
+                    &VELOCITY.map(|i| chi[i].to_f64()),
+                );
+                finite("estimate", e.axes().as_flattened())?;
+                Some(e)
+            }
+            _ => None,
+        };
+        let estimated = estimator.as_ref().map(|e| {
+            let mut estimated = *chi;
+            for c in 0..3 {
+                let [p, v, _, _] = e.axis(c);
+                estimated[POSITION[c]] = R::from_f64(p);
+                estimated[VELOCITY[c]] = R::from_f64(v);
+            }
+            estimated
+        });
+        let state = estimated.as_ref().unwrap_or(chi);
         // Built in place: the z the law uses, the sliding vectors, v, and the extension's ξ̈
         // (every field is written below).
         let d = &mut command.diagnostics;
@@ -578,7 +670,7 @@ impl<R: Real> Controller<R> {
         d.xi_dot = ext.xi_dot;
         // z_meas, needed by the feedback law and by model-based sliding variables.
         if feedback || memory.estimators.is_none() {
-            d.z = model.flat_state(chi, ext.xi, ext.xi_dot, &self.params);
+            d.z = model.flat_state(state, ext.xi, ext.xi_dot, &self.params);
             finite("flat state", &d.z)?;
         }
         d.sliding = match &memory.estimators {
@@ -592,6 +684,34 @@ impl<R: Real> Controller<R> {
             for (s, o) in d.sliding.iter_mut().zip(observers) {
                 s[2] += o.disturbance();
             }
+        }
+        // The estimator's: the model's acceleration and jerk at the estimated state with the
+        // lagged thrust (E9 of `estimator`; the next prediction's known input), plus d̂ and r̂.
+        let mut known_input = None;
+        if let (Some(e), Some(filter)) = (&estimator, self.filter.get()) {
+            let at = |k: usize| -> [f64; 3] {
+                core::array::from_fn(|c| d.z[z::CHAIN_START[c] + k].to_f64())
+            };
+            let (velocity, acceleration, jerk) = (at(1), at(2), at(3));
+            let (lagged, lagged_jerk) = e.lagged(
+                filter,
+                acceleration,
+                jerk,
+                velocity,
+                ext.xi.to_f64(),
+                ext.xi_dot.to_f64(),
+            );
+            for c in 0..3 {
+                let [_, _, disturbance, rate] = e.axis(c);
+                d.sliding[c][2] += R::from_f64(lagged[c] - acceleration[c] + disturbance);
+                d.sliding[c][3] += R::from_f64(lagged_jerk[c] - jerk[c] + rate);
+            }
+            known_input = Some(KnownInput {
+                acceleration: lagged,
+                jerk: lagged_jerk,
+                attitude: [chi[chi::PHI], chi[chi::THETA], chi[chi::PSI]].map(R::to_f64),
+                thrust: [ext.xi.to_f64(), ext.xi_dot.to_f64()],
+            });
         }
         // Finite inputs far apart (|χ − jet*| beyond 1e308) overflow here. One sum per channel
         // is finite only if its terms are (or themselves beyond 4e307, which is then reported
@@ -647,6 +767,12 @@ impl<R: Real> Controller<R> {
                 None => ext.advanced(law.xi_ddot, ts),
             };
             memory.previous_rates = Some(rates);
+            if let (Some(mut e), Some(input), Some(slot)) =
+                (estimator, known_input, memory.estimator.get_mut())
+            {
+                e.set_input(input);
+                *slot = e;
+            }
             if let Some(observers) = &mut memory.observers {
                 for ((o, index), a) in observers.iter_mut().zip(POSITION).zip(model_acceleration) {
                     o.update(chi[index], a);
@@ -678,6 +804,7 @@ impl<R: Real> Controller<R> {
 
 pub(crate) mod sealed {
     use super::{Command, ControlError, Controller};
+    use crate::estimator::{Absent, Estimator, Filter, Slot};
 
     /// The controller's `reset` and `step_into`, compiled in this crate for each scalar: a
     /// supertrait of [`crate::Real`], implemented for `f64` and `f32` only (so `Real` is sealed).
@@ -688,22 +815,35 @@ pub(crate) mod sealed {
     /// scalar once, here — as quadflat compiles the maps once per scalar — so every caller runs
     /// the same machine code, the one the callgrind counts of BENCHMARKS.md measure.
     pub trait Compiled: Sized {
+        /// Its name in errors: `"f64"`, `"f32"`.
+        const NAME: &'static str;
+        /// Where the controller keeps the estimator's constants and state (`f64`: `Option`;
+        /// `f32`: [`Absent`], the estimator is `f64` only).
+        type EstimatorFilter: Slot<Filter>;
+        type EstimatorState: Slot<Estimator>;
         fn reset(
             controller: &mut Controller<Self>,
             t: Self,
             chi: &[Self; 12],
             reference: &[Self; 18],
-        ) -> Result<(), ControlError>;
+        ) -> Result<(), ControlError>
+        where
+            Self: crate::Real;
         fn step_into(
             controller: &mut Controller<Self>,
             t: Self,
             chi: &[Self; 12],
             reference: &[Self; 18],
             command: &mut Command<Self>,
-        ) -> Result<(), ControlError>;
+        ) -> Result<(), ControlError>
+        where
+            Self: crate::Real;
     }
 
     impl Compiled for f64 {
+        const NAME: &'static str = "f64";
+        type EstimatorFilter = Option<Filter>;
+        type EstimatorState = Option<Estimator>;
         fn reset(
             controller: &mut Controller<f64>,
             t: f64,
@@ -724,6 +864,9 @@ pub(crate) mod sealed {
     }
 
     impl Compiled for f32 {
+        const NAME: &'static str = "f32";
+        type EstimatorFilter = Absent;
+        type EstimatorState = Absent;
         fn reset(
             controller: &mut Controller<f32>,
             t: f32,

@@ -313,10 +313,13 @@ fn order(value: u32) -> usize {
 }
 
 impl QuadflatConfig {
-    /// The C form of `config`.
+    /// The C form of `config`. The C ABI has no estimator (`DerivativeSource::Estimator` is
+    /// `f64` only and this ABI's controller is `Controller<f32>`, which refuses it; the paper's
+    /// and the rule's configurations, which this crate's functions write, never hold it): a
+    /// configuration with it is written with the model's derivative source.
     pub fn from_config(config: &ControllerConfig) -> Self {
         let differentiator = match config.derivative_source {
-            DerivativeSource::Model => DifferentiatorConfig::PAPER,
+            DerivativeSource::Model | DerivativeSource::Estimator(_) => DifferentiatorConfig::PAPER,
             DerivativeSource::Differentiator(d) => d,
         };
         let h = &config.hosm;
@@ -348,7 +351,9 @@ impl QuadflatConfig {
                 yaw_coefficient: h.yaw_coefficient,
             },
             derivative_source: match config.derivative_source {
-                DerivativeSource::Model => QuadflatDerivativeSource::Model as u32,
+                DerivativeSource::Model | DerivativeSource::Estimator(_) => {
+                    QuadflatDerivativeSource::Model as u32
+                }
                 DerivativeSource::Differentiator(_) => {
                     QuadflatDerivativeSource::Differentiator as u32
                 }

@@ -42,6 +42,9 @@ impl QuadflatStatus {
     pub fn from_control(e: &ControlError) -> Self {
         match e {
             ControlError::NotReset => QuadflatStatus::NotReset,
+            // An accelerometer sample for a configuration without one (this ABI has no
+            // accelerometer call and its f32 controller no estimator: not reached from C).
+            ControlError::NoAccelerometer => QuadflatStatus::InvalidConfig,
             ControlError::NonFinite { .. } => QuadflatStatus::NonFinite,
             ControlError::ThrustNotPositive { .. } => QuadflatStatus::ThrustNotPositive,
             ControlError::TiltOutOfDomain { .. } => QuadflatStatus::TiltOutOfDomain,

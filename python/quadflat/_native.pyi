@@ -179,6 +179,12 @@ class Controller:
         """Raises ControlError for a reference sample outside the maps' domain or beyond the
         design's reference_bounds."""
     def step(self, t: float, chi: ArrayLike, jet: ArrayLike) -> Command: ...
+    def accelerometer(self, f: ArrayLike) -> None:
+        """A specific force [m/s^2] (body frame) measured at the last step's sample, for the
+        estimator's next step."""
+    def estimate(self) -> Optional[dict[str, FloatArray]]:
+        """position, velocity, disturbance, disturbance_rate (3 each) and covariance (4x4) of the
+        estimator after the last step, or None without one."""
 
 def campaign_shard(
     campaign: Optional[Union[str, "os.PathLike[str]"]] = None,

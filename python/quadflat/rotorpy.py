@@ -280,7 +280,11 @@ class HosmController:
         positions, the motor lag compensated where the rule finds the motors slow). **With
         measured, noisy positions** (``use_mocap=True``, a real vehicle) use
         ``derivative_source="model", model="rotor_drag"``: the default fails from 0.1 mm of
-        position noise on (docs/ROTORPY_DESIGN.md). Giving both is an error.
+        position noise on (docs/ROTORPY_DESIGN.md). ``derivative_source="estimator"`` puts the
+        state and disturbance estimator (``quad_controller::estimator``, a Kalman filter on the
+        measured position and velocity) in front of the sliding variables, its settings in
+        ``estimator={...}`` (noise densities, ``accelerometer_noise_density`` to fuse RotorPy's
+        ``Imu`` through :class:`ImuFeed`): an option, not the default. Giving both is an error.
     rotor_speed_feedback: with the lag compensation, start each sample's compensation from
         RotorPy's measured ``state["rotor_speeds"]`` (an inner rotor-speed loop) instead of the
         compensator's prediction.
@@ -357,6 +361,9 @@ class HosmController:
         self._compensator: Optional[LagCompensator] = None
         self.last_command: Optional[Command] = None
         self.saturated_samples = 0
+        # Accelerometer samples by the time of the update whose state they were measured on.
+        self._last_t: Optional[float] = None
+        self._accelerometer: list[tuple[float, np.ndarray]] = []
 
     @classmethod
     def for_reference(
@@ -400,11 +407,51 @@ class HosmController:
         self._compensator = None
         self.last_command = None
         self.saturated_samples = 0
+        self._last_t = None
+        self._accelerometer = []
+
+    @property
+    def takes_accelerometer(self) -> bool:
+        """Whether the controller's estimator fuses an accelerometer
+        (``estimator={"accelerometer_noise_density": ...}``)."""
+        estimator = (self.config or {}).get("estimator") or {}
+        return estimator.get("accelerometer_noise_density") is not None
+
+    def accelerometer(self, specific_force: Any) -> None:
+        """An accelerometer sample [m/s^2] (body frame, RotorPy's ``Imu`` ``accel``) measured on
+        the state of the last :meth:`update` (as RotorPy's loop measures it, :class:`ImuFeed`).
+        The estimator takes it as the measurement at the controller sample of that time, at the
+        next sample; a sample measured between two controller samples (RotorPy's step shorter
+        than Ts) is not used.
+
+        Raises ValueError for a wrong shape or a non-finite value, before the first update, or
+        for a controller whose estimator takes no accelerometer."""
+        f = np.asarray(specific_force, float)
+        if f.shape != (3,) or not np.all(np.isfinite(f)):
+            raise ValueError(f"accelerometer: expected 3 finite numbers, got {specific_force!r}")
+        if not self.takes_accelerometer:
+            raise ValueError(
+                'accelerometer: the controller takes none (derivative_source="estimator", '
+                'estimator={"accelerometer_noise_density": ...})'
+            )
+        if self._last_t is None:
+            raise ValueError("accelerometer: no update yet (the sample belongs to an update's state)")
+        self._accelerometer = [(t, g) for t, g in self._accelerometer[-3:] if t != self._last_t]
+        self._accelerometer.append((self._last_t, f))
+
+    def _feed_accelerometer(self, t_k: float) -> None:
+        """Hand the controller the accelerometer sample of the controller sample before t_k."""
+        previous = t_k - self.sample_time
+        for t, f in self._accelerometer:
+            if abs(t - previous) <= 1e-6 * self.sample_time:
+                self.controller.accelerometer(f)
+                return
 
     def update(self, t: float, state: Mapping[str, Any], flat_output: Mapping[str, Any]) -> dict[str, Any]:
         """RotorPy's controller interface: the command for time t (see the class doc)."""
         jet = jet_from_flat_output(flat_output)
         chi = self._state(state, reference_yaw=jet[15])
+        self._last_t = t
         measured = None
         if self.motor_lag is not None and (self._t0 is None or self.rotor_speed_feedback):
             try:
@@ -432,6 +479,8 @@ class HosmController:
         while self._samples < due:
             t_k = self._t0 + self._samples * self.sample_time
             try:
+                if self._accelerometer:
+                    self._feed_accelerometer(t_k)
                 self.last_command = self.controller.step(t_k, chi, jet)
             except ControlError as e:
                 raise ControlError(f"t = {t_k:.6f} s: {e}") from None
@@ -583,3 +632,48 @@ def check_reference(
 
     jets = sample_reference(trajectory, t_final, controller.sample_time)
     check_jets(quad_params, jets, controller.sample_time, controller, float(DEFAULTS["authority_fraction"]))
+
+
+class ImuFeed:
+    """RotorPy's estimator hook (``Environment(..., estimator=ImuFeed(controller))``) that hands
+    RotorPy's ``Imu`` accelerometer to a :class:`HosmController` whose estimator fuses it with the
+    motion capture (``derivative_source="estimator"``, ``estimator={"accelerometer_noise_density":
+    ...}``: the fusion is the Rust estimator's, ``quad_controller::estimator``, (E6) there).
+
+    RotorPy calls ``step(ground_truth_state, control, imu_measurement, mocap_measurement)`` before
+    every ``controller.update`` with the IMU sample of the previous step's state: this passes
+    ``imu_measurement["accel"]`` to :meth:`HosmController.accelerometer` and never reads the
+    ground truth (the motion capture reaches the controller through ``update``, with
+    ``use_mocap=True``). It returns RotorPy's estimator dict: ``filter_state`` = the controller's
+    estimate after its last sample: position, velocity, disturbance acceleration and its rate,
+    each x, y, z (12), and ``covariance`` its 12 x 12 covariance (the axes are independent and
+    share one 4 x 4 covariance).
+
+    Raises ValueError if the controller's estimator takes no accelerometer.
+    """
+
+    def __init__(self, controller: HosmController):
+        if not controller.takes_accelerometer:
+            raise ValueError(
+                'ImuFeed: the controller takes no accelerometer (derivative_source="estimator", '
+                'estimator={"accelerometer_noise_density": ...})'
+            )
+        self.controller = controller
+
+    def step(
+        self,
+        ground_truth_state: Mapping[str, Any],
+        controller_command: Mapping[str, Any],
+        imu_measurement: Mapping[str, Any],
+        mocap_measurement: Mapping[str, Any],
+    ) -> dict[str, Any]:
+        del ground_truth_state  # never read: an estimator sees the sensors only
+        self.controller.accelerometer(imu_measurement["accel"])
+        estimate = self.controller.controller.estimate()
+        if estimate is None:
+            return {"filter_state": np.zeros(12), "covariance": np.zeros((12, 12))}
+        keys = ("position", "velocity", "disturbance", "disturbance_rate")
+        return {
+            "filter_state": np.concatenate([estimate[k] for k in keys]),
+            "covariance": np.kron(estimate["covariance"], np.eye(3)),
+        }
