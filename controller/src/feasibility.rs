@@ -1,7 +1,7 @@
 //! The reference against the design's bounds (issue 20): what the rule assumed of the reference
 //! jet, checked at every sample.
 //!
-//! The design rule ([`crate::design`]) sizes the law for references within the vehicle's
+//! The design rule ([`crate::design`](mod@crate::design)) sizes the law for references within the vehicle's
 //! authority: the differentiator's Lipschitz constant `L = 2A + snap_bound` must at least bound
 //! the reference's own snap (beyond, the estimates lag: docs/VEHICLES.md), and the law's
 //! amplitude assumes the reference's own thrust and torques

@@ -26,7 +26,7 @@
 //! compensation resumes from where the actuator really is.
 //!
 //! The gain g multiplies every change of `d`, the sliding term's switching included; the design
-//! rule ([`crate::design`]) chooses τ_c so that the amplified switching stays within the
+//! rule ([`crate::design`](mod@crate::design)) chooses τ_c so that the amplified switching stays within the
 //! authority it grants the law.
 
 use crate::config::ConfigError;
