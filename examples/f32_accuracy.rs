@@ -10,43 +10,16 @@
 #[path = "../tests/support/f32_accuracy.rs"]
 mod f32_accuracy;
 
+#[path = "../tests/support/doc_table.rs"]
+mod doc_table;
+
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let table = f32_accuracy::table(&f32_accuracy::measure());
-    match args.as_slice() {
-        [] => {
-            print!("{table}");
-            ExitCode::SUCCESS
-        }
-        [flag, path] if flag == "--write" => match write(path, &table) {
-            Ok(()) => ExitCode::SUCCESS,
-            Err(message) => {
-                eprintln!("error: {message}");
-                ExitCode::FAILURE
-            }
-        },
-        _ => {
-            eprintln!("usage: f32_accuracy [--write BENCHMARKS.md]");
-            ExitCode::from(2)
-        }
-    }
-}
-
-/// Replaces the table between the markers of the document at `path`.
-fn write(path: &str, table: &str) -> Result<(), String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{path}: {e}"))?;
-    let old = f32_accuracy::table_in(&text).ok_or_else(|| {
-        format!(
-            "{path} has no `{}` … `{}` markers",
-            f32_accuracy::TABLE_BEGIN.trim_end(),
-            f32_accuracy::TABLE_END
-        )
-    })?;
-    let start = old.as_ptr() as usize - text.as_ptr() as usize;
-    let updated = format!("{}{table}{}", &text[..start], &text[start + old.len()..]);
-    let temporary = format!("{path}.tmp");
-    std::fs::write(&temporary, updated).map_err(|e| format!("{temporary}: {e}"))?;
-    std::fs::rename(&temporary, path).map_err(|e| format!("{path}: {e}"))
+    doc_table::main(
+        "f32_accuracy",
+        f32_accuracy::TABLE_BEGIN,
+        f32_accuracy::TABLE_END,
+        || f32_accuracy::table(&f32_accuracy::measure()),
+    )
 }

@@ -17,6 +17,9 @@
 //!   both);
 //! - BENCHMARKS.md holds the table `cargo run --release --example f32_accuracy` prints.
 
+#[path = "support/doc_table.rs"]
+#[allow(dead_code)] // its writer and command line are the examples'
+mod doc_table;
 #[path = "support/f32_accuracy.rs"]
 mod f32_accuracy;
 

@@ -15,6 +15,9 @@
 //! - BENCHMARKS.md holds the table `cargo run --release -p quadsim-paper --example f32_closed_loop`
 //!   prints.
 
+#[path = "../../tests/support/doc_table.rs"]
+#[allow(dead_code)] // its writer and command line are the examples'
+mod doc_table;
 #[path = "support/f32_closed_loop.rs"]
 mod f32_closed_loop;
 

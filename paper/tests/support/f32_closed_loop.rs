@@ -146,7 +146,5 @@ pub const TABLE_END: &str = "<!-- END f32:closed_loop -->";
 
 /// The text between the markers of `document`, if it has them.
 pub fn table_in(document: &str) -> Option<&str> {
-    let start = document.find(TABLE_BEGIN)? + TABLE_BEGIN.len();
-    let end = start + document[start..].find(TABLE_END)?;
-    Some(&document[start..end])
+    crate::doc_table::table_between(document, TABLE_BEGIN, TABLE_END)
 }
