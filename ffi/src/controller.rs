@@ -85,6 +85,41 @@ unsafe fn slot<'a>(controller: *mut QuadflatController) -> Result<&'a mut Slot, 
     Ok(unsafe { &mut *slot })
 }
 
+/// The slot of `controller` and the `state` and `reference` arrays of a reset or a step, or the
+/// first failure among them in that order.
+///
+/// # Safety
+/// As for [`quadflat_controller_reset`].
+unsafe fn slot_and_inputs<'a>(
+    controller: *mut QuadflatController,
+    state: *const f32,
+    reference: *const f32,
+) -> Result<
+    (
+        &'a mut Slot,
+        [f32; QUADFLAT_STATE_LEN],
+        [f32; QUADFLAT_REFERENCE_LEN],
+    ),
+    QuadflatStatus,
+> {
+    // SAFETY: the caller's contract.
+    let (slot, state, reference) = unsafe { (slot(controller), floats(state), floats(reference)) };
+    Ok((slot?, state?, reference?))
+}
+
+impl Slot {
+    /// The status of a reset or a step; a failure kept for [`quadflat_controller_error`].
+    fn record(&mut self, result: Result<(), ControlError>) -> QuadflatStatus {
+        match result {
+            Ok(()) => QuadflatStatus::Ok,
+            Err(e) => {
+                self.last_error = Some(e);
+                QuadflatStatus::from_control(&e)
+            }
+        }
+    }
+}
+
 const _: () = assert!(core::mem::offset_of!(Slot, magic) == 0);
 
 /// `N` floats at `p`.
@@ -163,23 +198,12 @@ pub unsafe extern "C" fn quadflat_controller_reset(
     reference: *const f32,
 ) -> QuadflatStatus {
     // SAFETY: the caller's contract.
-    let (slot, state, reference) = match unsafe {
-        (
-            slot(controller),
-            floats::<QUADFLAT_STATE_LEN>(state),
-            floats::<QUADFLAT_REFERENCE_LEN>(reference),
-        )
-    } {
-        (Ok(s), Ok(x), Ok(r)) => (s, x, r),
-        (Err(e), _, _) | (_, Err(e), _) | (_, _, Err(e)) => return e,
+    let (slot, state, reference) = match unsafe { slot_and_inputs(controller, state, reference) } {
+        Ok(inputs) => inputs,
+        Err(status) => return status,
     };
-    match slot.controller.reset(t, &state, &reference) {
-        Ok(()) => QuadflatStatus::Ok,
-        Err(e) => {
-            slot.last_error = Some(e);
-            QuadflatStatus::from_control(&e)
-        }
-    }
+    let result = slot.controller.reset(t, &state, &reference);
+    slot.record(result)
 }
 
 /// One sample at time `t` (the controller assumes a call every Ts): the command for the next
@@ -200,35 +224,24 @@ pub unsafe extern "C" fn quadflat_controller_step(
         return QuadflatStatus::NullPointer;
     }
     // SAFETY: the caller's contract.
-    let (slot, state, reference) = match unsafe {
-        (
-            slot(controller),
-            floats::<QUADFLAT_STATE_LEN>(state),
-            floats::<QUADFLAT_REFERENCE_LEN>(reference),
-        )
-    } {
-        (Ok(s), Ok(x), Ok(r)) => (s, x, r),
-        (Err(e), _, _) | (_, Err(e), _) | (_, _, Err(e)) => return e,
+    let (slot, state, reference) = match unsafe { slot_and_inputs(controller, state, reference) } {
+        Ok(inputs) => inputs,
+        Err(status) => return status,
     };
     let mut out = Command::<f32>::default();
-    match slot.controller.step_into(t, &state, &reference, &mut out) {
-        Ok(()) => {
-            let result = QuadflatCommand {
-                thrust: out.u1,
-                torque: out.u2,
-                rotor_thrusts: out.rotor_thrusts.unwrap_or([0.0; 4]),
-                has_rotor_thrusts: out.rotor_thrusts.is_some(),
-                saturated: out.saturated,
-            };
-            // SAFETY: non-null, writable by the caller's contract.
-            unsafe { command.write(result) };
-            QuadflatStatus::Ok
-        }
-        Err(e) => {
-            slot.last_error = Some(e);
-            QuadflatStatus::from_control(&e)
-        }
+    let result = slot.controller.step_into(t, &state, &reference, &mut out);
+    if result.is_ok() {
+        let written = QuadflatCommand {
+            thrust: out.u1,
+            torque: out.u2,
+            rotor_thrusts: out.rotor_thrusts.unwrap_or([0.0; 4]),
+            has_rotor_thrusts: out.rotor_thrusts.is_some(),
+            saturated: out.saturated,
+        };
+        // SAFETY: non-null, writable by the caller's contract.
+        unsafe { command.write(written) };
     }
+    slot.record(result)
 }
 
 /// The text of the last failed reset or step of `controller` (with its values, e.g. which
