@@ -142,11 +142,15 @@
 //! measurements allow it (on the true state to that of a differentiator of the exact states).
 //! β = 0.01 averages about 2/β · 3 = 600 squared innovations (relative accuracy of σ̂² ≈ 6 %).
 //! The process noise (E4) stays as derived. The
-//! **reset** is the first measurement: X = [y_p, y_v, 0, 0] with P = P∞, the posterior
-//! covariance of the recursion's periodic steady state without accelerometer (E8, computed in
-//! [`Filter::new`] by iterating (E7) from a diffuse prior), so the filter starts at its
-//! stationary gain (no start transient of the gain itself) and tightens when accelerometer
-//! samples come. The step at the reset's sample neither predicts nor updates (its measurement
+//! **reset** is the first measurement: X = [y_p, y_v, 0, 0] with P = P∞ + σ_d0² e3 e3ᵀ, P∞ the
+//! posterior covariance of the recursion's periodic steady state without accelerometer (E8,
+//! computed in [`Filter::new`] by iterating (E7) from a diffuse prior), so the filter starts at
+//! its stationary gain for p, v, r and tightens when accelerometer samples come. σ_d0
+//! ([`EstimatorConfig::initial_disturbance`], default g) is the disturbance's uncertainty at the
+//! reset: d̂ = 0 there is a guess, not the stationary filter's estimate (a vehicle started at
+//! speed carries its rotor drag, 0.6 m/s² on the Crazyflie at 2.5 m/s; with σ_d0 = 0 the filter
+//! learns it at the bandwidth of |d̈| ≤ U, and its start error dominated the Crazyflie's RMS,
+//! docs/ESTIMATOR.md). The step at the reset's sample neither predicts nor updates (its measurement
 //! is the reset's).
 //!
 //! `no_std`, no allocation, fixed cost per step (one 4 × 4 covariance recursion shared by the
@@ -271,6 +275,8 @@ pub struct EstimatorConfig {
     pub disturbance_density: f64,
     /// τ_m \[s\]: the motors' first-order lag of the thrust behind the command ξ (E9); 0: none.
     pub motor_time_constant: f64,
+    /// σ_d0 \[m/s²\]: the disturbance's standard deviation at the reset (E8); 0: P∞'s alone.
+    pub initial_disturbance: f64,
 }
 
 impl EstimatorConfig {
@@ -324,6 +330,14 @@ impl EstimatorConfig {
             }
         }
         positive("estimator.disturbance_density", self.disturbance_density)?;
+        let sigma = self.initial_disturbance;
+        if !(sigma.is_finite() && sigma >= 0.0) {
+            return Err(ConfigError::InvalidValue {
+                field: "estimator.initial_disturbance",
+                value: sigma,
+                expected: "a finite value >= 0",
+            });
+        }
         let tau = self.motor_time_constant;
         if !(tau.is_finite() && tau >= 0.0) {
             return Err(ConfigError::InvalidValue {
@@ -355,8 +369,9 @@ pub struct Filter {
     accelerometer_variance: Option<f64>,
     /// m of (E5).
     period: u32,
-    /// P∞ (E8): the covariance at a reset.
+    /// P∞ (E8), and σ_d0² added to its d entry at a reset.
     initial: Matrix,
+    initial_disturbance_variance: f64,
     /// g of (E6).
     gravity: f64,
     /// m and d_xy of the model (E9).
@@ -412,6 +427,7 @@ impl Filter {
                 .map(|a| per_sample(a.noise_density, a.rate.unwrap_or(1.0 / h))),
             period,
             initial: [[0.0; 4]; 4],
+            initial_disturbance_variance: config.initial_disturbance * config.initial_disturbance,
             gravity,
             mass,
             drag_horizontal,
@@ -585,6 +601,7 @@ pub fn disturbance_density(
             sensors,
             disturbance_density: libm::pow(10.0, f64::from(quarter) / 4.0),
             motor_time_constant: 0.0,
+            initial_disturbance: 0.0,
         };
         config.validate(sample_time).ok()?;
         let (lag, noise) = Filter::new(&config, sample_time, gravity, 1.0, 0.0).rate_error();
@@ -667,8 +684,8 @@ pub const ADAPTATION: f64 = 0.01;
 pub const FLOOR: f64 = 1e-6;
 
 impl Estimator {
-    /// The reset (E8): the measured position and velocity, no disturbance, P = P∞, and the
-    /// thrust T̂ = ξ (the motors at the command).
+    /// The reset (E8): the measured position and velocity, no disturbance, P = P∞ + σ_d0² e3 e3ᵀ,
+    /// and the thrust T̂ = ξ (the motors at the command).
     pub fn reset(
         filter: &Filter,
         position: [f64; 3],
@@ -677,7 +694,11 @@ impl Estimator {
     ) -> Estimator {
         Estimator {
             axes: core::array::from_fn(|c| [position[c], velocity[c], 0.0, 0.0]),
-            covariance: filter.initial,
+            covariance: {
+                let mut p = filter.initial;
+                p[DISTURBANCE][DISTURBANCE] += filter.initial_disturbance_variance;
+                p
+            },
             phase: 0,
             input: None,
             thrust,

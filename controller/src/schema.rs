@@ -289,6 +289,9 @@ pub struct EstimatorTable {
     /// [`EstimatorConfig::motor_time_constant`] \[s\] (default: 0, or the vehicle's with the rule).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub motor_time_constant: Option<f64>,
+    /// [`EstimatorConfig::initial_disturbance`] \[m/s²\] (default: the model's gravity g).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub initial_disturbance: Option<f64>,
 }
 
 impl EstimatorTable {
@@ -341,10 +344,15 @@ impl EstimatorTable {
             &key("motor_time_constant"),
             self.motor_time_constant.unwrap_or(motor_time_constant),
         )?;
+        let initial_disturbance = non_negative(
+            &key("initial_disturbance"),
+            self.initial_disturbance.unwrap_or(gravity),
+        )?;
         let probe = EstimatorConfig {
             sensors,
             disturbance_density: 1.0,
             motor_time_constant,
+            initial_disturbance,
         };
         // The sensors' rates against the sample time, before (E10) runs on them.
         probe.validate(sample_time)?;
@@ -391,6 +399,7 @@ impl EstimatorTable {
             disturbance_snap: None,
             disturbance_density: Some(e.disturbance_density),
             motor_time_constant: Some(e.motor_time_constant),
+            initial_disturbance: Some(e.initial_disturbance),
         })
     }
 }
@@ -999,6 +1008,7 @@ mod tests {
         rotorpy.accelerometer = None;
         assert_eq!(e.sensors, rotorpy);
         assert_eq!(e.motor_time_constant, 0.0);
+        assert_eq!(e.initial_disturbance, Params::PAPER.gravity);
         let q = disturbance_density(&rotorpy, 20.0, c.sample_time, Params::PAPER.gravity);
         assert_eq!(Some(e.disturbance_density), q);
         let back = ControllerTable::explicit(&c).unwrap();

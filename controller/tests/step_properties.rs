@@ -141,6 +141,7 @@ impl Draw {
                     sensors,
                     disturbance_density: [0.1, 10.0, 1e3][self.below(3) as usize],
                     motor_time_constant: [0.0, 0.05][self.below(2) as usize],
+                    initial_disturbance: [0.0, 9.81][self.below(2) as usize],
                 });
             }
             _ => {}

@@ -17,6 +17,7 @@ fn config(accelerometer: bool, q: f64) -> EstimatorConfig {
         },
         disturbance_density: q,
         motor_time_constant: 0.0,
+        initial_disturbance: 0.0,
     }
 }
 
@@ -436,6 +437,10 @@ fn reset_and_validation() {
         field(|c| c.motor_time_constant = f64::INFINITY),
         "estimator.motor_time_constant"
     );
+    assert_eq!(
+        field(|c| c.initial_disturbance = -1.0),
+        "estimator.initial_disturbance"
+    );
     assert_eq!(config(true, 10.0).validate(H), Ok(()));
 }
 
@@ -521,4 +526,42 @@ fn a_constant_disturbance_is_found_with_its_sign() {
             );
         }
     }
+}
+
+/// A disturbance already there at the reset (0.6 m/s², the Crazyflie's rotor drag at 2.5 m/s),
+/// exact measurements of the motion it causes: how much of it the law misses over the first
+/// 0.1 s, the mean of d − d̂ (its integral is the velocity error left at the start). With
+/// σ_d0 = g (E8) the filter takes d from the measurements at once and misses under a tenth of
+/// it; with σ_d0 = 0 (P = P∞: the stationary confidence in d̂ = 0, the estimator before (E8)'s
+/// prior) it learns d at the bandwidth its process noise q gives d (the time constant of the
+/// order of 0.1 s) and misses more than a quarter. A prior that is not used (σ_d0 ignored)
+/// fails the first bound, a frozen d̂ both.
+#[test]
+fn a_disturbance_present_at_the_reset_is_found_at_once() {
+    let d = 0.6;
+    let missed = |initial_disturbance: f64| {
+        let c = EstimatorConfig {
+            initial_disturbance,
+            ..config(false, 10.0)
+        };
+        let filter = Filter::new(&c, H, G, 1.0, 0.0);
+        let mut est = Estimator::reset(&filter, [0.0; 3], [0.0; 3], G);
+        let n = 100;
+        let mut sum = 0.0;
+        for k in 0..n {
+            let t = f64::from(k) * H;
+            est.advance(&filter, &[0.5 * d * t * t; 3], &[d * t; 3]);
+            sum += d - est.axis(0)[2];
+            est.set_input(KnownInput {
+                acceleration: [0.0; 3],
+                jerk: [0.0; 3],
+                attitude: [0.0; 3],
+                thrust: [G, 0.0],
+            });
+        }
+        sum / f64::from(n)
+    };
+    let (prior, stationary) = (missed(G), missed(0.0));
+    assert!(libm::fabs(prior) < 0.1 * d, "σ_d0 = g: mean d − d̂ {prior}");
+    assert!(stationary > 0.25 * d, "σ_d0 = 0: mean d − d̂ {stationary}");
 }
