@@ -95,13 +95,74 @@ def test_the_reference_is_checked_before_flying():
     # The 0.5-s step asks more pitch torque than the rotors have at its thrust.
     with pytest.raises(ReferenceInfeasible, match="torque about body y"):
         HosmController.for_reference(crazyflie, Reference("step", duration=0.5).build(), 3.0)
-    # The 1-s step is within the authority; without the compensation the design's A is small, so
-    # for_reference raises snap_bound until A + snap_bound covers 1.1 x its 311 m/s^4.
+    # The 1-s step is within the vehicle's authority; without the compensation the design's A is
+    # small, so for_reference raises snap_bound until 2A + snap_bound covers 1.1 x its 311 m/s^4
+    # (unchecked), and refuses it: the 72 ms lag leaves more of its snap than A.
     step = Reference("step", duration=1.0)
-    uncompensated = HosmController.for_reference(crazyflie, step.build(), 3.0)
+    uncompensated = HosmController.for_reference(crazyflie, step.build(), 3.0, check=False)
     assert uncompensated.config["reference_bounds"]["snap"] == pytest.approx(1.1 * 311.27, rel=1e-3)
+    with pytest.raises(ReferenceInfeasible, match="motor lag and the sample .* x⁗ .*lag_compensation=True"):
+        HosmController.for_reference(crazyflie, step.build(), 3.0)
     compensated = HosmController.for_reference(crazyflie, step.build(), 3.0, lag_compensation=True)
     assert compensated.config == HosmController(crazyflie, lag_compensation=True).config
+
+
+def test_the_lag_residual_is_the_delayed_snap():
+    """Check 4: (tau_m + Ts) |x*⁽⁵⁾|. The degree-9 step's x⁽⁵⁾ is largest at its start,
+    D p⁽⁵⁾(0) / T⁵ = 0.5 · 126 · 120 = 7560 m/s⁵ (T = 1 s); over the first 1-ms sample its mean
+    is D (p⁽⁵⁾(0) + p⁽⁶⁾(0) Ts / 2) = 0.5 (15120 − 302400 · 5e-4) = 7484.4 m/s⁵."""
+    from quadflat.rotorpy import lag_residuals, sample_reference, sliding_amplitudes
+
+    controller = HosmController(crazyflie)
+    jets = sample_reference(Reference("step", duration=1.0).build(), 3.0, 1e-3)
+    residual = lag_residuals(jets, 1e-3, controller)
+    assert residual[:, 0].max() == pytest.approx((0.072 + 1e-3) * 7484.4, rel=1e-4)
+    assert residual[:, 1].max() == 0.0 and residual[:, 3].max() < 1e-9  # no y motion, no yaw
+    # A = lag_accuracy / tau_m⁴ (the rule's lag bound), γ4 = yaw_lag_accuracy / tau_m².
+    assert sliding_amplitudes(controller) == pytest.approx([1.5e-3 / 0.072**4] * 3 + [1e-2 / 0.072**2])
+
+
+def test_the_yaw_residual_inverts_eq_4s_euler_rates():
+    """ψ̇ = (cθ ω3 − sθ ω1) / cφ solves ω = M Φ̇ (EQUATIONS.md, ZXY) for ψ̇."""
+    rng = np.random.default_rng(20)
+    for phi, theta, *w in rng.uniform(-1.2, 1.2, size=(20, 5)):
+        c, s = math.cos, math.sin
+        m = np.array([[c(theta), 0, -c(phi) * s(theta)], [0, 1, s(phi)], [s(theta), 0, c(phi) * c(theta)]])
+        w = np.array(w)
+        psi_dot = np.linalg.solve(m, w)[2]
+        assert (c(theta) * w[2] - s(theta) * w[0]) / c(phi) == pytest.approx(psi_dot, rel=1e-12, abs=1e-12)
+
+
+def test_the_torque_reserve_at_hover_is_the_designs():
+    """Check 5 at hover: the sliding term's torque from the input map (Eq. 6) is the rule's
+    reserve, authority_fraction · τ_y about y (y⁗ ≈ g θ̈: I_y A / g = 0.15 I_y g α_y / g) and
+    yaw_authority_fraction · τ_z about z (I_z γ4), the Hummingbird's A and γ4 being
+    authority-bound."""
+    from quadflat.rotorpy import sample_reference, sliding_torque_reserve
+
+    controller = HosmController(hummingbird)
+    hover = ThreeDCircularTraj(radius=np.zeros(3), freq=np.zeros(3))
+    reserve = sliding_torque_reserve(sample_reference(hover, 0.01, 1e-3), controller)
+    design = controller.config["reference_bounds"]["torque_reserve"]
+    assert reserve[0, 1] == pytest.approx(design[1], rel=1e-9)
+    assert reserve[0, 2] == pytest.approx(design[2], rel=1e-9)
+
+
+def test_the_hummingbirds_fast_circle_is_refused_and_diverges_when_flown():
+    """A 2 m circle at 0.5 Hz: 2π² = 19.7 m/s², thrust 2.25 g of the four rotors' 10.2 g, tilt
+    63.6° (the guard: 85°): within thrust and tilt. But at that tilt a roll acceleration needs
+    tan 63.6° = 2 times as much body yaw acceleration (r = tan θ · p, Eq. 4), and the
+    Hummingbird's yaw authority does not hold the sliding term's reserve on top of the
+    reference's own yaw torque. Flown anyway it diverges."""
+    circle = Reference("circle", radius=2.0, frequency=0.5)
+    a, g = 2.0 * math.pi**2, 9.81
+    assert math.hypot(a, g) / g < 4 * 5.57e-6 * 1500**2 / (0.5 * g)
+    assert math.degrees(math.atan2(a, g)) < 85.0
+    with pytest.raises(ReferenceInfeasible, match="torque about body z with the sliding term's reserve"):
+        HosmController.for_reference(hummingbird, circle.build(), circle.t_final())
+    controller = HosmController.for_reference(hummingbird, circle.build(), circle.t_final(), check=False)
+    f = fly(hummingbird, controller, circle.build(), wind("none"), 2.0)
+    assert f.diverged_at is not None and f.diverged_at < 2.0
 
 
 def test_smooth_step_is_the_degree_9_profile():
@@ -181,6 +242,7 @@ def test_the_documents_tables_are_the_stored_flights():
         ("summary", study.summary_table),
         ("sweep", study.sweep_table),
         ("convergence", study.convergence_table),
+        ("default", study.default_table),
     ):
         block = re.search(rf"<!-- BEGIN vehicles:{name} -->\n(.*?)\n<!-- END", text, re.DOTALL)
         assert block is not None, name
