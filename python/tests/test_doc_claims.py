@@ -127,9 +127,17 @@ SUMMARY_MET = "goal met"
 CLAIMS += [
     (
         VEHICLES,
-        "on the 1-s step it diverges (2.36 s)",
+        "it refuses the 1-s step before flying",
         "vehicles:causes",
         {**STEP, "run": OFF},
+        RMS,
+        "refused: reference at t = ",
+    ),
+    (
+        VEHICLES,
+        'row "…, not refused", it diverges at 2.36 s',
+        "vehicles:causes",
+        {**STEP, "run": "without the lag compensation, not refused"},
         DIVERGED,
         "2.36 s",
     ),
@@ -170,7 +178,7 @@ CLAIMS += [
         VEHICLES,
         "(75.5 mm max with the unadapted L",
         "vehicles:causes",
-        {**HUMMINGBIRD_STEP, "run": RULE_5MS},
+        {**HUMMINGBIRD_STEP, "run": f"{RULE_5MS}, not refused"},
         MAX,
         "75.5",
     ),
@@ -258,27 +266,27 @@ CLAIMS += [
     ),
     (
         VEHICLES,
-        "it meets it on 3 of 5",
+        "On the Hummingbird it meets it on all 3 flights flown",
         "vehicles:summary",
         {"vehicle": "hummingbird", "group": "sweep"},
         SUMMARY_MET,
-        "3/5",
+        "3/3",
     ),
     (
         VEHICLES,
-        "ours is 625 mm RMS",
+        "worst ratio 0.143 (the 0.5 m circle at 0.5 Hz at 20 ms)",
         "vehicles:sweep",
-        {"vehicle": "hummingbird", "tau_m [ms]": "20", "reference": "step 1 s"},
-        SWEEP_RMS,
-        "625",
+        {"vehicle": "hummingbird", "tau_m [ms]": "20", "reference": "circle 0.5 m, 0.5 Hz"},
+        "ratio",
+        "0.143",
     ),
     (
         VEHICLES,
-        "(1.06e+03 mm max)",
-        "vehicles:sweep",
-        {"vehicle": "hummingbird", "tau_m [ms]": "20", "reference": "step 1 s"},
-        SWEEP_MAX,
-        "1.06e+03",
+        "worst ratio 0.143",
+        "vehicles:summary",
+        {"vehicle": "hummingbird", "group": "sweep"},
+        "worst ratio to SE3",
+        "0.143",
     ),
     (
         VEHICLES,
@@ -290,7 +298,7 @@ CLAIMS += [
     ),
     (
         VEHICLES,
-        "SE3Control diverges (3.03 s)",
+        "where SE3Control diverged at 3.03 s",
         "vehicles:sweep",
         {"vehicle": "hummingbird", "tau_m [ms]": "150", "reference": "circle 0.5 m, 0.5 Hz"},
         SWEEP_SE3,
@@ -298,31 +306,23 @@ CLAIMS += [
     ),
     (
         VEHICLES,
-        "while ours stays at 68.7 mm RMS",
+        "(check 4: the lag leaves 0.795 rad/s² of ψ̈ to the yaw law",
         "vehicles:sweep",
         {"vehicle": "hummingbird", "tau_m [ms]": "150", "reference": "circle 0.5 m, 0.5 Hz"},
         SWEEP_RMS,
-        "68.7",
+        "refused",
     ),
     (
         VEHICLES,
-        "68.7 mm RMS, 417 mm max",
-        "vehicles:sweep",
-        {"vehicle": "hummingbird", "tau_m [ms]": "150", "reference": "circle 0.5 m, 0.5 Hz"},
-        SWEEP_MAX,
-        "417",
-    ),
-    (
-        VEHICLES,
-        "3 flights of each vehicle are refused",
+        "5 of the Hummingbird",
         "vehicles:summary",
         {"vehicle": "hummingbird", "group": "sweep"},
         "refused",
-        "3",
+        "5",
     ),
     (
         VEHICLES,
-        "3 flights of each vehicle are refused",
+        "3 flights of the Crazyflie are refused",
         "vehicles:summary",
         {"vehicle": "crazyflie", "group": "sweep"},
         "refused",
@@ -339,29 +339,100 @@ CLAIMS += [
     ),
     (
         VEHICLES,
-        "it is met on 8 of 26",
+        "Hummingbird it is met on 8 of 20, none diverges, and 6 are refused",
         "vehicles:summary",
         {"vehicle": "hummingbird", "group": "convergence"},
         SUMMARY_MET,
-        "8/26",
+        "8/20",
     ),
     (
         VEHICLES,
-        "starts** (1.40 s and 2.07 s)",
-        "vehicles:convergence",
-        {"vehicle": "hummingbird", "trajectory": "circle 2 m, 0.5 Hz", "start": "on the reference"},
-        "ours: max ‖e‖ [mm], below 5 cm from [s]",
-        "diverged 1.40 s",
+        "none diverges, and 6 are refused",
+        "vehicles:summary",
+        {"vehicle": "hummingbird", "group": "convergence"},
+        "refused",
+        "6",
+    ),
+    # Cause 5 and the default's grid.
+    (
+        VEHICLES,
+        'rows "the default" and "the default, not refused": diverged at 1.40 s',
+        "vehicles:causes",
+        {"vehicle": "hummingbird", "reference": "circle 2 m, 0.5 Hz", "run": "the default, not refused"},
+        DIVERGED,
+        "1.40 s",
     ),
     (
         VEHICLES,
-        "(1.40 s and 2.07 s)",
+        "where SE3Control stays bounded at 208 mm",
+        "vehicles:causes",
+        {"vehicle": "hummingbird", "reference": "circle 2 m, 0.5 Hz", "run": "SE3Control"},
+        MAX,
+        "208",
+    ),
+    (
+        VEHICLES,
+        "the Crazyflie's 2 m circle at 0.25 Hz (236 mm max",
+        "vehicles:default",
+        {"vehicle": "crazyflie", "reference": "circle 2 m, 0.25 Hz"},
+        "max ‖e‖ [mm]",
+        "236",
+    ),
+    (
+        VEHICLES,
+        "below 5 cm from 2.93 s on",
+        "vehicles:default",
+        {"vehicle": "crazyflie", "reference": "circle 2 m, 0.25 Hz"},
+        "below 5 cm from [s]",
+        "2.93",
+    ),
+    (
+        VEHICLES,
+        "with the compensation, A = 506 m/s⁴, it is 20.4 mm",
         "vehicles:convergence",
-        {"vehicle": "hummingbird", "trajectory": "circle 2 m, 0.5 Hz", "start": "0.5 m, 1 m/s off"},
+        {"vehicle": "crazyflie", "trajectory": "circle 2 m, 0.25 Hz", "start": "on the reference"},
         "ours: max ‖e‖ [mm], below 5 cm from [s]",
-        "diverged 2.07 s",
+        "20.4",
     ),
 ]
+
+
+def test_the_default_never_diverges_on_its_grid():
+    """ "On the grid the default never diverges: of its 26 flights 18 track, 7 are refused before
+    flying, and 1 is bounded but slower", each refusal naming its bound."""
+    text = " ".join(_read(VEHICLES).split())
+    assert (
+        "**On the grid the default never diverges: of its 26 flights 18 track, 7 are refused before"
+        " flying, and 1 is bounded but slower**, the Crazyflie's 2 m circle at 0.25 Hz"
+    ) in text
+    rows = table(VEHICLES, "vehicles:default")
+    verdicts = [r["the default"] for r in rows]
+    assert len(rows) == 26 and "diverged" not in verdicts and "not flown" not in verdicts
+    assert (verdicts.count("tracks"), verdicts.count("refused")) == (18, 7)
+    slower = [(r["vehicle"], r["reference"]) for r in rows if r["the default"].startswith("bounded")]
+    assert slower == [("crazyflie", "circle 2 m, 0.25 Hz")]
+    assert all(
+        r["why refused"].startswith("reference at t = ") for r in rows if r["the default"] == "refused"
+    )
+    # The refusals the text names, with their bound.
+    why = {(r["vehicle"], r["reference"]): r["why refused"] for r in rows if r["the default"] == "refused"}
+    yaw_torque = "reference torque about body z with the sliding term's reserve at the reference's attitude"
+    for ref in ("circle 1 m, 0.5 Hz", "circle 2 m, 0.5 Hz", "step 1 s"):
+        assert yaw_torque in why["hummingbird", ref]
+    for ref in ("step 1 s", "step 1.5 s"):
+        assert "the motor lag and the sample" in why["crazyflie", ref] and "x⁗" in why["crazyflie", ref]
+    assert "ψ̈" in why["crazyflie", "circle 1 m, 0.5 Hz"]
+    assert "reference thrust" in why["crazyflie", "circle 2 m, 0.5 Hz"]
+    # The numbers the text quotes from the refusals.
+    for words, quoted in (
+        ("0.194 N m of the 0.269 N m", ("1.9425e-01", "2.6910e-01")),
+        ("(0.392 N m)", ("3.9201e-01",)),
+        ("= 2.34 rad/s²", ("2.341 rad/s²",)),
+        ("amplitude is γ4 = 1.93 rad/s²", ("1.929 rad/s²",)),
+        ("546 m/s⁴ on the 1-s step, 72 m/s⁴ on the 1.5-s one", ("546.4 m/s⁴", "72.19 m/s⁴")),
+    ):
+        assert words in text, words
+        assert all(any(q in w for w in why.values()) for q in quoted), quoted
 
 
 def _sweep_refusals(vehicle: str) -> set[tuple[str, str]]:
@@ -375,7 +446,9 @@ def _sweep_refusals(vehicle: str) -> set[tuple[str, str]]:
 def test_the_sweeps_refusals_are_the_ones_named():
     """ "the 1-Hz circle at both τ_m …, and the 1-s step at 150 ms"."""
     named = {("20", "circle 0.5 m, 1 Hz"), ("150", "circle 0.5 m, 1 Hz"), ("150", "step 1 s")}
-    assert _sweep_refusals("crazyflie") == named and _sweep_refusals("hummingbird") == named
+    assert _sweep_refusals("crazyflie") == named
+    # "5 of the Hummingbird: the same three, …, the 1-s step at 20 ms … and the 0.5-Hz circle at 150 ms".
+    assert _sweep_refusals("hummingbird") == named | {("20", "step 1 s"), ("150", "circle 0.5 m, 0.5 Hz")}
 
 
 def _convergence(vehicle: str, start: str) -> list[tuple[str, str, str]]:
@@ -396,41 +469,33 @@ def test_the_convergence_sentences_are_the_table():
     ]
     assert (min(times), max(times)) == (1.63, 1.68), times
     assert all(g == "refused" for t, _, g in _convergence("crazyflie", "on") if t == "circle 2 m, 0.5 Hz")
-    # Hummingbird, offset: within 1.5 x 0.5 m; below 5 cm only from 2 s or later on 11 of the 12
-    # that do not diverge (up to 4.58 s; never on the 1 m circle at 0.5 Hz).
+    # Hummingbird: none diverges; refused from both starts on the three named 0.5-Hz references.
     assert (
-        "below 5 cm only from 2 s or later on 11 of its 12 flights that do not diverge (up to 4.58 s;"
-        " never on the 1 m circle at 0.5 Hz)"
-    ) in text
-    offset = [
-        (t, c) for t, c, _ in _convergence("hummingbird", "0.5 m, 1 m/s off") if not c.startswith("diverged")
-    ]
-    assert len(offset) == 12 and all(float(c.split(", ")[0]) <= 750 for _, c in offset)
+        cell(VEHICLES, "vehicles:summary", {"vehicle": "hummingbird", "group": "convergence"}, "diverged")
+        == "0"
+    )
+    refused = {t for t, _, g in _convergence("hummingbird", "on the reference") if g == "refused"}
+    assert refused == {"circle 1 m, 0.5 Hz", "circle 2 m, 0.5 Hz", "ellipse 1 × 0.5 m, 0.5 Hz"}
+    assert refused == {t for t, _, g in _convergence("hummingbird", "0.5 m, 1 m/s off") if g == "refused"}
+    # Offset: within 1.5 x 0.5 m; below 5 cm only from 2 s or later on 9 of its 10 flights (up to 2.91 s).
+    assert "below 5 cm only from 2 s or later on 9 of its 10 flights (up to 2.91 s)" in text
+    offset = [(t, c) for t, c, g in _convergence("hummingbird", "0.5 m, 1 m/s off") if g != "refused"]
+    assert len(offset) == 10 and all(float(c.split(", ")[0]) <= 750 for _, c in offset)
     late = [
-        (t, c.split(", ")[1])
-        for t, c in offset
-        if c.split(", ")[1] == "never" or float(c.split(", ")[1]) >= 2.0
+        c.split(", ")[1] for _, c in offset if c.split(", ")[1] == "never" or float(c.split(", ")[1]) >= 2.0
     ]
-    assert len(late) == 11, late
-    assert [t for t, at in late if at == "never"] == ["circle 1 m, 0.5 Hz"]
-    assert max(float(at) for _, at in late if at != "never") == 4.58
-    # Hummingbird on the reference: past 7.5 cm on exactly the named ones (95.6–676 mm).
+    assert len(late) == 9 and "never" not in late and max(map(float, late)) == 2.91, late
+    # On the reference: past 7.5 cm on exactly the named ones (95.6–155 mm).
     assert (
-        "grows past 7.5 cm on the 0.5 and 1 m circles and the ellipse at 0.5 Hz, the 2 m circle at"
-        " 0.25 Hz and the 1 × 0.5 m figure-eight (95.6–676 mm)"
+        "grows past 7.5 cm on the 0.5 m circle at 0.5 Hz, the 2 m circle at 0.25 Hz and the 1 × 0.5 m"
+        " figure-eight (95.6–155 mm)"
     ) in text
-    on = [
-        (t, c) for t, c, _ in _convergence("hummingbird", "on the reference") if not c.startswith("diverged")
-    ]
+    on = [(t, c) for t, c, g in _convergence("hummingbird", "on the reference") if g != "refused"]
     past = {t: float(c.split(", ")[0]) for t, c in on if float(c.split(", ")[0]) > 75.0}
-    assert set(past) == {
-        "circle 0.5 m, 0.5 Hz",
-        "circle 1 m, 0.5 Hz",
-        "ellipse 1 × 0.5 m, 0.5 Hz",
-        "circle 2 m, 0.25 Hz",
-        "figure-eight 1 × 0.5 m, 0.25 Hz",
-    }, past
-    assert (min(past.values()), max(past.values())) == (95.6, 676.0)
+    assert set(past) == {"circle 0.5 m, 0.5 Hz", "circle 2 m, 0.25 Hz", "figure-eight 1 × 0.5 m, 0.25 Hz"}, (
+        past
+    )
+    assert (min(past.values()), max(past.values())) == (95.6, 155.0)
 
 
 @pytest.mark.parametrize("doc, words, marker, row, column, quoted", CLAIMS, ids=[c[1][:50] for c in CLAIMS])

@@ -15,7 +15,14 @@ ignored). Groups (``--groups``, default all):
   0.5 m at 0.5 and 1 Hz), ours and SE3Control, the vehicle starting on the reference;
 - ``convergence``: both vehicles as shipped, the trajectories of :data:`CONVERGENCE_REFERENCES`
   (circles 0.5-2 m at 0.1-0.5 Hz, ellipses, figure-eights), started on the reference or 0.5 m
-  and 1 m/s off it (:data:`OFFSET`), ours and SE3Control.
+  and 1 m/s off it (:data:`OFFSET`), ours and SE3Control;
+- ``default``: the default design itself (no option) on both vehicles as shipped, the circles
+  and steps of :data:`DEFAULT_REFERENCES`, started on the reference: tracks, or refused before
+  flying (:func:`default_verdict`); ours only;
+- ``causes``: issue 20's failures, one change each (:func:`cause_flights`).
+
+A stored flight of ours that today's checks before flying decide differently (refused where it
+flew, or the reverse: :func:`stale`) is flown again when the study flies.
 
 "Ours" is issue 20's design: the design rule for the vehicle flown (``tau_m`` included) with the
 motor-lag compensation (``lag_compensation=True``, :data:`LAG`: an option, off by default since
@@ -187,6 +194,9 @@ class Flight:
     #: False: ours built by ``HosmController(quad_params, **options)``, the reference neither
     #: checked nor its snap bound adapted (cause isolation only).
     for_reference: bool = True
+    #: False: built by ``for_reference`` (the snap bound adapted) but not refused, to fly a
+    #: reference the checks refuse and see why (cause isolation only).
+    check: bool = True
     label: str = ""
 
     def key(self) -> str:
@@ -222,6 +232,7 @@ def execute(flight: Flight) -> dict[str, Any]:
                     ref.build(),
                     t_final,
                     rotor_speed_feedback=flight.rotor_speed_feedback,
+                    check=flight.check,
                     **dict(flight.options),
                 )
             else:
@@ -308,15 +319,17 @@ def cause_flights() -> list[Flight]:
             Flight(controller="ours", options=LAG, label="with the lag compensation", **c),
             Flight(controller="ours", options=off, label="without the lag compensation (the default)", **c),
         ]
-    c = dict(group="causes", vehicle="crazyflie", reference=step, controller="ours")
+    # The rows below fly references the checks refuse (check=False), to show why they must.
+    c = dict(group="causes", vehicle="crazyflie", reference=step, controller="ours", check=False)
     rows += [
+        Flight(options=off, label="without the lag compensation, not refused", **c),
         Flight(options=off, plant_tau_m=1e-3, label="without the compensation, plant motors 1 ms", **c),
         Flight(
             options=off,
             plant_tau_m=1e-3,
             for_reference=False,
             label="without the compensation, plant motors 1 ms, snap_bound 20 (not adapted)",
-            **c,
+            **dict(c, check=True),
         ),
         Flight(
             options=off + (("snap_bound", 400.0),),
@@ -329,12 +342,12 @@ def cause_flights() -> list[Flight]:
             options=LAG,
             rotor_speed_feedback=True,
             label="with the lag compensation, measured rotor speeds",
-            **c,
+            **dict(c, check=True),
         ),
         Flight(
             options=(("derivative_source", "model"), ("lag_compensation", True), ("model", "rotor_drag")),
             label="model-based sliding variables (rotor-drag model)",
-            **c,
+            **dict(c, check=True),
         ),
         Flight(
             options=off + (("derivative_source", "model"), ("model", "rotor_drag")),
@@ -356,11 +369,26 @@ def cause_flights() -> list[Flight]:
         Flight(controller="ours", options=LAG, label="the rule (5 ms: nothing to compensate)", **c),
         Flight(
             controller="ours",
+            options=LAG,
+            check=False,
+            label="the rule (5 ms: nothing to compensate), not refused",
+            **c,
+        ),
+        Flight(
+            controller="ours",
             options=LAG + (("snap_bound", 106.0),),
+            check=False,
             label="snap_bound raised so that L covers |x*⁗| + A (1.1 × 311 m/s⁴ + 236)",
             **c,
         ),
-        Flight(controller="ours", options=LAG, plant_tau_m=5e-4, label="the rule, plant motors 0.5 ms", **c),
+        Flight(
+            controller="ours",
+            options=LAG,
+            plant_tau_m=5e-4,
+            check=False,
+            label="the rule, plant motors 0.5 ms",
+            **c,
+        ),
         Flight(
             controller="SE3",
             reference=Reference("step", duration=1.5),
@@ -377,10 +405,36 @@ def cause_flights() -> list[Flight]:
             vehicle="hummingbird",
         ),
     ]
+    # The Hummingbird's 2 m circle at 0.5 Hz: within its thrust and tilt (2.25 g, 63.6°), not
+    # within the yaw torque the sliding term needs at that tilt.
+    c = dict(group="causes", vehicle="hummingbird", reference=Reference("circle", radius=2.0, frequency=0.5))
+    rows += [
+        Flight(controller="SE3", label="SE3Control", **c),
+        Flight(controller="ours", label="the default", **c),
+        Flight(controller="ours", check=False, label="the default, not refused", **c),
+    ]
     return rows
 
 
-GROUPS = {"causes": cause_flights, "sweep": sweep_flights, "convergence": convergence_flights}
+#: The default's grid (issue 20's first goal sentence): both vehicles as shipped, circles of
+#: 0.5-2 m at 0.1-0.5 Hz and the rest-to-rest steps of 1-3 s, the default design
+#: (``HosmController.for_reference(quad_params, trajectory, t_final)``, no option), started on
+#: the reference.
+DEFAULT_REFERENCES = tuple(
+    Reference("circle", radius=r, frequency=f) for r in (0.5, 1.0, 2.0) for f in (0.1, 0.25, 0.5)
+) + tuple(Reference("step", duration=d) for d in (1.0, 1.5, 2.0, 3.0))
+
+
+def default_flights() -> list[Flight]:
+    return [Flight("default", v, "ours", ref) for v in vehicles() for ref in DEFAULT_REFERENCES]
+
+
+GROUPS = {
+    "causes": cause_flights,
+    "sweep": sweep_flights,
+    "convergence": convergence_flights,
+    "default": default_flights,
+}
 
 
 def flight_of(record: dict[str, Any]) -> Flight:
@@ -416,15 +470,53 @@ def _order(flights: list[Flight]) -> list[Flight]:
     return sorted(flights, key=lambda f: f.controller != "ours")
 
 
+def refusal(flight: Flight) -> Optional[str]:
+    """What today's checks say of a flight of ours before flying: the refusal, or None."""
+    if flight.controller != "ours" or not (flight.for_reference and flight.check):
+        return None
+    ref = flight.reference
+    try:
+        HosmController.for_reference(
+            quad_params(flight),
+            ref.build(),
+            ref.t_final(),
+            rotor_speed_feedback=flight.rotor_speed_feedback,
+            **dict(flight.options),
+        )
+    except ReferenceInfeasible as e:
+        return str(e)
+    return None
+
+
+def stale(done: dict[str, dict[str, Any]], flights: list[Flight]) -> list[Flight]:
+    """The stored flights of ours that today's checks decide differently (refused where the
+    stored record flew, or flown where it was refused): flown again, the new record replacing
+    the old (:func:`stored`)."""
+    out = []
+    for f in flights:
+        record = done.get(f.key())
+        if record is not None and f.controller == "ours":
+            if (refusal(f) is None) != (record.get("refused") is None):
+                out.append(f)
+    return out
+
+
 def fly_missing(out: str, groups: list[str], jobs: int) -> None:
     done = stored(out)
-    todo = [f for g in groups for f in _order(GROUPS[g]()) if f.key() not in done]
+    wanted = [f for g in groups for f in _order(GROUPS[g]())]
+    again = {f.key() for f in stale(done, wanted)}
+    for key in again:
+        print(f"  checks changed, flown again: {key}", flush=True)
+        done.pop(key)
+    todo = [f for f in wanted if f.key() not in done]
 
     def against(record: dict[str, Any]) -> str:
-        """The key of SE3Control's flight against a flight of ours."""
-        f = dict(record["flight"], controller="SE3", options=(), rotor_speed_feedback=False)
-        f.pop("label", None)
-        return json.dumps({**f, "options": []}, sort_keys=True)
+        """The key of SE3Control's flight against a flight of ours (its table pair, :func:`_pair`;
+        none for a cause row, whose SE3Control row is its own)."""
+        f = flight_of(record)
+        if f.group == "causes":
+            return ""
+        return Flight(f.group, f.vehicle, "SE3", f.reference, f.tau_m, f.start).key()
 
     refused = {against(r) for r in done.values() if r.get("refused")}
     ours = [f for f in todo if f.controller == "ours"]
@@ -642,6 +734,40 @@ def figure(flights: dict[str, dict[str, Any]], path: str) -> None:
     plt.close(fig)
 
 
+def default_verdict(record: Optional[dict]) -> str:
+    """The first goal sentence on one flight of the default's grid: "refused" (before flying),
+    "diverged", "tracks" (the error below :data:`CONVERGED` from :data:`CONVERGED_WITHIN` s at
+    the latest to the end), "bounded, not within 5 cm in 2 s", or "not flown"."""
+    if record is None:
+        return "not flown"
+    if record.get("refused"):
+        return "refused"
+    if record.get("diverged_at") is not None:
+        return "diverged"
+    since = record["converged_at"]
+    return "tracks" if since is not None and since <= CONVERGED_WITHIN else "bounded, not within 5 cm in 2 s"
+
+
+def default_table(flights: dict[str, dict[str, Any]]) -> str:
+    lines = [
+        "| vehicle | reference | the default | max ‖e‖ [mm] | below 5 cm from [s] | why refused |",
+        "|---|---|---|---|---|---|",
+    ]
+    for f in default_flights():
+        r = flights.get(f.key())
+        verdict = default_verdict(r)
+        worst = since = why = "–"
+        if r is not None and r.get("refused"):
+            why = r["refused"]
+        elif r is not None and r.get("diverged_at") is not None:
+            since = f"diverged {r['diverged_at']:.2f} s"
+        elif r is not None:
+            worst = f"{1000 * r['max_norm']:.3g}"
+            since = "never" if r["converged_at"] is None else f"{r['converged_at']:.2f}"
+        lines.append(f"| {f.vehicle} | {f.reference.label()} | {verdict} | {worst} | {since} | {why} |")
+    return "\n".join(lines)
+
+
 def write_tables(out: str, doc: str) -> None:
     flights = stored(out)
     figure(flights, os.path.join(out, "sweep"))
@@ -651,6 +777,7 @@ def write_tables(out: str, doc: str) -> None:
     text = replace_block(text, "vehicles:summary", summary_table(flights))
     text = replace_block(text, "vehicles:sweep", sweep_table(flights))
     text = replace_block(text, "vehicles:convergence", convergence_table(flights))
+    text = replace_block(text, "vehicles:default", default_table(flights))
     with open(doc, "w") as f:
         f.write(text)
 
