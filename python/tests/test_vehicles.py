@@ -226,6 +226,31 @@ def test_study_keys_criteria_and_tables():
     assert row == ["| crazyflie | 150 | step 1 s | 2 | 20 | 0.1 | 10 | met |"]
 
 
+def test_stored_flights_the_checks_now_decide_differently_are_flown_again():
+    """A stored flight of ours whose refusal today's checks would decide differently is stale;
+    SE3Control's and unchecked flights never are."""
+    from quadflat.studies import vehicles as study
+
+    refused_now = study.Flight(
+        "default", "hummingbird", "ours", Reference("circle", radius=2.0, frequency=0.5)
+    )
+    accepted_now = study.Flight("default", "hummingbird", "ours", Reference("step", duration=2.0))
+    unchecked = study.Flight(
+        "causes", "hummingbird", "ours", Reference("circle", radius=2.0, frequency=0.5), check=False
+    )
+    se3 = study.Flight("default", "hummingbird", "SE3", Reference("circle", radius=2.0, frequency=0.5))
+    flew, refused = {"max_norm": 1.0}, {"refused": "reference at t = 0 s: …"}
+    done = {
+        refused_now.key(): flew,
+        accepted_now.key(): refused,
+        unchecked.key(): flew,
+        se3.key(): flew,
+    }
+    assert study.stale(done, [refused_now, accepted_now, unchecked, se3]) == [refused_now, accepted_now]
+    done = {refused_now.key(): refused, accepted_now.key(): flew}
+    assert study.stale(done, [refused_now, accepted_now]) == []
+
+
 def test_the_documents_tables_are_the_stored_flights():
     """docs/VEHICLES.md's tables are what the study writes from docs/vehicles' stored flights."""
     import os
