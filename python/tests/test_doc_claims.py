@@ -405,6 +405,11 @@ def test_the_default_never_diverges_on_its_grid():
         "**On the grid the default never diverges: of its 26 flights 18 track, 7 are refused before"
         " flying, and 1 is bounded but slower**, the Crazyflie's 2 m circle at 0.25 Hz"
     ) in text
+    with open(os.path.join(DOCS, "..", "README.md")) as f:
+        readme = " ".join(f.read().split())
+    assert (
+        "the default never diverges: 18 of 26 flights track, 7 are refused, 1 is bounded but slower" in readme
+    )
     rows = table(VEHICLES, "vehicles:default")
     verdicts = [r["the default"] for r in rows]
     assert len(rows) == 26 and "diverged" not in verdicts and "not flown" not in verdicts
