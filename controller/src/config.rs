@@ -418,6 +418,7 @@ impl ControllerConfig {
                 positive(ARM[i], b.torque_arm[i])?;
                 non_negative(RESERVE[i], b.torque_reserve[i])?;
             }
+            non_negative("reference_bounds.lag_delay", b.lag_delay)?;
         }
         positive("guards.min_thrust", self.guards.min_thrust)?;
         positive("guards.max_position_error", self.guards.max_position_error)?;

@@ -430,7 +430,11 @@ impl<R: Real> Controller<R> {
         let bounds = self.config.reference_bounds.as_ref()?;
         let snap = [jet::X_D4, jet::Y_D4, jet::Z_D4].map(|i| reference[i].to_f64());
         let (u1, u2) = model.inputs(reference, &self.params);
-        bounds.excess(&snap, u1.to_f64(), &u2.map(R::to_f64))
+        let amplitude = crate::feasibility::sliding_amplitudes(&self.config.hosm);
+        let torques = |jet: &[R; 18]| model.inputs(jet, &self.params).1;
+        bounds.excess(&snap, u1.to_f64(), &u2.map(R::to_f64), || {
+            crate::feasibility::sliding_torque_reserve(reference, &amplitude, torques)
+        })
     }
 
     /// Initialise the dynamic extension from the reference's thrust and its rate

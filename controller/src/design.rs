@@ -39,7 +39,10 @@
 //!    against the 132 of a lag-bound A = 56, makes the estimates lag: docs/VEHICLES.md; the
 //!    worst case `|x*⁗| + A ≤ L` is not required: raising L to it made the Hummingbird's 1-s step
 //!    worse, 33 → 160 mm RMS) and the torque left after the sliding term's share
-//!    (`authority_fraction · τ_i`, [`crate::feasibility`]); without it, the snap only.
+//!    (`authority_fraction · τ_i`, [`crate::feasibility`]), the torque at the reference's
+//!    attitude with the sliding term's most, and, between samples, the lag within the amplitude,
+//!    `(τ + Ts) |x*⁽⁵⁾| ≤ A` and `(τ + Ts) |dψ̈*/dt| ≤ γ_4` (τ = τ_c with the compensation:
+//!    [`ReferenceBounds::lag_delay`]); without it, the snap and the lag only.
 //! 7. **Feedforward.** v* of Eq. (10) from [`DesignRule::feedforward`]: by default
 //!    [`FeedforwardSource::ReferenceRate`], the rate of the reference's x⃛*, ψ̇* over the last
 //!    sample, which follows the reference's own snap within `Ts/2 · max|x*⁽⁵⁾|` on a consistent
@@ -318,6 +321,8 @@ pub fn design(
             rule.authority_fraction * torque[1],
             rule.yaw_authority_fraction * torque[2],
         ],
+        // The motors as the design drives them (τ_c, else τ_m) and one sample.
+        lag_delay: motor_lag.map_or(tau, |l| l.compensated_time_constant) + rule.sample_time,
     };
     Ok(ControllerConfig {
         linearization: rule.linearization,
@@ -455,6 +460,8 @@ mod tests {
         assert!((amplitude * 0.5 / tau_c - 7.5).abs() < 1e-12);
         assert!(close(c.hosm.gains[3], 0.2 * tau_c));
         assert!(close(lipschitz(&c)[0], 2.0 * 15.0 * tau_c + 20.0));
+        // The compensated motors respond with τ_c: the lag bound's delay is τ_c + Ts.
+        assert!(close(c.reference_bounds.unwrap().lag_delay, tau_c + 1e-3));
         // A fast motor (the bounds' intersection beyond τ_m) is not compensated, and the
         // configuration is the uncompensated rule's, bit for bit.
         let fast = design(&vehicle(0.01), &compensated).unwrap();
@@ -477,6 +484,8 @@ mod tests {
         assert_eq!(b.snap, lipschitz(&c)[0]);
         assert_eq!(b.torque_arm, [0.02, 0.02, 0.01]);
         assert!(close(b.torque_reserve[0], 0.15 * 0.02) && close(b.torque_reserve[2], 0.1 * 0.01));
+        // τ_m + Ts: 10 ms motors, uncompensated, at 1 kHz.
+        assert!(close(b.lag_delay, 0.01 + 1e-3));
         assert!(Controller::new(c).is_ok());
         v.rotor_thrust = Some([1.5, 3.0]);
         assert_eq!(

@@ -100,7 +100,9 @@ pub use config::{
 pub use controller::{Command, Controller, Diagnostics};
 pub use design::{design, DesignError, DesignRule, VehicleAuthority};
 pub use estimator::{AccelerometerConfig, EstimatorConfig, SensorNoise};
-pub use feasibility::{Bound, ReferenceBounds, ReferenceExcess};
+pub use feasibility::{
+    check_sampled_reference, Bound, ReferenceBounds, ReferenceExcess, RefusedSample,
+};
 pub use guards::{ControlError, Measured, Subject, Tilt};
 pub use lag::{LagCommand, LagCompensator, MotorLag};
 pub use real::Real;

@@ -223,6 +223,9 @@ pub struct ReferenceBoundsTable {
     /// [`ReferenceBounds::torque_reserve`] \[N m\] (default 0).
     #[serde(default)]
     pub torque_reserve: [f64; 3],
+    /// [`ReferenceBounds::lag_delay`] \[s\] (default 0: no lag bound).
+    #[serde(default)]
+    pub lag_delay: f64,
 }
 
 fn unit_arm() -> [f64; 3] {
@@ -236,6 +239,7 @@ impl From<ReferenceBounds> for ReferenceBoundsTable {
             rotor_thrust: b.rotor_thrust,
             torque_arm: b.torque_arm,
             torque_reserve: b.torque_reserve,
+            lag_delay: b.lag_delay,
         }
     }
 }
@@ -247,6 +251,7 @@ impl From<ReferenceBoundsTable> for ReferenceBounds {
             rotor_thrust: b.rotor_thrust,
             torque_arm: b.torque_arm,
             torque_reserve: b.torque_reserve,
+            lag_delay: b.lag_delay,
         }
     }
 }
