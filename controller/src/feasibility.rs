@@ -545,6 +545,23 @@ mod tests {
         Controller::new(design(&vehicle, &DesignRule::DEFAULT).unwrap()).unwrap()
     }
 
+    /// At hover the sliding term's most is the design's reserve where the amplitude is
+    /// authority-bound: about y, I_y A / g = I_y · 0.15 g α_y / g = 0.15 τ_y (y being the axis of
+    /// least α, 5 against 10 rad/s²), about z I_z γ_4 = 0.1 τ_z; about x half of it (α_x = 10).
+    #[test]
+    fn the_torque_reserve_at_hover_is_the_designs() {
+        let c = designed();
+        let params = c.config().nominal.to_array();
+        let amplitude = sliding_amplitudes(&c.config().hosm);
+        let reserve = sliding_torque_reserve(&[0.0; 18], &amplitude, |jet: &[f64; 18]| {
+            quadflat::maps::flat_to_input(jet, &params).u2
+        });
+        let design = c.config().reference_bounds.unwrap().torque_reserve;
+        approx::assert_relative_eq!(reserve[1], design[1], max_relative = 1e-9);
+        approx::assert_relative_eq!(reserve[2], design[2], max_relative = 1e-9);
+        approx::assert_relative_eq!(reserve[0], 0.5 * design[0], max_relative = 1e-9);
+    }
+
     /// A hover, then one sample later a hover with the snap or ψ̈ `moved`: the lag residual is
     /// d / Ts = 11 times the change.
     fn step_of(index: usize, moved: f64) -> [[f64; 18]; 3] {

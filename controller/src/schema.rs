@@ -206,6 +206,12 @@ pub struct ControllerTable {
     /// [`resolve`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub scalar: Option<ScalarName>,
+    /// Whether the reference is checked whole before flying
+    /// ([`crate::feasibility::check_sampled_reference`]; default true): `false` flies a
+    /// reference the check refuses, to see what it would do. Read by the caller that has the
+    /// whole reference (quadsim), not by [`resolve`]; a caller without one refuses it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub preflight: Option<bool>,
 }
 
 /// `[controller.reference_bounds]`: [`ReferenceBounds`] key for key.

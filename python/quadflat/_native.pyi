@@ -177,7 +177,12 @@ class Controller:
     def reset(self, t: float, chi: ArrayLike, jet: ArrayLike) -> None: ...
     def check_reference(self, jet: ArrayLike) -> None:
         """Raises ControlError for a reference sample outside the maps' domain or beyond the
-        design's reference_bounds."""
+        design's reference_bounds (the torque at its attitude included)."""
+    def check_sampled_reference(self, jets: ArrayLike) -> Optional[tuple[float, str]]:
+        """The whole reference (N, 18), sampled at Ts from t = 0, checked before flying: each
+        sample as check_reference, each pair of samples against the lag bound ((tau + Ts)
+        |x*^(5)| <= A, (tau + Ts) |d psi''/dt| <= gamma_4). None, or (t, reason) of the first
+        sample refused."""
     def step(self, t: float, chi: ArrayLike, jet: ArrayLike) -> Command: ...
     def accelerometer(self, f: ArrayLike) -> None:
         """A specific force [m/s^2] (body frame) measured at the last step's sample, for the

@@ -568,28 +568,16 @@ def check_jets(
        derivative's size (what the law and the
        reference-rate feedforward rely on; RotorPy's ``ThreeDCircularTraj`` with a z radius
        reports z*''' with the wrong sign);
-    2. the controller's own check (``Controller.check_reference``): the flat maps' domain and
-       the design's ``reference_bounds`` (snap, thrust, torque per axis);
+    2. **the controller's own check of the whole reference** (``Controller.check_sampled_reference``,
+       Rust's ``quad_controller::feasibility``, the one implementation): each sample within the
+       flat maps' domain and the design's ``reference_bounds`` (snap, thrust, torque per axis,
+       and the torque at the reference's attitude with the most the sliding term can add), and
+       each pair of consecutive samples within the lag bound ((tau + Ts) |x*⁽⁵⁾| <= A,
+       (tau + Ts) |dψ̈/dt| <= γ4, tau = tau_c where the design compensates the motors);
     3. **every rotor within authority**: the rotor thrusts of the reference's inputs (Eq. 5-6,
        RotorPy's allocation), led by the motor lag as the compensation drives them (speeds
        w* + tau_m dw*/dt), within [F_min + r, F_max - r], r = ``authority_fraction`` of the
-       hover margin (the share of the rotors kept for the sliding term);
-    4. **the lag within the sliding term's amplitude** (:func:`lag_residuals`): the motors
-       (time constant tau: tau_m, or tau_c where the design compensates them) and the sample
-       (Ts) apply the law's highest derivatives about tau + Ts late, which leaves
-       (tau + Ts) |x*⁽⁵⁾| of x⁗ per position axis and (tau + Ts) |dψ̈/dt| of ψ̈ (the body's
-       angular acceleration applied late) that the feedforward does not give. The law rejects
-       a disturbance of its highest derivative only within its amplitude (A = γ λ⁴ of x, y, z:
-       the |x⁗ − v| ≤ A that the differentiators' L = 2A + snap_bound assumes; γ4 of ψ, the
-       2-sliding law's condition), so each residual must stay within it;
-    5. **the torque at the reference's attitude** (:func:`sliding_torque_reserve`): the
-       reference's torque plus what the sliding term can ask on top of it, Σ_j |∂u2/∂v_j| A_j
-       over the channels j = x, y, z, ψ at the reference's state (Eq. 6 is affine in
-       v = (x⁗, y⁗, z⁗, ψ̈)), within the authority at the reference's thrust,
-       arm_i · min(F_max − u1*/4, u1*/4 − F_min) per body axis i. Near hover the reserve is
-       the design's (``authority_fraction`` of the hover torque, since x⁗ ≈ g θ̈); tilted, a
-       roll or pitch acceleration needs a body yaw acceleration too (r = tan θ · p + …,
-       Eq. 4), the binding one on a vehicle with little yaw authority (the Hummingbird).
+       hover margin (the share of the rotors kept for the sliding term).
     """
     ts = sample_time
     rate = np.diff(jets, axis=0) / ts
@@ -612,11 +600,9 @@ def check_jets(
                     f"not a derivative chain: the rate of {name}* over the sample is {rate[k, i]:.6g}, "
                     f"the mean of its next derivative {mean[k, i + 1]:.6g}",
                 )
-    for k, jet in enumerate(jets):
-        try:
-            controller.controller.check_reference(jet)
-        except ControlError as e:
-            raise ReferenceInfeasible(k * ts, str(e)) from None
+    refused = controller.controller.check_sampled_reference(jets)
+    if refused is not None:
+        raise ReferenceInfeasible(*refused)
     g = controller.geometry
     tau = controller.vehicle.motor_time_constant
     inputs = flat_to_input(jets, controller.params)
@@ -640,88 +626,6 @@ def check_jets(
             f"the motor lag tau_m = {tau} s), outside [{low:.4g}, {high:.4g}] N: the rotors' range less "
             f"the share authority_fraction = {authority_fraction} of the hover margin kept for the law",
         )
-    amplitude = sliding_amplitudes(controller)
-    residual = lag_residuals(jets, ts, controller)
-    ratio = residual / amplitude
-    k, channel = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
-    if ratio[k, channel] > 1.0:
-        name, unit = (("x⁗", "y⁗", "z⁗", "ψ̈")[channel], "rad/s²" if channel == 3 else "m/s⁴")
-        hint = (
-            "; lag_compensation=True drives the motors faster"
-            if controller.motor_lag is None and controller.vehicle.motor_time_constant > 0
-            else ""
-        )
-        raise ReferenceInfeasible(
-            (k + 1) * ts,
-            f"the motor lag and the sample (tau + Ts = {effective_delay(controller):.4g} s) leave "
-            f"{residual[k, channel]:.4g} {unit} of the reference's {name} to the sliding term, beyond its "
-            f"amplitude {amplitude[channel]:.4g} {unit}{hint}",
-        )
-    bounds = (controller.config or {}).get("reference_bounds") or {}
-    if bounds.get("rotor_thrust") is None:
-        return
-    f_low, f_high = bounds["rotor_thrust"]
-    mean = inputs["u1"] / 4
-    authority = np.outer(np.minimum(f_high - mean, mean - f_low), np.asarray(bounds["torque_arm"], float))
-    demand = np.abs(inputs["u2"]) + sliding_torque_reserve(jets, controller)
-    over = demand - authority
-    k, axis = np.unravel_index(int(np.argmax(over)), over.shape)
-    if over[k, axis] > 0:
-        raise ReferenceInfeasible(
-            k * ts,
-            f"reference torque about body {'xyz'[axis]} with the sliding term's reserve at the reference's "
-            f"attitude, {demand[k, axis]:.4e} N m (the reference's {abs(inputs['u2'][k, axis]):.4e}), "
-            f"exceeds the authority {authority[k, axis]:.4e} N m at the reference's thrust",
-        )
-
-
-def sliding_amplitudes(controller: HosmController) -> np.ndarray:
-    """The sliding term's amplitude per channel x, y, z, ψ: γ λ^ρ (ρ = 4, 4, 4, 2) of the
-    controller's configuration ([m/s⁴] ×3, [rad/s²])."""
-    c = controller.config or {}
-    gains, scales = np.asarray(c["gains"], float), np.asarray(c["time_scales"], float)
-    return gains * scales ** np.array([4.0, 4.0, 4.0, 2.0])
-
-
-def effective_delay(controller: HosmController) -> float:
-    """tau + Ts [s]: the motors' time constant as the design drives them (tau_c with the lag
-    compensation, else tau_m) and one sample (the zero-order hold's Ts/2 and the reference-rate
-    feedforward's Ts/2, docs/ROTORPY_DESIGN.md)."""
-    lag = controller.motor_lag
-    tau = lag[1] if lag is not None else controller.vehicle.motor_time_constant
-    return float(tau) + controller.sample_time
-
-
-def lag_residuals(jets: np.ndarray, sample_time: float, controller: HosmController) -> np.ndarray:
-    """(N − 1, 4): per sample interval of ``jets``, what a delay d = :func:`effective_delay`
-    leaves of the reference's highest derivatives, to first order in d: d |x*⁽⁵⁾| per position
-    axis, and for ψ d |dψ̈/dt| of the body's angular acceleration applied late,
-    dψ̈ = (cθ dω̇3 − sθ dω̇1) / cφ (Eq. 4's Euler rates ω = M Φ̇ solved for ψ̇) with ω̇* =
-    I⁻¹ (u2* − ω* × I ω*) (Eq. 6). Rates are differences over a sample."""
-    ts, delay, params = sample_time, effective_delay(controller), controller.params
-    snap_rate = np.abs(np.diff(jets[:, [4, 9, 14]], axis=0)) / ts
-    chi = flat_to_state(jets, params)["chi"]
-    inertia = np.asarray(params[2:5], float)
-    w = chi[:, 9:12]
-    w_dot = (flat_to_input(jets, params)["u2"] - np.cross(w, w * inertia)) / inertia
-    w_ddot = np.diff(w_dot, axis=0) / ts
-    phi, theta = chi[1:, 3], chi[1:, 4]
-    yaw = (np.cos(theta) * w_ddot[:, 2] - np.sin(theta) * w_ddot[:, 0]) / np.cos(phi)
-    return delay * np.column_stack([snap_rate, np.abs(yaw)])
-
-
-def sliding_torque_reserve(jets: np.ndarray, controller: HosmController) -> np.ndarray:
-    """(N, 3): the largest |u2 − u2*| per body axis [N m] the sliding term can ask at each
-    reference sample, Σ_j |u2(jet + A_j e_j) − u2(jet)| over v's channels j (the snaps of x, y,
-    z and ψ̈, A_j = :func:`sliding_amplitudes`); exact, since u2 (Eq. 6) is affine in them."""
-    params = controller.params
-    base = flat_to_input(jets, params)["u2"]
-    reserve = np.zeros_like(base)
-    for index, amplitude in zip((4, 9, 14, 17), sliding_amplitudes(controller)):
-        moved = jets.copy()
-        moved[:, index] += amplitude
-        reserve += np.abs(flat_to_input(moved, params)["u2"] - base)
-    return reserve
 
 
 def check_reference(

@@ -107,6 +107,11 @@ impl PyController {
             None => ControllerTable::default(),
         };
         let scalar = table.scalar.unwrap_or_default();
+        if table.preflight.is_some() {
+            return Err(PyValueError::new_err(
+                "controller.preflight: read by quadsim, which has the whole reference; here                  check_sampled_reference checks one (HosmController.for_reference(check=...))",
+            ));
+        }
         let vehicle = vehicle.map(vehicle_of).transpose()?;
         let nominal = match (params, &vehicle) {
             (Some(_), Some(_)) => {
@@ -206,9 +211,9 @@ impl PyController {
 
     /// Whether the controller can fly the reference sample ``jet`` (18): raises ControlError
     /// when it is outside the flat maps' domain or beyond the design's ``reference_bounds``
-    /// (``quad_controller::feasibility``: snap, thrust, torque), with the quantity, its value and
-    /// its limit in the message. Changes nothing; for a check over a whole reference before
-    /// flying.
+    /// (``quad_controller::feasibility``: snap, thrust, torque, the torque at its attitude),
+    /// with the quantity, its value and its limit in the message. Changes nothing; for a whole
+    /// reference before flying, ``check_sampled_reference``.
     #[pyo3(signature = (jet))]
     fn check_reference(&self, jet: &Bound<'_, PyAny>) -> PyResult<()> {
         let jet = point::<18>("jet", jet)?;
@@ -217,6 +222,29 @@ impl PyController {
             Scalar::Single(c) => c.check_reference(&jet.map(single)),
         }
         .map_err(control_error)
+    }
+
+    /// The whole reference ``jets`` ((N, 18): the jets at t = 0, Ts, 2 Ts, ..., Ts this
+    /// controller's sample time) checked before flying
+    /// (``quad_controller::feasibility::check_sampled_reference``): each sample as
+    /// ``check_reference`` does (the torque at the reference's attitude with the sliding term's
+    /// most included) and each pair of consecutive samples against the lag bound, (tau + Ts)
+    /// |x*^(5)| <= A and (tau + Ts) |d psi''/dt| <= gamma_4. Returns None, or (t, reason) for
+    /// the first sample refused. Changes nothing; ValueError for a wrong shape.
+    #[pyo3(signature = (jets))]
+    fn check_sampled_reference(&self, jets: &Bound<'_, PyAny>) -> PyResult<Option<(f64, String)>> {
+        let rows = Rows::extract("jets", 18, jets, true)?;
+        let samples = rows
+            .data()
+            .chunks_exact(18)
+            .map(|c| core::array::from_fn::<f64, 18, _>(|i| c[i]));
+        let refused = match &self.inner {
+            Scalar::Double(c) => quad_controller::check_sampled_reference(c, samples),
+            Scalar::Single(c) => {
+                quad_controller::check_sampled_reference(c, samples.map(|j| j.map(single)))
+            }
+        };
+        Ok(refused.err().map(|r| (r.t, r.error.to_string())))
     }
 
     /// An accelerometer sample: the specific force f (3) [m/s^2] in the body frame measured at

@@ -188,6 +188,8 @@ def _pre_port_rule(quad_params, gravity=9.81, compensation=True):
             "torque_reserve": [0.15 * torque[0], 0.15 * torque[1], 0.1 * torque[2]],
         },
     }
+    # Added after the port (issue 20): the lag bound's delay, the motors as driven and a sample.
+    extras["reference_bounds"]["lag_delay"] = (tau if motor_lag is None else motor_lag[1]) + 1e-3
     if motor_lag is not None:
         extras["motor_lag"] = motor_lag
     return extras | {

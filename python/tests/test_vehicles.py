@@ -5,6 +5,7 @@ flying, and the aggressive step that diverged."""
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -19,6 +20,7 @@ from quadflat.rotorpy import (
     ReferenceInfeasible,
     RotorGeometry,
     check_reference,
+    sample_reference,
     vehicle_from_rotorpy,
 )
 from quadflat.studies.rotorpy import fly, initial_state, wind
@@ -92,34 +94,46 @@ def test_the_reference_is_checked_before_flying():
     fast = ThreeDCircularTraj(radius=np.array([0.5, 0.5, 0.0]), freq=np.array([1.0, 1.0, 0.0]))
     with pytest.raises(ReferenceInfeasible, match="reference thrust .* outside the rotors' range"):
         HosmController.for_reference(crazyflie, fast, 2.0)
-    # The 0.5-s step asks more pitch torque than the rotors have at its thrust.
-    with pytest.raises(ReferenceInfeasible, match="torque about body y"):
-        HosmController.for_reference(crazyflie, Reference("step", duration=0.5).build(), 3.0)
+    # The 0.5-s step: its x⁽⁵⁾ is 2⁵ times the 1-s step's (below), refused by the lag bound at its
+    # first sample, with the compensation too; sample by sample it also asks more pitch torque
+    # than the rotors have at its thrust.
+    short = Reference("step", duration=0.5)
+    for compensation in (False, True):
+        with pytest.raises(ReferenceInfeasible, match=r"t = 0\.5010 s: .*\|x\*⁽⁵⁾\|"):
+            HosmController.for_reference(crazyflie, short.build(), 3.0, lag_compensation=compensation)
+    unchecked = HosmController.for_reference(crazyflie, short.build(), 3.0, check=False)
+    with pytest.raises(quadflat.ControlError, match="torque about body y"):
+        for jet in sample_reference(short.build(), 3.0, unchecked.sample_time):
+            unchecked.controller.check_reference(jet)
     # The 1-s step is within the vehicle's authority; without the compensation the design's A is
     # small, so for_reference raises snap_bound until 2A + snap_bound covers 1.1 x its 311 m/s^4
     # (unchecked), and refuses it: the 72 ms lag leaves more of its snap than A.
     step = Reference("step", duration=1.0)
     uncompensated = HosmController.for_reference(crazyflie, step.build(), 3.0, check=False)
     assert uncompensated.config["reference_bounds"]["snap"] == pytest.approx(1.1 * 311.27, rel=1e-3)
-    with pytest.raises(ReferenceInfeasible, match="motor lag and the sample .* x⁗ .*lag_compensation=True"):
+    with pytest.raises(ReferenceInfeasible, match=r"\|x\*⁽⁵⁾\| = .* exceeds the sliding term's amplitude"):
         HosmController.for_reference(crazyflie, step.build(), 3.0)
     compensated = HosmController.for_reference(crazyflie, step.build(), 3.0, lag_compensation=True)
     assert compensated.config == HosmController(crazyflie, lag_compensation=True).config
 
 
 def test_the_lag_residual_is_the_delayed_snap():
-    """Check 4: (tau_m + Ts) |x*⁽⁵⁾|. The degree-9 step's x⁽⁵⁾ is largest at its start,
-    D p⁽⁵⁾(0) / T⁵ = 0.5 · 126 · 120 = 7560 m/s⁵ (T = 1 s); over the first 1-ms sample its mean
-    is D (p⁽⁵⁾(0) + p⁽⁶⁾(0) Ts / 2) = 0.5 (15120 − 302400 · 5e-4) = 7484.4 m/s⁵."""
-    from quadflat.rotorpy import lag_residuals, sample_reference, sliding_amplitudes
-
+    """Check 4 (Rust's ``quad_controller::feasibility``, through the extension): (tau_m + Ts)
+    |x*⁽⁵⁾| against A. The degree-9 step's x⁽⁵⁾ is largest at its start, D p⁽⁵⁾(0) / T⁵ = 0.5 ·
+    126 · 120 = 7560 m/s⁵ (T = 1 s); over the first 1-ms sample its mean is D (p⁽⁵⁾(0) +
+    p⁽⁶⁾(0) Ts / 2) = 0.5 (15120 − 302400 · 5e-4) = 7484.4 m/s⁵, the first sample refused (at
+    0.501 s), against A = lag_accuracy / tau_m⁴ (the rule's lag bound)."""
     controller = HosmController(crazyflie)
     jets = sample_reference(Reference("step", duration=1.0).build(), 3.0, 1e-3)
-    residual = lag_residuals(jets, 1e-3, controller)
-    assert residual[:, 0].max() == pytest.approx((0.072 + 1e-3) * 7484.4, rel=1e-4)
-    assert residual[:, 1].max() == 0.0 and residual[:, 3].max() < 1e-9  # no y motion, no yaw
-    # A = lag_accuracy / tau_m⁴ (the rule's lag bound), γ4 = yaw_lag_accuracy / tau_m².
-    assert sliding_amplitudes(controller) == pytest.approx([1.5e-3 / 0.072**4] * 3 + [1e-2 / 0.072**2])
+    t, reason = controller.controller.check_sampled_reference(jets)
+    assert t == pytest.approx(0.501, abs=1e-12)
+    residual, amplitude = (float(v) for v in re.findall(r"= ([0-9.]+) m/s⁴", reason))
+    assert "|x*⁽⁵⁾|" in reason
+    assert residual == pytest.approx((0.072 + 1e-3) * 7484.4, rel=1e-4)
+    assert amplitude == pytest.approx(1.5e-3 / 0.072**4, rel=1e-4)
+    # The same jets sample by sample: no rate, no lag bound.
+    for jet in jets[495:510]:
+        controller.controller.check_reference(jet)
 
 
 def test_the_yaw_residual_inverts_eq_4s_euler_rates():
@@ -133,21 +147,6 @@ def test_the_yaw_residual_inverts_eq_4s_euler_rates():
         assert (c(theta) * w[2] - s(theta) * w[0]) / c(phi) == pytest.approx(psi_dot, rel=1e-12, abs=1e-12)
 
 
-def test_the_torque_reserve_at_hover_is_the_designs():
-    """Check 5 at hover: the sliding term's torque from the input map (Eq. 6) is the rule's
-    reserve, authority_fraction · τ_y about y (y⁗ ≈ g θ̈: I_y A / g = 0.15 I_y g α_y / g) and
-    yaw_authority_fraction · τ_z about z (I_z γ4), the Hummingbird's A and γ4 being
-    authority-bound."""
-    from quadflat.rotorpy import sample_reference, sliding_torque_reserve
-
-    controller = HosmController(hummingbird)
-    hover = ThreeDCircularTraj(radius=np.zeros(3), freq=np.zeros(3))
-    reserve = sliding_torque_reserve(sample_reference(hover, 0.01, 1e-3), controller)
-    design = controller.config["reference_bounds"]["torque_reserve"]
-    assert reserve[0, 1] == pytest.approx(design[1], rel=1e-9)
-    assert reserve[0, 2] == pytest.approx(design[2], rel=1e-9)
-
-
 def test_the_hummingbirds_fast_circle_is_refused_and_diverges_when_flown():
     """A 2 m circle at 0.5 Hz: 2π² = 19.7 m/s², thrust 2.25 g of the four rotors' 10.2 g, tilt
     63.6° (the guard: 85°): within thrust and tilt. But at that tilt a roll acceleration needs
@@ -158,7 +157,10 @@ def test_the_hummingbirds_fast_circle_is_refused_and_diverges_when_flown():
     a, g = 2.0 * math.pi**2, 9.81
     assert math.hypot(a, g) / g < 4 * 5.57e-6 * 1500**2 / (0.5 * g)
     assert math.degrees(math.atan2(a, g)) < 85.0
-    with pytest.raises(ReferenceInfeasible, match="torque about body z with the sliding term's reserve"):
+    with pytest.raises(
+        ReferenceInfeasible,
+        match="torque about body z with the sliding term's most at the reference's attitude",
+    ):
         HosmController.for_reference(hummingbird, circle.build(), circle.t_final())
     controller = HosmController.for_reference(hummingbird, circle.build(), circle.t_final(), check=False)
     f = fly(hummingbird, controller, circle.build(), wind("none"), 2.0)
@@ -249,6 +251,26 @@ def test_stored_flights_the_checks_now_decide_differently_are_flown_again():
     assert study.stale(done, [refused_now, accepted_now, unchecked, se3]) == [refused_now, accepted_now]
     done = {refused_now.key(): refused, accepted_now.key(): flew}
     assert study.stale(done, [refused_now, accepted_now]) == []
+
+
+def test_the_rust_check_refuses_what_the_default_table_stores_as_refused():
+    """docs/VEHICLES.md's vehicles:default table (the stored flights of the default's grid) was
+    decided by the checks when they were Python's; today the controller crate's
+    (``Controller.check_sampled_reference``, the one implementation, behind ``for_reference``)
+    refuses exactly the flights stored as refused, and flies the rest."""
+    import os
+
+    from quadflat.studies import vehicles as study
+
+    root = os.path.join(os.path.dirname(__file__), "..", "..")
+    done = study.stored(os.path.join(root, "docs", "vehicles"))
+    flights = study.default_flights()
+    assert all(f.key() in done for f in flights)
+    stored_refused = {f.key() for f in flights if done[f.key()].get("refused")}
+    refused_now = {f.key() for f in flights if study.refusal(f) is not None}
+    # Both kinds are in the grid (a check that refused all or nothing would say little).
+    assert 0 < len(stored_refused) < len(flights)
+    assert refused_now == stored_refused
 
 
 def test_the_documents_tables_are_the_stored_flights():
