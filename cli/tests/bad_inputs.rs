@@ -63,6 +63,7 @@ fn scenario_kind(e: &ScenarioError) -> String {
         ScenarioError::OverrideSyntax { .. } => "set-syntax".into(),
         ScenarioError::Override { source, .. } => format!("set>{}", scenario_kind(source)),
         ScenarioError::DuplicateName(_) => "duplicate-name".into(),
+        ScenarioError::Reference(_) => "reference".into(),
     }
 }
 
@@ -362,6 +363,10 @@ rotor_directions = [1, -1, 1, -1]\nthrust_curve = [2.3e-8, 0.0]\nmoment_curve = 
 rotor_speed_range = [0.0, 2500.0]\nmotor_time_constant = 0.072\n\
 [controller]\ndesign = \"authority\"\n";
 
+/// scenarios/aggressive_step.toml's reference: 0.5 m in x and z in 1 s from t = 0.5 s.
+const AGGRESSIVE_STEP: &str = "[reference]\nkind = \"smooth_step\"\nstart = [0.0, 0.0, 0.0]\n\
+target = [0.5, 0.0, 0.5]\nstart_time = 0.5\nduration = 1.0\n[simulation]\nend_time = 3.0\n[metrics]\nskip = 0.5\n";
+
 fn corpus() -> Vec<Case> {
     let long_name = format!("name = \"{}\"", "a".repeat(49));
     let huge = format!("# {}\n", "x".repeat(1 << 20));
@@ -485,6 +490,12 @@ fn corpus() -> Vec<Case> {
         case("lag compensation without the rule", run("[controller]\nlag_compensation = false"), "invalid:controller.lag_compensation", "design"),
         case("the rule and an explicit motor lag", run(&format!("{RULE}motor_lag = [0.072, 0.04]")), "invalid:controller.motor_lag", "the rule sets it"),
         case("the rule with a lag compensation that is not a bool", run(&format!("{RULE}lag_compensation = 1")), "parse", "lag_compensation"),
+        // The aggressive step (scenarios/aggressive_step.toml's reference) for the default rule
+        // (no compensation: A = 1.5e-3 / 0.072⁴ = 55.8 m/s⁴): its x⁽⁵⁾ at the start, 7484 m/s⁵ over
+        // the first 1-ms sample, times τ_m + Ts = 73 ms is 546 m/s⁴, refused before flying.
+        case("a reference beyond the lag bound", run(&format!("{RULE}{AGGRESSIVE_STEP}")), "reference", "t = 0.5010 s: reference lag residual (τ + Ts)|x*⁽⁵⁾| = 546."),
+        case("--set a reference beyond the lag bound", run_set(&format!("{RULE}lag_compensation = true\n{AGGRESSIVE_STEP}"), &["controller.lag_compensation=false"]), "set>reference", "preflight = false"),
+        case("preflight that is not a bool", run(&format!("{RULE}preflight = \"no\"\n{AGGRESSIVE_STEP}")), "parse", "preflight"),
         case("zero-length smooth step", run("[reference]\nkind = \"smooth_step\"\ntarget = [0.5, 0.0, 0.5]\nduration = 0.0"), "invalid:reference.duration", "0"),
         case("unknown controller scalar", run("[controller]\nscalar = \"f16\""), "parse", "expected `f64` or `f32`"),
         case("f32 controller on f64 inputs", run("[controller]\nscalar = \"f32\"\n[simulation]\ncontroller_inputs = \"f64\""), "invalid:simulation.controller_inputs", "f32"),

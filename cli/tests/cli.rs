@@ -366,7 +366,9 @@ fn a_second_writer_of_one_directory_is_refused() {
     )
     .unwrap();
     let campaign = dir.path().join("c.toml");
-    fs::write(&campaign, "base = \"base.toml\"\nruns = 60\n").unwrap();
+    // Long enough (its runs diverge within a second) for the second writers to reach the lock
+    // while it runs: `paper` first checks its twelve references whole (quadsim's preflight).
+    fs::write(&campaign, "base = \"base.toml\"\nruns = 1000\n").unwrap();
     let first = Command::new(QUADSIM)
         .arg("campaign")
         .arg(&campaign)
@@ -415,9 +417,9 @@ fn a_second_writer_of_one_directory_is_refused() {
     assert!(text(&o.stderr).contains("another quadsim process"));
     let o = first.wait_with_output().unwrap();
     assert!(o.status.success(), "{}", text(&o.stderr));
-    // The first one's stream is whole: the 30 runs of shard 1/2, each once.
+    // The first one's stream is whole: the 500 runs of shard 1/2, each once.
     let text_of_stream = fs::read_to_string(&stream).unwrap();
-    assert_eq!(text_of_stream.lines().count(), 1 + 30);
+    assert_eq!(text_of_stream.lines().count(), 1 + 500);
     assert!(!dir.path().join("merged").exists());
 }
 

@@ -20,7 +20,10 @@ use quad_controller::schema::{
     self, checked_params, finite_array, invalid, non_negative, non_negative_array, number,
     positive, resolve_actuators, ActuatorTable, ControllerTable, ScalarName, SchemaError,
 };
-use quad_controller::{ControllerConfig, DerivativeSource, Params, Vehicle};
+use quad_controller::{
+    check_sampled_reference, Controller, ControllerConfig, DerivativeSource, Params, RefusedSample,
+    Vehicle,
+};
 use serde::{Deserialize, Serialize};
 use std::io::Read;
 use std::path::{Path, PathBuf};
@@ -223,6 +226,16 @@ impl Scenario {
         Ok(self)
     }
 
+    /// The reference at the samples the controller flies, t = k Ts for k < the run's samples, checked whole
+    /// before flying ([`check_sampled_reference`], by the `f64` controller).
+    fn check_reference(&self) -> Result<(), ScenarioError> {
+        let steps = self.timing().size()?.steps;
+        let controller = Controller::new(self.controller).map_err(SchemaError::Controller)?;
+        let ts = self.controller.sample_time;
+        let samples = (0..steps).map(|k| self.reference.jet(k as f64 * ts));
+        check_sampled_reference(&controller, samples).map_err(ScenarioError::Reference)
+    }
+
     /// The run bounds and the recorded rate against the controller rate.
     fn check_timing(&self) -> Result<(), ScenarioError> {
         self.timing().size()?;
@@ -358,6 +371,12 @@ pub enum ScenarioError {
         /// The error.
         source: Box<ScenarioError>,
     },
+    /// The reference is beyond what the controller can fly, found before flying: a sample at
+    /// the controller's rate outside the flat maps' domain or the design's bounds
+    /// ([`quad_controller::check_sampled_reference`]). `[controller] preflight = false` flies it
+    /// anyway.
+    #[error("{0} (checked before flying; `[controller] preflight = false` flies it anyway)")]
+    Reference(RefusedSample),
     /// Two scenarios of one command share a name (their outputs would overwrite each other).
     #[error("two scenarios of this command are named `{0}`: their outputs would overwrite each other (set distinct names)")]
     DuplicateName(String),
@@ -1307,6 +1326,7 @@ fn resolve(file: ScenarioFile, default_name: &str) -> Result<Scenario, ScenarioE
         )
         .into());
     }
+    let preflight = file.controller.preflight.unwrap_or(true);
     let controller = schema::resolve(file.controller, file.vehicle.as_ref(), nominal, allocation)?;
     let reference = resolve_reference(file.reference)?;
     let initial_state = match file.initial_state {
@@ -1431,6 +1451,9 @@ fn resolve(file: ScenarioFile, default_name: &str) -> Result<Scenario, ScenarioE
         },
     };
     scenario.check_timing()?;
+    if preflight {
+        scenario.check_reference()?;
+    }
     Ok(scenario)
 }
 

@@ -280,14 +280,14 @@ fn the_disturbance_observer_removes_a_constant_bias_of_the_model_based_design() 
 }
 
 /// `scenarios/aggressive_step.toml` with the `--set` overrides `overrides`.
-fn aggressive_step(overrides: &[&str]) -> scenario::Scenario {
+fn aggressive_step(overrides: &[&str]) -> Result<scenario::Scenario, scenario::ScenarioError> {
     let text = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../scenarios/aggressive_step.toml"
     ))
     .unwrap();
     let overrides: Vec<String> = overrides.iter().map(|o| o.to_string()).collect();
-    scenario::parse_with_overrides(&text, "aggressive_step", &overrides).unwrap()
+    scenario::parse_with_overrides(&text, "aggressive_step", &overrides)
 }
 
 /// Issue 20 in quadsim: the 1-s, 0.5 m step in x and z on a Crazyflie-like vehicle with 72 ms
@@ -295,10 +295,14 @@ fn aggressive_step(overrides: &[&str]) -> scenario::Scenario {
 /// centimetres (measured: 26 mm max); without the compensation (the same rule otherwise, its
 /// amplitude then lag-bound at 1.5 mm / τ⁴ = 56 m/s⁴) the applied snap lags the law's by the
 /// 72 ms, a lag times the reference's rate of snap far beyond 56 m/s⁴, and x runs away after the
-/// step (measured: 10.6 m) — the mechanism of RotorPy's divergence, without RotorPy.
+/// step (measured: 10.6 m) — the mechanism of RotorPy's divergence, without RotorPy. So the
+/// uncompensated rule refuses the step before flying (the lag bound of
+/// `quad_controller::feasibility`: (τ_m + Ts) |x*⁽⁵⁾| = 0.073 · 7484 = 546 m/s⁴ over the first
+/// sample of the degree-9 profile, against A = 1.5e-3 / 0.072⁴ = 55.8 m/s⁴), and flies it only
+/// when told to (`[controller] preflight = false`), into that divergence.
 #[test]
 fn the_aggressive_step_needs_the_lag_compensation() {
-    let compensated = aggressive_step(&[]);
+    let compensated = aggressive_step(&[]).unwrap();
     let lag = compensated
         .controller()
         .motor_lag
@@ -323,7 +327,26 @@ fn the_aggressive_step_needs_the_lag_compensation() {
     for (axis, e) in [("x", m.max_abs.x), ("z", m.max_abs.z)] {
         assert!(e < 0.05, "compensated, {axis}: max error {e} m");
     }
-    let uncompensated = aggressive_step(&["controller.lag_compensation=false"]);
+    let refused = aggressive_step(&["controller.lag_compensation=false"]).unwrap_err();
+    let text = refused.to_string();
+    let scenario::ScenarioError::Override { source, .. } = refused else {
+        panic!("{text}");
+    };
+    let scenario::ScenarioError::Reference(r) = *source else {
+        panic!("{text}");
+    };
+    let quad_controller::ControlError::ReferenceBeyondBounds(e) = r.error else {
+        panic!("{text}");
+    };
+    assert_eq!(e.bound, quad_controller::Bound::Lag(0), "{text}");
+    assert!((r.t - 0.501).abs() < 1e-12, "{text}");
+    approx::assert_relative_eq!(e.value, 0.073 * 7484.4, max_relative = 1e-3);
+    approx::assert_relative_eq!(e.limit, 1.5e-3 / 0.072f64.powi(4), max_relative = 1e-12);
+    let uncompensated = aggressive_step(&[
+        "controller.lag_compensation=false",
+        "controller.preflight=false",
+    ])
+    .unwrap();
     assert_eq!(uncompensated.controller().motor_lag, None);
     let run = simulate(&uncompensated).unwrap();
     let worst = match (&run.metrics, &run.divergence) {

@@ -310,18 +310,41 @@ fn bare_words_are_strings_only_for_string_keys() {
 /// authority g · min(α_x, α_y) = 50 m/s⁴, A = 0.15 · 50 = 7.5 (τ_m = 10 ms: the lag bound
 /// 1.5e-3 / τ_m⁴ is far larger), λ = (7.5 / 50)^(1/4), γ_4 = 0.1, L = 2 A + 20 = 35 with
 /// `derivative_source = "differentiator"`; unset keys take the rule's defaults (1 ms,
-/// differentiators, quasi-continuous).
+/// differentiators, quasi-continuous). The reference is a hover: the paper's default, whose helix
+/// starts at 5 s with a step of its snap, is refused for this vehicle before flying (the lag
+/// bound: (τ_m + Ts) / Ts = 11 times the step, beyond A = 7.5), unless `preflight = false`.
 #[test]
 fn authority_design_from_a_scenario_file() {
     const VEHICLE: &str = "[vehicle]\nmass = 0.5\ngravity = 10.0\ninertia = [0.002, 0.004, 0.01]\n\
         rotor_positions = [[0.004, 0.004, 0.0], [0.004, -0.004, 0.0], [-0.004, -0.004, 0.0], \
         [-0.004, 0.004, 0.0]]\nrotor_directions = [1, -1, 1, -1]\nthrust_curve = [2.5e-6, 0.0]\n\
-        moment_curve = [5e-9, 0.0]\nrotor_speed_range = [0.0, 1000.0]\nmotor_time_constant = 0.01\n";
+        moment_curve = [5e-9, 0.0]\nrotor_speed_range = [0.0, 1000.0]\nmotor_time_constant = 0.01\n\
+        [reference]\nkind = \"hover\"\nposition = [0.0, 0.0, 1.0]\n";
     let s = scenario::parse(
         &format!("[controller]\ndesign = \"authority\"\n{VEHICLE}"),
         "t",
     )
     .unwrap();
+    let (paper, _) = VEHICLE.split_once("[reference]").unwrap();
+    let e = scenario::parse(
+        &format!("[controller]\ndesign = \"authority\"\n{paper}"),
+        "t",
+    )
+    .unwrap_err();
+    let ScenarioError::Reference(r) = &e else {
+        panic!("{e}");
+    };
+    assert_eq!(r.t, 5.0, "{e}");
+    assert!(
+        matches!(r.error, quad_controller::ControlError::ReferenceBeyondBounds(x)
+            if matches!(x.bound, quad_controller::Bound::Lag(_)) && x.limit < 7.5 + 1e-9),
+        "{e}"
+    );
+    assert!(scenario::parse(
+        &format!("[controller]\ndesign = \"authority\"\npreflight = false\n{paper}"),
+        "t"
+    )
+    .is_ok());
     assert!(matches!(
         s.controller().derivative_source,
         quad_controller::DerivativeSource::Differentiator(_)
