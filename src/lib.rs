@@ -5,6 +5,8 @@
 //! - [`maps`]: the flat maps, Eq. (3)–(7), generated from the CasADi derivation (`build.rs`),
 //!   with their layouts ([`maps::layout`]) and a by-name dispatch ([`maps::Map`]).
 //! - [`domain`]: the maps' documented domain, checked on the inputs of a [`maps::Map`].
+//! - [`f32_math`]: sine, cosine and cube root in `f32` arithmetic only, for the `f32` maps and
+//!   controller (on a single-precision FPU).
 //! - [`model`]: the quadrotor model, Eq. (1), written by hand (the oracle of the maps).
 //! - [`trajectory`]: the helix reference of Section V as a flat-output jet.
 //! - `testing` (feature `testing`): support shared by the workspace's tests.
@@ -35,6 +37,7 @@
 #![no_std]
 
 pub mod domain;
+pub mod f32_math;
 pub mod maps;
 pub mod model;
 #[cfg(feature = "testing")]

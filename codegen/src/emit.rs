@@ -2,7 +2,8 @@
 //!
 //! Each function becomes a plain `pub fn` of straight-line `let` bindings `t<position>`, one per
 //! live instruction, returning an output struct. Math goes through `libm` (its `f32` functions,
-//! `sinf`, `sqrtf`, …, for [`FloatType::F32`]) so the result is `no_std`.
+//! `sqrtf`, `atan2f`, …, for [`FloatType::F32`], except sine and cosine: `quadflat::f32_math`'s,
+//! which compute in `f32`) so the result is `no_std`.
 //!
 //! The f64 file ([`emit_module`] with [`FloatType::F64`], `quadflat::maps`) holds everything the
 //! two types share, once: the output structs (generic over the scalar, `FlatToState<R = f64>`),
@@ -27,8 +28,9 @@ pub enum FloatType {
     /// `f64`: the tape's constants exactly, `libm`'s double functions.
     F64,
     /// `f32`: every constant of the tape rounded to the nearest `f32` once, at emission, and
-    /// written as that `f32`'s shortest literal; `libm`'s `f32` functions (`sinf`, `sincosf`,
-    /// `atan2f`, `sqrtf`, …).
+    /// written as that `f32`'s shortest literal; `libm`'s `f32` functions (`atan2f`, `sqrtf`, …)
+    /// but for sine and cosine, `quadflat::f32_math`'s (`libm`'s compute in `f64`: software on a
+    /// single-precision FPU).
     F32,
 }
 
@@ -46,13 +48,21 @@ impl FloatType {
         format_ident!("{}", self.name())
     }
 
-    /// `libm::<name>` for the double function `name` (`sin` → `sinf` in f32).
+    /// The function that computes the double function `name` (`libm::<name>`) in this type:
+    /// `libm::<name>` in f64; in f32 `crate::f32_math::<name>` for `sin`, `cos` and `sincos`
+    /// (the maps are compiled inside `quadflat`), else `libm::<name>f`.
     fn libm(self, name: &str) -> TokenStream {
-        let name = match self {
-            FloatType::F64 => format_ident!("{}", name),
-            FloatType::F32 => format_ident!("{}f", name),
-        };
-        quote! { libm::#name }
+        let ident = format_ident!("{}", name);
+        match self {
+            FloatType::F64 => quote! { libm::#ident },
+            FloatType::F32 if matches!(name, "sin" | "cos" | "sincos") => {
+                quote! { crate::f32_math::#ident }
+            }
+            FloatType::F32 => {
+                let ident = format_ident!("{}f", name);
+                quote! { libm::#ident }
+            }
+        }
     }
 }
 
@@ -246,7 +256,7 @@ pub(crate) fn lower(function: &Function) -> BTreeMap<ValueId, Expr> {
 enum SinCos {
     /// The first of the pair in tape order: both are bound here by one `libm::sincos(a)` (one
     /// argument reduction instead of two; `libm::sincos` gives the bits of `libm::sin` and
-    /// `libm::cos`).
+    /// `libm::cos`, and `quadflat::f32_math::sincos` those of its `sin` and `cos`).
     First {
         sin: ValueId,
         cos: ValueId,
@@ -455,8 +465,9 @@ fn function_doc(
     ];
     if float == FloatType::F32 {
         lines.push(format!(
-            "In `f32`: the tape's constants rounded to `f32` at emission, `libm`'s `f32` \
-             functions; the same tape in `f64` is [`super::{}`].",
+            "In `f32`: the tape's constants rounded to `f32` at emission, `f32` arithmetic \
+             throughout ([`crate::f32_math`]'s sine and cosine, `libm`'s other `f32` \
+             functions); the same tape in `f64` is [`super::{}`].",
             function.name
         ));
         lines.push(String::new());

@@ -52,7 +52,7 @@ pub fn emit_scalar_trait(functions: &[Function]) -> TokenStream {
     quote! {
         /// The floating-point types the maps are emitted for, `f64` (the functions of this
         /// module) and `f32` (module `f32`, the same tapes with their constants rounded to `f32`
-        /// and `libm`'s `f32` functions): every map as an associated function of its scalar, so
+        /// and `f32` arithmetic throughout): every map as an associated function of its scalar, so
         /// that code generic over `R: Scalar` calls `R::flat_to_state(&jet, &params)`. Each
         /// implementation calls the functions of its type (inlined: no cost over a direct call).
         pub trait Scalar: Copy + core::fmt::Debug + PartialEq {

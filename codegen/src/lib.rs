@@ -183,9 +183,15 @@ mod tests {
         let tenth = r#"{"op": "CONST", "out": 1, "value": 0.1}"#;
         let mul = r#"{"op": "MUL", "out": 1, "in": [0, 1]}"#;
         let sin = r#"{"op": "SIN", "out": 1, "in": [1]}"#;
-        let source = emit_f32(&ir(2, &[IN0, tenth, mul, sin, OUT1]), "t").unwrap();
+        let sqrt = r#"{"op": "SQRT", "out": 1, "in": [1]}"#;
+        let source = emit_f32(&ir(2, &[IN0, tenth, mul, sin, sqrt, OUT1]), "t").unwrap();
         assert!(source.contains("let t1 = 0.1f32;"), "{source}");
-        assert!(source.contains("let t3 = libm::sinf(t2);"), "{source}");
+        // Sine and cosine computed in f32 (`quadflat::f32_math`), the rest libm's f32 functions.
+        assert!(
+            source.contains("let t3 = crate::f32_math::sin(t2);"),
+            "{source}"
+        );
+        assert!(source.contains("let t4 = libm::sqrtf(t3);"), "{source}");
         assert!(
             source.contains("pub fn f(x: &[f32; 2]) -> F<f32>"),
             "{source}"

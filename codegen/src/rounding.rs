@@ -21,8 +21,10 @@
 //! theorem on the segment between the exact and the computed operands.) The result of the
 //! operation is then rounded: `E = P + k u (|v| + P)`, with the unit roundoff `u` of `f32`
 //! (2⁻²⁴) and `k = 1` for the correctly rounded `+ − × / √` of IEEE 754, `k = 4` (2 ulp, an ulp
-//! being at most `2u|v|`) for `libm`'s `sinf`, `cosf`, `sincosf`, `atan2f` — an assumption about
-//! `libm`, checked by this module's tests against the `f64` functions. Negation, `fabs` and `2a`
+//! being at most `2u|v|`) for the sine and cosine the `f32` maps call (`quadflat::f32_math`'s,
+//! checked by its tests against the `f64` functions, there because `quadflat`'s build runs this
+//! crate) and `libm`'s `atan2f` (checked by this module's tests) — assumptions about those
+//! functions, not derived here. Negation, `fabs` and `2a`
 //! are exact. The tape's constants start with the error of their rounding to `f32` and the
 //! inputs with that of theirs (zero for inputs that are `f32` values).
 //!
@@ -355,28 +357,21 @@ mod tests {
         );
     }
 
-    /// The 2-ulp budget of `libm`'s f32 `sinf`, `cosf`, `sincosf` and `atan2f` (an error of at
-    /// most `TRANSCENDENTAL_ROUNDINGS · u · |exact|`) holds on a sweep of arguments, against the
-    /// f64 functions at the same arguments (the assumption of the module doc).
+    /// The 2-ulp budget of `libm`'s f32 `atan2f` (an error of at most `TRANSCENDENTAL_ROUNDINGS ·
+    /// u · |exact|`) holds on a sweep of arguments, against the f64 function at the same
+    /// arguments (the assumption of the module doc; `quadflat::f32_math`'s tests check the sine
+    /// and cosine against the same constant).
     #[test]
-    fn libm_f32_functions_are_within_their_budget() {
+    fn libm_atan2f_is_within_its_budget() {
         let mut worst = 0.0_f64;
-        let mut record = |got: f32, exact: f64| {
-            let roundings = (f64::from(got) - exact).abs() / (F32_UNIT_ROUNDOFF * exact.abs());
-            worst = worst.max(roundings);
-        };
         for k in 0..200_000_i32 {
             #[allow(clippy::cast_possible_truncation)]
             let x = ((f64::from(k) - 100_000.0) * 1.37e-4 * f64::from(1 + k % 7)) as f32;
-            let (s, c) = libm::sincosf(x);
-            let exact = (libm::sin(f64::from(x)), libm::cos(f64::from(x)));
-            record(libm::sinf(x), exact.0);
-            record(libm::cosf(x), exact.1);
-            record(s, exact.0);
-            record(c, exact.1);
             #[allow(clippy::cast_possible_truncation)]
             let y = ((f64::from(k % 1000) - 500.0) * 0.013 + 1e-3) as f32;
-            record(libm::atan2f(y, x), libm::atan2(f64::from(y), f64::from(x)));
+            let exact = libm::atan2(f64::from(y), f64::from(x));
+            let got = libm::atan2f(y, x);
+            worst = worst.max((f64::from(got) - exact).abs() / (F32_UNIT_ROUNDOFF * exact.abs()));
         }
         assert!(
             worst <= TRANSCENDENTAL_ROUNDINGS,

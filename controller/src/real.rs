@@ -3,9 +3,10 @@
 //!
 //! [`Real`] is what the per-sample code needs and no more: the field operations and
 //! comparisons, the handful of `libm` functions the laws, the differentiator and the guards call
-//! (`f64`: `sqrt`, `cbrt`, `pow`, `round`, `sincos`, `atan2`; `f32`: `sqrtf`, `cbrtf`, `powf`,
-//! `roundf`, `sincosf`, `atan2f`), the maps of [`quadflat::maps::Scalar`], and the conversions
-//! from and to `f64` at the controller's edges. The configuration stays `f64`; what the
+//! (`f64`: `sqrt`, `cbrt`, `pow`, `round`, `sincos`, `atan2`; `f32`: `sqrtf`, `powf`, `roundf`,
+//! `atan2f`, and for the cube root and the sine and cosine [`quadflat::f32_math`]'s, which
+//! compute in `f32` where `libm`'s compute in `f64`), the maps of [`quadflat::maps::Scalar`], and
+//! the conversions from and to `f64` at the controller's edges. The configuration stays `f64`; what the
 //! controller derives from it (gains, time scales, Taylor coefficients, limits) is computed in
 //! `f64` when it is built and rounded to the scalar once ([`Real::from_f64`]).
 use core::fmt::Debug;
@@ -180,7 +181,7 @@ impl Real for f32 {
     }
     #[inline(always)]
     fn cbrt(self) -> f32 {
-        libm::cbrtf(self)
+        quadflat::f32_math::cbrt(self)
     }
     #[inline(always)]
     fn powf(self, exponent: f32) -> f32 {
@@ -192,7 +193,7 @@ impl Real for f32 {
     }
     #[inline(always)]
     fn sincos(self) -> (f32, f32) {
-        libm::sincosf(self)
+        quadflat::f32_math::sincos(self)
     }
     #[inline(always)]
     fn atan2(self, x: f32) -> f32 {
