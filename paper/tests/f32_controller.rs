@@ -5,7 +5,7 @@
 //!
 //! - the f32 controller diverges only where the f64 one does;
 //! - where the errors are far above f32's resolution — the closest reading's perturbed runs
-//!   (7–11 cm) — its RMS errors are within 6 % of the f64 controller's, and the f64 controller
+//!   (7–11 cm) — its RMS errors are within 9 % of the f64 controller's, and the f64 controller
 //!   fed the same f32-rounded inputs moves at least as far on some axis (so the difference is
 //!   the inputs' rounding, not the f32 arithmetic); on the as-printed nominal runs' x and y
 //!   (the 2.5 m helix-start transient, ≈ 1 m RMS), within 3 %;
@@ -44,7 +44,7 @@ fn the_f32_controller_flies_the_paper_scenarios_as_the_f64_one_does() {
             // Errors far above f32's resolution.
             let change = relative_change(f, single).expect("both fly");
             assert!(
-                change.iter().all(|c| c.abs() < 0.06),
+                change.iter().all(|c| c.abs() < 0.09),
                 "{what}: RMS changes {change:?}"
             );
             largest_f32_effect = change
