@@ -9,7 +9,7 @@ use super::{
 ///
 /// Paper: Eq. (3)-(5).
 ///
-/// In `f32`: the tape's constants rounded to `f32` at emission, `f32` arithmetic throughout ([`crate::f32_math`]'s sine and cosine, `libm`'s other `f32` functions); the same tape in `f64` is [`super::flat_to_state`].
+/// In `f32`: the tape's constants rounded to `f32` at emission, `f32` arithmetic throughout ([`quadflat::f32_math`]'s sine and cosine, `libm`'s other `f32` functions); the same tape in `f64` is [`super::flat_to_state`].
 ///
 /// # Inputs
 /// - `jet` (18 components): Flat-output jet \[x..x^(4), y..y^(4), z..z^(4), psi, psi_dot, psi_ddot\] (m, m/s, ..., rad, rad/s, rad/s^2). Components: `x`, `x_d1`, `x_d2`, `x_d3`, `x_d4`, `y`, `y_d1`, `y_d2`, `y_d3`, `y_d4`, `z`, `z_d1`, `z_d2`, `z_d3`, `z_d4`, `psi`, `psi_d1`, `psi_d2`.
@@ -28,7 +28,7 @@ pub fn flat_to_state(jet: &[f32; 18], params: &[f32; 5]) -> FlatToState<f32> {
     let t4 = jet[10];
     let t6 = jet[2];
     let t7 = jet[15];
-    let (t8, t11) = crate::f32_math::sincos(t7);
+    let (t8, t11) = quadflat::f32_math::sincos(t7);
     let t9 = t6 * t8;
     let t10 = jet[7];
     let t12 = t10 * t11;
@@ -98,7 +98,7 @@ pub fn flat_to_state(jet: &[f32; 18], params: &[f32; 5]) -> FlatToState<f32> {
 ///
 /// Paper: Eq. (5)-(6).
 ///
-/// In `f32`: the tape's constants rounded to `f32` at emission, `f32` arithmetic throughout ([`crate::f32_math`]'s sine and cosine, `libm`'s other `f32` functions); the same tape in `f64` is [`super::flat_to_input`].
+/// In `f32`: the tape's constants rounded to `f32` at emission, `f32` arithmetic throughout ([`quadflat::f32_math`]'s sine and cosine, `libm`'s other `f32` functions); the same tape in `f64` is [`super::flat_to_input`].
 ///
 /// # Inputs
 /// - `jet` (18 components): Flat-output jet \[x..x^(4), y..y^(4), z..z^(4), psi, psi_dot, psi_ddot\] (m, m/s, ..., rad, rad/s, rad/s^2). Components: `x`, `x_d1`, `x_d2`, `x_d3`, `x_d4`, `y`, `y_d1`, `y_d2`, `y_d3`, `y_d4`, `z`, `z_d1`, `z_d2`, `z_d3`, `z_d4`, `psi`, `psi_d1`, `psi_d2`.
@@ -165,7 +165,7 @@ pub fn flat_to_input(jet: &[f32; 18], params: &[f32; 5]) -> FlatToInput<f32> {
     let t50 = t46 - t49;
     let t51 = t0 * t50;
     let t53 = jet[15];
-    let (t56, t54) = crate::f32_math::sincos(t53);
+    let (t56, t54) = quadflat::f32_math::sincos(t53);
     let t55 = t54 * t15;
     let t57 = t56 * t18;
     let t58 = t55 + t57;
@@ -331,7 +331,7 @@ pub fn flat_to_input(jet: &[f32; 18], params: &[f32; 5]) -> FlatToInput<f32> {
 ///
 /// Paper: Eq. (1), inverse of Eq. (3)-(4).
 ///
-/// In `f32`: the tape's constants rounded to `f32` at emission, `f32` arithmetic throughout ([`crate::f32_math`]'s sine and cosine, `libm`'s other `f32` functions); the same tape in `f64` is [`super::state_to_flat`].
+/// In `f32`: the tape's constants rounded to `f32` at emission, `f32` arithmetic throughout ([`quadflat::f32_math`]'s sine and cosine, `libm`'s other `f32` functions); the same tape in `f64` is [`super::state_to_flat`].
 ///
 /// # Inputs
 /// - `chi` (12 components): Quadrotor state \[x y z phi theta psi x_dot y_dot z_dot p q r\]: position (m), ZXY Euler angles with R = Rz(psi) Rx(phi) Ry(theta) (rad), velocity (m/s), body rates (rad/s). Components: `x`, `y`, `z`, `phi`, `theta`, `psi`, `x_d1`, `y_d1`, `z_d1`, `p`, `q`, `r`.
@@ -354,12 +354,12 @@ pub fn state_to_flat(
     let t0 = chi[0];
     let t2 = chi[6];
     let t4 = chi[5];
-    let (t9, t5) = crate::f32_math::sincos(t4);
+    let (t9, t5) = quadflat::f32_math::sincos(t4);
     let t6 = chi[4];
-    let (t7, t13) = crate::f32_math::sincos(t6);
+    let (t7, t13) = quadflat::f32_math::sincos(t6);
     let t8 = t5 * t7;
     let t10 = chi[3];
-    let (t11, t26) = crate::f32_math::sincos(t10);
+    let (t11, t26) = quadflat::f32_math::sincos(t10);
     let t12 = t9 * t11;
     let t14 = t12 * t13;
     let t15 = t8 + t14;
@@ -429,7 +429,7 @@ pub fn state_to_flat(
 ///
 /// Paper: Eq. (7).
 ///
-/// In `f32`: the tape's constants rounded to `f32` at emission, `f32` arithmetic throughout ([`crate::f32_math`]'s sine and cosine, `libm`'s other `f32` functions); the same tape in `f64` is [`super::linearizing_law`].
+/// In `f32`: the tape's constants rounded to `f32` at emission, `f32` arithmetic throughout ([`quadflat::f32_math`]'s sine and cosine, `libm`'s other `f32` functions); the same tape in `f64` is [`super::linearizing_law`].
 ///
 /// # Inputs
 /// - `z` (14 components): Brunovsky state \[x..x^(3), y..y^(3), z..z^(3), psi, psi_dot\]. Components: `x`, `x_d1`, `x_d2`, `x_d3`, `y`, `y_d1`, `y_d2`, `y_d3`, `z`, `z_d1`, `z_d2`, `z_d3`, `psi`, `psi_d1`.
@@ -497,7 +497,7 @@ pub fn linearizing_law(
     let t46 = t36 - t45;
     let t47 = t0 * t46;
     let t49 = z[12];
-    let (t52, t50) = crate::f32_math::sincos(t49);
+    let (t52, t50) = quadflat::f32_math::sincos(t49);
     let t51 = t50 * t1;
     let t53 = t52 * t9;
     let t54 = t51 + t53;
@@ -661,7 +661,7 @@ pub fn linearizing_law(
 ///
 /// Paper: Eq. (3)-(5) with linear rotor drag (Faessler, Franchi, Scaramuzza, RA-L 2018).
 ///
-/// In `f32`: the tape's constants rounded to `f32` at emission, `f32` arithmetic throughout ([`crate::f32_math`]'s sine and cosine, `libm`'s other `f32` functions); the same tape in `f64` is [`super::drag_flat_to_state`].
+/// In `f32`: the tape's constants rounded to `f32` at emission, `f32` arithmetic throughout ([`quadflat::f32_math`]'s sine and cosine, `libm`'s other `f32` functions); the same tape in `f64` is [`super::drag_flat_to_state`].
 ///
 /// # Inputs
 /// - `jet` (18 components): Flat-output jet \[x..x^(4), y..y^(4), z..z^(4), psi, psi_dot, psi_ddot\] (m, m/s, ..., rad, rad/s, rad/s^2). Components: `x`, `x_d1`, `x_d2`, `x_d3`, `x_d4`, `y`, `y_d1`, `y_d2`, `y_d3`, `y_d4`, `z`, `z_d1`, `z_d2`, `z_d3`, `z_d4`, `psi`, `psi_d1`, `psi_d2`.
@@ -689,7 +689,7 @@ pub fn drag_flat_to_state(
     let t9 = t7 * t8;
     let t10 = t6 + t9;
     let t11 = jet[15];
-    let (t12, t18) = crate::f32_math::sincos(t11);
+    let (t12, t18) = quadflat::f32_math::sincos(t11);
     let t13 = t10 * t12;
     let t14 = jet[7];
     let t15 = jet[6];
@@ -778,7 +778,7 @@ pub fn drag_flat_to_state(
 ///
 /// Paper: Eq. (5)-(6) with linear rotor drag (Faessler, Franchi, Scaramuzza, RA-L 2018).
 ///
-/// In `f32`: the tape's constants rounded to `f32` at emission, `f32` arithmetic throughout ([`crate::f32_math`]'s sine and cosine, `libm`'s other `f32` functions); the same tape in `f64` is [`super::drag_flat_to_input`].
+/// In `f32`: the tape's constants rounded to `f32` at emission, `f32` arithmetic throughout ([`quadflat::f32_math`]'s sine and cosine, `libm`'s other `f32` functions); the same tape in `f64` is [`super::drag_flat_to_input`].
 ///
 /// # Inputs
 /// - `jet` (18 components): Flat-output jet \[x..x^(4), y..y^(4), z..z^(4), psi, psi_dot, psi_ddot\] (m, m/s, ..., rad, rad/s, rad/s^2). Components: `x`, `x_d1`, `x_d2`, `x_d3`, `x_d4`, `y`, `y_d1`, `y_d2`, `y_d3`, `y_d4`, `z`, `z_d1`, `z_d2`, `z_d3`, `z_d4`, `psi`, `psi_d1`, `psi_d2`.
@@ -936,7 +936,7 @@ pub fn drag_flat_to_input(
     let t136 = t99 + t135;
     let t137 = t0 * t136;
     let t139 = jet[15];
-    let (t142, t140) = crate::f32_math::sincos(t139);
+    let (t142, t140) = quadflat::f32_math::sincos(t139);
     let t141 = t140 * t37;
     let t143 = t142 * t42;
     let t144 = t141 + t143;
@@ -1102,7 +1102,7 @@ pub fn drag_flat_to_input(
 ///
 /// Paper: Eq. (1), inverse of Eq. (3)-(4) with linear rotor drag (Faessler, Franchi, Scaramuzza, RA-L 2018).
 ///
-/// In `f32`: the tape's constants rounded to `f32` at emission, `f32` arithmetic throughout ([`crate::f32_math`]'s sine and cosine, `libm`'s other `f32` functions); the same tape in `f64` is [`super::drag_state_to_flat`].
+/// In `f32`: the tape's constants rounded to `f32` at emission, `f32` arithmetic throughout ([`quadflat::f32_math`]'s sine and cosine, `libm`'s other `f32` functions); the same tape in `f64` is [`super::drag_state_to_flat`].
 ///
 /// # Inputs
 /// - `chi` (12 components): Quadrotor state \[x y z phi theta psi x_dot y_dot z_dot p q r\]: position (m), ZXY Euler angles with R = Rz(psi) Rx(phi) Ry(theta) (rad), velocity (m/s), body rates (rad/s). Components: `x`, `y`, `z`, `phi`, `theta`, `psi`, `x_d1`, `y_d1`, `z_d1`, `p`, `q`, `r`.
@@ -1127,12 +1127,12 @@ pub fn drag_state_to_flat(
     let t0 = chi[0];
     let t2 = chi[6];
     let t4 = chi[5];
-    let (t9, t5) = crate::f32_math::sincos(t4);
+    let (t9, t5) = quadflat::f32_math::sincos(t4);
     let t6 = chi[4];
-    let (t7, t13) = crate::f32_math::sincos(t6);
+    let (t7, t13) = quadflat::f32_math::sincos(t6);
     let t8 = t5 * t7;
     let t10 = chi[3];
-    let (t11, t32) = crate::f32_math::sincos(t10);
+    let (t11, t32) = quadflat::f32_math::sincos(t10);
     let t12 = t9 * t11;
     let t14 = t12 * t13;
     let t15 = t8 + t14;
@@ -1253,7 +1253,7 @@ pub fn drag_state_to_flat(
 ///
 /// Paper: Eq. (7) with linear rotor drag (Faessler, Franchi, Scaramuzza, RA-L 2018).
 ///
-/// In `f32`: the tape's constants rounded to `f32` at emission, `f32` arithmetic throughout ([`crate::f32_math`]'s sine and cosine, `libm`'s other `f32` functions); the same tape in `f64` is [`super::drag_linearizing_law`].
+/// In `f32`: the tape's constants rounded to `f32` at emission, `f32` arithmetic throughout ([`quadflat::f32_math`]'s sine and cosine, `libm`'s other `f32` functions); the same tape in `f64` is [`super::drag_linearizing_law`].
 ///
 /// # Inputs
 /// - `z` (14 components): Brunovsky state \[x..x^(3), y..y^(3), z..z^(3), psi, psi_dot\]. Components: `x`, `x_d1`, `x_d2`, `x_d3`, `y`, `y_d1`, `y_d2`, `y_d3`, `z`, `z_d1`, `z_d2`, `z_d3`, `psi`, `psi_d1`.
@@ -1407,7 +1407,7 @@ pub fn drag_linearizing_law(
     let t130 = t68 + t129;
     let t131 = t0 * t130;
     let t133 = z[12];
-    let (t136, t134) = crate::f32_math::sincos(t133);
+    let (t136, t134) = quadflat::f32_math::sincos(t133);
     let t135 = t134 * t5;
     let t137 = t136 * t20;
     let t138 = t135 + t137;

@@ -315,10 +315,13 @@ mod tests {
 
     #[test]
     fn sincos_has_the_symmetries_and_the_special_values() {
+        // π/4 in f32 and the f32 after it: the last argument of the kernels alone, the first
+        // reduced one.
+        let quarter = core::f32::consts::FRAC_PI_4;
         for x in [
             0.1_f32,
-            0.785_398_2,
-            0.785_398_3,
+            quarter,
+            f32::from_bits(quarter.to_bits() + 1),
             1.0,
             3.0,
             40.0,

@@ -36,6 +36,10 @@
 //! ```
 #![no_std]
 
+// The f32 maps call `quadflat::f32_math` by that path, which then resolves here as in the tests
+// that compile the emitter's fixtures.
+extern crate self as quadflat;
+
 pub mod domain;
 pub mod f32_math;
 pub mod maps;

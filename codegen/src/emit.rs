@@ -49,14 +49,15 @@ impl FloatType {
     }
 
     /// The function that computes the double function `name` (`libm::<name>`) in this type:
-    /// `libm::<name>` in f64; in f32 `crate::f32_math::<name>` for `sin`, `cos` and `sincos`
-    /// (the maps are compiled inside `quadflat`), else `libm::<name>f`.
+    /// `libm::<name>` in f64; in f32 `quadflat::f32_math::<name>` for `sin`, `cos` and `sincos`
+    /// (a path that also resolves inside `quadflat`, which names itself so), else
+    /// `libm::<name>f`.
     fn libm(self, name: &str) -> TokenStream {
         let ident = format_ident!("{}", name);
         match self {
             FloatType::F64 => quote! { libm::#ident },
             FloatType::F32 if matches!(name, "sin" | "cos" | "sincos") => {
-                quote! { crate::f32_math::#ident }
+                quote! { quadflat::f32_math::#ident }
             }
             FloatType::F32 => {
                 let ident = format_ident!("{}f", name);
@@ -466,7 +467,7 @@ fn function_doc(
     if float == FloatType::F32 {
         lines.push(format!(
             "In `f32`: the tape's constants rounded to `f32` at emission, `f32` arithmetic \
-             throughout ([`crate::f32_math`]'s sine and cosine, `libm`'s other `f32` \
+             throughout ([`quadflat::f32_math`]'s sine and cosine, `libm`'s other `f32` \
              functions); the same tape in `f64` is [`super::{}`].",
             function.name
         ));

@@ -188,7 +188,7 @@ mod tests {
         assert!(source.contains("let t1 = 0.1f32;"), "{source}");
         // Sine and cosine computed in f32 (`quadflat::f32_math`), the rest libm's f32 functions.
         assert!(
-            source.contains("let t3 = crate::f32_math::sin(t2);"),
+            source.contains("let t3 = quadflat::f32_math::sin(t2);"),
             "{source}"
         );
         assert!(source.contains("let t4 = libm::sqrtf(t3);"), "{source}");
