@@ -3,6 +3,7 @@
 //! host tool print the same lines for the same file, so comparing them compares the two builds
 //! bit for bit.
 use core::fmt::{self, Write};
+use core::mem::MaybeUninit;
 
 use quad_controller::{Command, ConfigError, ControlError, Controller, ControllerConfig, Real};
 
@@ -37,17 +38,22 @@ impl fmt::Display for StartError {
     }
 }
 
-/// A controller in `R` and the vectors it replays.
+/// A controller in `R` and the vectors it replays. The controller lives where the caller keeps
+/// it (the firmware: a `static`, as a flight firmware keeps its controller), not in the replay.
 pub struct Replay<'a, R: Real> {
-    controller: Controller<R>,
+    controller: &'a mut Controller<R>,
     vectors: Vectors<'a>,
     command: Command<R>,
 }
 
 impl<'a, R: Named> Replay<'a, R> {
-    /// The controller of `config` in `R`, reset with sample 0 of `vectors`.
-    pub fn start(config: ControllerConfig, vectors: Vectors<'a>) -> Result<Self, StartError> {
-        let mut controller = Controller::<R>::try_from(config).map_err(StartError::Config)?;
+    /// The controller of `config` in `R`, built in `slot` and reset with sample 0 of `vectors`.
+    pub fn start(
+        slot: &'a mut MaybeUninit<Controller<R>>,
+        config: ControllerConfig,
+        vectors: Vectors<'a>,
+    ) -> Result<Self, StartError> {
+        let controller = slot.write(Controller::<R>::try_from(config).map_err(StartError::Config)?);
         let s = vectors.sample(0);
         controller
             .reset(
@@ -94,7 +100,7 @@ impl<'a, R: Named> Replay<'a, R> {
 
     /// The controller (for its size).
     pub fn controller(&self) -> &Controller<R> {
-        &self.controller
+        self.controller
     }
 }
 
@@ -139,7 +145,8 @@ pub fn replay_lines<R: Named>(
     config: ControllerConfig,
     vectors: Vectors<'_>,
 ) -> fmt::Result {
-    match Replay::<R>::start(config, vectors) {
+    let mut slot = MaybeUninit::uninit();
+    match Replay::<R>::start(&mut slot, config, vectors) {
         Ok(mut replay) => {
             for k in 0..replay.len() {
                 let inputs = replay.inputs(k);

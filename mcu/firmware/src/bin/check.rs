@@ -22,8 +22,9 @@
 
 use core::fmt::Write;
 use core::hint::black_box;
+use core::mem::MaybeUninit;
 
-use quad_controller::Real;
+use quad_controller::{Controller, Real};
 
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hio};
@@ -112,24 +113,29 @@ fn loaded_vectors() -> Result<Vectors<'static>, vectors::FormatError> {
 /// The most steps a run measures (16 KiB of counts).
 const MAX_STEPS: usize = 4096;
 
+/// The controllers of the runs (built in place by `Replay::start`).
+static mut CONTROLLER_F32: MaybeUninit<Controller<f32>> = MaybeUninit::uninit();
+static mut CONTROLLER_F64: MaybeUninit<Controller<f64>> = MaybeUninit::uninit();
+
 /// Instructions of every step of a measured run.
 static mut COSTS: [u32; MAX_STEPS] = [0; MAX_STEPS];
 
 fn run<R: Named>(
     line: &mut Line,
     counter: &Counter,
+    slot: &mut MaybeUninit<Controller<R>>,
     config: quad_controller::ControllerConfig,
     vectors: Vectors<'static>,
 ) {
     // Measured run: the start's and the steps' stack, every step's instructions.
     let base = stack_pointer();
     paint();
-    let started = Replay::<R>::start(config, vectors);
+    let started = Replay::<R>::start(slot, config, vectors);
     let start_stack = base - high_water();
     let mut replay = match started {
         Ok(r) => r,
         // The printed run below reports the error.
-        Err(_) => return print_run::<R>(line, config, vectors),
+        Err(_) => return print_run::<R>(line, slot, config, vectors),
     };
     // SAFETY: the only reference to COSTS, in this single-threaded program.
     let costs = unsafe { &mut *core::ptr::addr_of_mut!(COSTS) };
@@ -163,16 +169,17 @@ fn run<R: Named>(
         <R as Named>::NAME
     );
     say!(line, "size {} controller={size}", <R as Named>::NAME);
-    print_run::<R>(line, config, vectors);
+    print_run::<R>(line, slot, config, vectors);
 }
 
 /// The printed run: one line per step, as the host prints it.
 fn print_run<R: Named>(
     line: &mut Line,
+    slot: &mut MaybeUninit<Controller<R>>,
     config: quad_controller::ControllerConfig,
     vectors: Vectors<'static>,
 ) {
-    match Replay::<R>::start(config, vectors) {
+    match Replay::<R>::start(slot, config, vectors) {
         Ok(mut replay) => {
             for k in 0..replay.len() {
                 let inputs = replay.inputs(k);
@@ -217,12 +224,13 @@ fn function_cost<T>(line: &mut Line, counter: &Counter, name: &str, f: impl Fn(f
 }
 
 /// The scalar functions of the f32 controller (`quad_controller::Real for f32`, and through
-/// `quadflat::maps::Scalar` the f32 maps: libm's sqrtf, cbrtf, powf, sincosf, atan2f).
+/// `quadflat::maps::Scalar` the f32 maps): `quadflat::f32_math`'s cube root and sine–cosine,
+/// libm's sqrtf, powf, atan2f.
 fn function_costs(line: &mut Line, counter: &Counter) {
     function_cost(line, counter, "sqrtf", |x| x.sqrt());
-    function_cost(line, counter, "cbrtf", |x| x.cbrt());
+    function_cost(line, counter, "f32_math::cbrt", |x| x.cbrt());
     function_cost(line, counter, "powf", |x| x.powf(black_box(0.2)));
-    function_cost(line, counter, "sincosf", |x| x.sincos());
+    function_cost(line, counter, "f32_math::sincos", |x| x.sincos());
     function_cost(line, counter, "atan2f", |x| x.atan2(black_box(0.3)));
     function_cost(line, counter, "f32_mul", |x| x * black_box(1.3f32));
     function_cost(line, counter, "f64_mul", |x| {
@@ -269,8 +277,17 @@ fn main() -> ! {
         Ok(c) => c,
         Err(e) => fail(&mut line, format_args!("configuration: {e:?}")),
     };
-    run::<f32>(&mut line, &counter, config, vectors);
-    run::<f64>(&mut line, &counter, config, vectors);
+    // The controllers in statics, as a flight firmware keeps its controller (and as the
+    // footprint images measure it).
+    // SAFETY: the only references to them, in this single-threaded program.
+    let (single, double) = unsafe {
+        (
+            &mut *core::ptr::addr_of_mut!(CONTROLLER_F32),
+            &mut *core::ptr::addr_of_mut!(CONTROLLER_F64),
+        )
+    };
+    run::<f32>(&mut line, &counter, single, config, vectors);
+    run::<f64>(&mut line, &counter, double, config, vectors);
     debug::exit(debug::EXIT_SUCCESS);
     halt()
 }
