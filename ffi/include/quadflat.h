@@ -300,6 +300,30 @@ typedef struct QuadflatAllocation {
   double max_rotor_thrust;
 } QuadflatAllocation;
 
+// The actuators' first-order lag and its compensation (`MotorLag`, issue 20), read if
+// `has_motor_lag`.
+typedef struct QuadflatMotorLag {
+  // τ \[s\]: the actuators' time constant, > 0.
+  double time_constant;
+  // τ_c \[s\] in [0, τ]: the time constant the compensated actuators show.
+  double compensated_time_constant;
+} QuadflatMotorLag;
+
+// The design's bounds on the reference, checked at every sample (`ReferenceBounds`, issue 20),
+// read if `has_reference_bounds`.
+typedef struct QuadflatReferenceBounds {
+  // Largest |x*⁗|, |y*⁗|, |z*⁗| \[m/s⁴\].
+  double snap;
+  // Per-rotor thrust range [F_min, F_max] \[N\], read if `has_rotor_thrust` (without it: no
+  // thrust and torque bounds).
+  bool has_rotor_thrust;
+  double rotor_thrust[2];
+  // Torque per unit of per-rotor thrust margin about body x, y, z \[m\].
+  double torque_arm[3];
+  // Torque kept free for the sliding term about body x, y, z \[N m\].
+  double torque_reserve[3];
+} QuadflatReferenceBounds;
+
 // Everything the controller needs (`ControllerConfig`), validated by
 // [`crate::controller::quadflat_controller_init`]. Fill it with [`quadflat_config_paper`] or
 // [`quadflat_config_design`], then change what differs.
@@ -333,6 +357,15 @@ typedef struct QuadflatConfig {
   double max_velocity_error;
   // Largest admissible measured body rate, per axis \[rad/s\] (guards).
   double max_body_rate;
+  // The actuators' lag, compensated by the controller (issue 20).
+  bool has_motor_lag;
+  struct QuadflatMotorLag motor_lag;
+  // The range [ξ_min, ξ_max] \[N\] the thrust extension is held in, read if `has_thrust_range`.
+  bool has_thrust_range;
+  double thrust_range[2];
+  // Bounds the reference is checked against at every sample (issue 20).
+  bool has_reference_bounds;
+  struct QuadflatReferenceBounds reference_bounds;
 } QuadflatConfig;
 
 // The design rule's constants and choices (`DesignRule`); [`quadflat_design_rule_default`]
@@ -367,6 +400,8 @@ typedef struct QuadflatDesignRule {
   double normalized_gain;
   // Bound \[m/s⁴\] of the reference's snap.
   double snap_bound;
+  // Drive the lagged actuators through the controller's lag compensator (issue 20).
+  bool lag_compensation;
 } QuadflatDesignRule;
 
 // A quadrotor, as the design rule reads it (`Vehicle`; its module documents the conventions:

@@ -8,8 +8,9 @@
 //! [`quadflat_config_paper`] and set the keys of the `[controller]` table: `linearization`,
 //! `sample_time`, `hosm.position_law`, `hosm.gains`, `hosm.time_scales`, `derivative_source`,
 //! `differentiator.lipschitz`, `differentiator.model_input`, `disturbance_bandwidth`,
-//! `feedforward`, `nominal_drag` — the table's `rotor_drag` — and the controller's model
-//! `nominal`), or a [`QuadflatVehicle`] and a [`QuadflatDesignRule`] and lets
+//! `feedforward`, `nominal_drag` — the table's `rotor_drag` —, `motor_lag`, `thrust_range`,
+//! `reference_bounds` and the controller's model `nominal`), or a [`QuadflatVehicle`] and a
+//! [`QuadflatDesignRule`] (with `lag_compensation`) and lets
 //! [`quadflat_config_design`] derive it (issue 8's rule, as `design = "authority"`).
 use core::ffi::c_char;
 
@@ -21,7 +22,8 @@ pub const QUADFLAT_ROTORS: usize = 4;
 const _: () = assert!(QUADFLAT_ROTORS == ROTORS);
 use quad_controller::{
     design, AllocationConfig, ControllerConfig, DerivativeSource, DesignRule, DifferentiatorConfig,
-    FeedforwardSource, HosmConfig, Linearization, Params, PositionLaw, RotorDrag,
+    FeedforwardSource, HosmConfig, Linearization, MotorLag, Params, PositionLaw, ReferenceBounds,
+    RotorDrag,
 };
 
 use crate::message::{write_message, Error};
@@ -146,6 +148,34 @@ pub struct QuadflatRotorDrag {
     pub vertical: f64,
 }
 
+/// The actuators' first-order lag and its compensation (`MotorLag`, issue 20), read if
+/// `has_motor_lag`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct QuadflatMotorLag {
+    /// τ \[s\]: the actuators' time constant, > 0.
+    pub time_constant: f64,
+    /// τ_c \[s\] in [0, τ]: the time constant the compensated actuators show.
+    pub compensated_time_constant: f64,
+}
+
+/// The design's bounds on the reference, checked at every sample (`ReferenceBounds`, issue 20),
+/// read if `has_reference_bounds`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct QuadflatReferenceBounds {
+    /// Largest |x*⁗|, |y*⁗|, |z*⁗| \[m/s⁴\].
+    pub snap: f64,
+    /// Per-rotor thrust range [F_min, F_max] \[N\], read if `has_rotor_thrust` (without it: no
+    /// thrust and torque bounds).
+    pub has_rotor_thrust: bool,
+    pub rotor_thrust: [f64; 2],
+    /// Torque per unit of per-rotor thrust margin about body x, y, z \[m\].
+    pub torque_arm: [f64; 3],
+    /// Torque kept free for the sliding term about body x, y, z \[N m\].
+    pub torque_reserve: [f64; 3],
+}
+
 /// Everything the controller needs (`ControllerConfig`), validated by
 /// [`crate::controller::quadflat_controller_init`]. Fill it with [`quadflat_config_paper`] or
 /// [`quadflat_config_design`], then change what differs.
@@ -181,6 +211,15 @@ pub struct QuadflatConfig {
     pub max_velocity_error: f64,
     /// Largest admissible measured body rate, per axis \[rad/s\] (guards).
     pub max_body_rate: f64,
+    /// The actuators' lag, compensated by the controller (issue 20).
+    pub has_motor_lag: bool,
+    pub motor_lag: QuadflatMotorLag,
+    /// The range [ξ_min, ξ_max] \[N\] the thrust extension is held in, read if `has_thrust_range`.
+    pub has_thrust_range: bool,
+    pub thrust_range: [f64; 2],
+    /// Bounds the reference is checked against at every sample (issue 20).
+    pub has_reference_bounds: bool,
+    pub reference_bounds: QuadflatReferenceBounds,
 }
 
 /// A quadrotor, as the design rule reads it (`Vehicle`; its module documents the conventions:
@@ -251,6 +290,8 @@ pub struct QuadflatDesignRule {
     pub normalized_gain: f64,
     /// Bound \[m/s⁴\] of the reference's snap.
     pub snap_bound: f64,
+    /// Drive the lagged actuators through the controller's lag compensator (issue 20).
+    pub lag_compensation: bool,
 }
 
 fn option<T: Copy>(has: bool, value: T) -> Option<T> {
@@ -389,6 +430,36 @@ impl QuadflatConfig {
             max_position_error: config.guards.max_position_error,
             max_velocity_error: config.guards.max_velocity_error,
             max_body_rate: config.guards.max_body_rate,
+            has_motor_lag: config.motor_lag.is_some(),
+            motor_lag: config.motor_lag.map_or(
+                QuadflatMotorLag {
+                    time_constant: 0.0,
+                    compensated_time_constant: 0.0,
+                },
+                |l| QuadflatMotorLag {
+                    time_constant: l.time_constant,
+                    compensated_time_constant: l.compensated_time_constant,
+                },
+            ),
+            has_thrust_range: config.thrust_range.is_some(),
+            thrust_range: config.thrust_range.unwrap_or([0.0; 2]),
+            has_reference_bounds: config.reference_bounds.is_some(),
+            reference_bounds: config.reference_bounds.map_or(
+                QuadflatReferenceBounds {
+                    snap: 0.0,
+                    has_rotor_thrust: false,
+                    rotor_thrust: [0.0; 2],
+                    torque_arm: [0.0; 3],
+                    torque_reserve: [0.0; 3],
+                },
+                |b| QuadflatReferenceBounds {
+                    snap: b.snap,
+                    has_rotor_thrust: b.rotor_thrust.is_some(),
+                    rotor_thrust: b.rotor_thrust.unwrap_or([0.0; 2]),
+                    torque_arm: b.torque_arm,
+                    torque_reserve: b.torque_reserve,
+                },
+            ),
         }
     }
 
@@ -452,11 +523,26 @@ impl QuadflatConfig {
                 max_velocity_error: self.max_velocity_error,
                 max_body_rate: self.max_body_rate,
             },
-            // Issue 20's keys have no C field yet: no motor-lag compensation (the design rule's
-            // default too), no thrust range on the extension, no reference bounds reported.
-            motor_lag: None,
-            thrust_range: None,
-            reference_bounds: None,
+            motor_lag: option(
+                self.has_motor_lag,
+                MotorLag {
+                    time_constant: self.motor_lag.time_constant,
+                    compensated_time_constant: self.motor_lag.compensated_time_constant,
+                },
+            ),
+            thrust_range: option(self.has_thrust_range, self.thrust_range),
+            reference_bounds: option(
+                self.has_reference_bounds,
+                ReferenceBounds {
+                    snap: self.reference_bounds.snap,
+                    rotor_thrust: option(
+                        self.reference_bounds.has_rotor_thrust,
+                        self.reference_bounds.rotor_thrust,
+                    ),
+                    torque_arm: self.reference_bounds.torque_arm,
+                    torque_reserve: self.reference_bounds.torque_reserve,
+                },
+            ),
         })
     }
 }
@@ -522,6 +608,7 @@ impl QuadflatDesignRule {
             yaw_lag_accuracy: r.yaw_lag_accuracy,
             normalized_gain: r.normalized_gain,
             snap_bound: r.snap_bound,
+            lag_compensation: r.lag_compensation,
         }
     }
 
@@ -545,8 +632,7 @@ impl QuadflatDesignRule {
             yaw_lag_accuracy: self.yaw_lag_accuracy,
             normalized_gain: self.normalized_gain,
             snap_bound: self.snap_bound,
-            // No C field yet: the rule's default (issue 20's compensation off).
-            lag_compensation: DesignRule::DEFAULT.lag_compensation,
+            lag_compensation: self.lag_compensation,
         })
     }
 }

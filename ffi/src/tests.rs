@@ -9,7 +9,8 @@ use quad_controller::schema::{resolve, ControllerTable, DesignName, ModelName};
 use quad_controller::vehicle::{SpeedCurve, Vehicle};
 use quad_controller::{
     AllocationConfig, Command, Controller, ControllerConfig, DerivativeSource, DesignRule,
-    DifferentiatorConfig, FeedforwardSource, Linearization, Params, PositionLaw, RotorDrag,
+    DifferentiatorConfig, FeedforwardSource, Linearization, MotorLag, Params, PositionLaw,
+    ReferenceBounds, RotorDrag,
 };
 use quadflat::maps;
 
@@ -55,6 +56,17 @@ fn everything() -> ControllerConfig {
     });
     c.guards.min_thrust = 0.02;
     c.guards.max_tilt = 1.2;
+    c.motor_lag = Some(MotorLag {
+        time_constant: 0.07,
+        compensated_time_constant: 0.02,
+    });
+    c.thrust_range = Some([0.05, 0.55]);
+    c.reference_bounds = Some(ReferenceBounds {
+        snap: 140.0,
+        rotor_thrust: Some([0.01, 0.12]),
+        torque_arm: [0.03, 0.031, 0.008],
+        torque_reserve: [1e-4, 2e-4, 3e-5],
+    });
     c
 }
 
@@ -88,6 +100,7 @@ fn vehicles_and_rules_round_trip_through_c() {
     rule.position_law = PositionLaw::Nested;
     rule.linearization = Linearization::Feedforward;
     rule.feedforward = FeedforwardSource::Reference;
+    rule.lag_compensation = !DesignRule::DEFAULT.lag_compensation;
     assert_eq!(QuadflatDesignRule::from_rule(&rule).to_rule(), Ok(rule));
 }
 
@@ -126,43 +139,45 @@ fn message(buffer: &[c_char]) -> String {
 #[test]
 fn design_equals_the_schemas_authority_table() {
     let vehicle = crazyflie();
-    for (model, name) in [
-        (QuadflatModel::RigidBody, ModelName::RigidBody),
-        (QuadflatModel::RotorDrag, ModelName::RotorDrag),
-    ] {
-        let table = ControllerTable {
-            design: Some(DesignName::Authority),
-            model: Some(name),
-            ..ControllerTable::default()
-        };
-        let mut expected = resolve(table, Some(&vehicle), Params::PAPER, None).unwrap();
-        // Issue 20's keys have no C field yet (QuadflatConfig::to_config): the C table is the
-        // schema's without the thrust range and the reference bounds; the default rule sets no
-        // motor-lag compensation in either.
-        assert!(expected.thrust_range.is_some() && expected.motor_lag.is_none());
-        expected.thrust_range = None;
-        expected.reference_bounds = None;
-        let mut rule = QuadflatDesignRule::from_rule(&DesignRule::DEFAULT);
-        // SAFETY: a valid out-pointer.
-        assert_eq!(
-            unsafe { quadflat_design_rule_default(&mut rule) },
-            QuadflatStatus::Ok
-        );
-        let mut out =
-            QuadflatConfig::from_config(&ControllerConfig::paper(Linearization::Feedback));
-        // SAFETY: valid pointers; no message buffer.
-        let status = unsafe {
-            quadflat_config_design(
-                &QuadflatVehicle::from_vehicle(&vehicle),
-                &rule,
-                model as u32,
-                &mut out,
-                core::ptr::null_mut(),
-                0,
-            )
-        };
-        assert_eq!(status, QuadflatStatus::Ok);
-        assert_eq!(out.to_config(), Ok(expected));
+    for lag_compensation in [false, true] {
+        for (model, name) in [
+            (QuadflatModel::RigidBody, ModelName::RigidBody),
+            (QuadflatModel::RotorDrag, ModelName::RotorDrag),
+        ] {
+            let table = ControllerTable {
+                design: Some(DesignName::Authority),
+                model: Some(name),
+                lag_compensation: Some(lag_compensation),
+                ..ControllerTable::default()
+            };
+            let expected = resolve(table, Some(&vehicle), Params::PAPER, None).unwrap();
+            // Issue 20's keys reach C: the thrust range and the reference bounds always, the
+            // motor lag with its compensation.
+            assert!(expected.thrust_range.is_some() && expected.reference_bounds.is_some());
+            assert_eq!(expected.motor_lag.is_some(), lag_compensation);
+            let mut rule = QuadflatDesignRule::from_rule(&DesignRule::DEFAULT);
+            // SAFETY: a valid out-pointer.
+            assert_eq!(
+                unsafe { quadflat_design_rule_default(&mut rule) },
+                QuadflatStatus::Ok
+            );
+            rule.lag_compensation = lag_compensation;
+            let mut out =
+                QuadflatConfig::from_config(&ControllerConfig::paper(Linearization::Feedback));
+            // SAFETY: valid pointers; no message buffer.
+            let status = unsafe {
+                quadflat_config_design(
+                    &QuadflatVehicle::from_vehicle(&vehicle),
+                    &rule,
+                    model as u32,
+                    &mut out,
+                    core::ptr::null_mut(),
+                    0,
+                )
+            };
+            assert_eq!(status, QuadflatStatus::Ok);
+            assert_eq!(out.to_config(), Ok(expected));
+        }
     }
 }
 
