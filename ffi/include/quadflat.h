@@ -322,6 +322,9 @@ typedef struct QuadflatReferenceBounds {
   double torque_arm[3];
   // Torque kept free for the sliding term about body x, y, z \[N m\].
   double torque_reserve[3];
+  // τ + Ts \[s\]: how late the law's highest derivatives reach the vehicle, the lag bound's
+  // delay between samples (0: no lag bound).
+  double lag_delay;
 } QuadflatReferenceBounds;
 
 // Everything the controller needs (`ControllerConfig`), validated by

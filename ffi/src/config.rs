@@ -174,6 +174,9 @@ pub struct QuadflatReferenceBounds {
     pub torque_arm: [f64; 3],
     /// Torque kept free for the sliding term about body x, y, z \[N m\].
     pub torque_reserve: [f64; 3],
+    /// τ + Ts \[s\]: how late the law's highest derivatives reach the vehicle, the lag bound's
+    /// delay between samples (0: no lag bound).
+    pub lag_delay: f64,
 }
 
 /// Everything the controller needs (`ControllerConfig`), validated by
@@ -451,6 +454,7 @@ impl QuadflatConfig {
                     rotor_thrust: [0.0; 2],
                     torque_arm: [0.0; 3],
                     torque_reserve: [0.0; 3],
+                    lag_delay: 0.0,
                 },
                 |b| QuadflatReferenceBounds {
                     snap: b.snap,
@@ -458,6 +462,7 @@ impl QuadflatConfig {
                     rotor_thrust: b.rotor_thrust.unwrap_or([0.0; 2]),
                     torque_arm: b.torque_arm,
                     torque_reserve: b.torque_reserve,
+                    lag_delay: b.lag_delay,
                 },
             ),
         }
@@ -541,6 +546,7 @@ impl QuadflatConfig {
                     ),
                     torque_arm: self.reference_bounds.torque_arm,
                     torque_reserve: self.reference_bounds.torque_reserve,
+                    lag_delay: self.reference_bounds.lag_delay,
                 },
             ),
         })

@@ -66,6 +66,7 @@ fn everything() -> ControllerConfig {
         rotor_thrust: Some([0.01, 0.12]),
         torque_arm: [0.03, 0.031, 0.008],
         torque_reserve: [1e-4, 2e-4, 3e-5],
+        lag_delay: 0.043,
     });
     c
 }
