@@ -413,7 +413,19 @@ impl<R: Real> Controller<R> {
         reference: &[R; 18],
     ) -> Result<(), ControlError> {
         model.guard_reference(&self.guards, reference)?;
-        match self.reference_excess(model, reference) {
+        // Then the torque at the reference's attitude: four more input maps, so here and not
+        // in a step ([`crate::feasibility::attitude_torque_excess`]).
+        let torques = |jet: &[R; 18]| model.inputs(jet, &self.params);
+        let excess = self.reference_excess(model, reference).or_else(|| {
+            let bounds = self.config.reference_bounds.as_ref()?;
+            crate::feasibility::attitude_torque_excess(
+                bounds,
+                &self.config.hosm,
+                reference,
+                torques,
+            )
+        });
+        match excess {
             Some(excess) => Err(ControlError::ReferenceBeyondBounds(excess)),
             None => Ok(()),
         }
@@ -430,11 +442,7 @@ impl<R: Real> Controller<R> {
         let bounds = self.config.reference_bounds.as_ref()?;
         let snap = [jet::X_D4, jet::Y_D4, jet::Z_D4].map(|i| reference[i].to_f64());
         let (u1, u2) = model.inputs(reference, &self.params);
-        let amplitude = crate::feasibility::sliding_amplitudes(&self.config.hosm);
-        let torques = |jet: &[R; 18]| model.inputs(jet, &self.params).1;
-        bounds.excess(&snap, u1.to_f64(), &u2.map(R::to_f64), || {
-            crate::feasibility::sliding_torque_reserve(reference, &amplitude, torques)
-        })
+        bounds.excess(&snap, u1.to_f64(), &u2.map(R::to_f64))
     }
 
     /// Initialise the dynamic extension from the reference's thrust and its rate

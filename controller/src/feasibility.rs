@@ -41,9 +41,13 @@
 //!   the design's `torque_reserve` (x⁗ ≈ g θ̈); tilted by θ, a roll acceleration needs tan θ as
 //!   much body yaw acceleration (Eq. 4), which binds on a vehicle with little yaw authority.
 //!
-//! [`check_sampled_reference`] checks a whole sampled reference before flying (quadsim before a
-//! scenario, `quadflat.rotorpy.HosmController.for_reference`); a step reports the per-sample
-//! bounds in [`crate::Command::reference_excess`].
+//! [`crate::Controller::check_reference`] checks one sample against every per-sample bound (the
+//! torque at the attitude included); [`check_sampled_reference`] checks a whole sampled reference
+//! before flying (quadsim before a scenario, `quadflat.rotorpy.HosmController.for_reference`),
+//! the lag bound between its samples too. A step reports the first three bounds only
+//! ([`crate::Command::reference_excess`]): the torque at the attitude costs four more
+//! evaluations of Eq. (6), about 1,000 instructions of an `f32` step whose budget on the
+//! Cortex-M4 is 6,000 (at 5,357: BENCHMARKS.md), and the lag bound needs the previous sample.
 
 use core::fmt;
 
@@ -188,6 +192,31 @@ pub fn sliding_torque_reserve<R: Real>(
     reserve
 }
 
+/// The torque at the reference's attitude (module doc): the first body axis where the
+/// reference's |u2*_i| plus the sliding term's most there ([`sliding_torque_reserve`], the
+/// amplitudes of `hosm`) exceeds the authority `arm_i · m` at its thrust, or None (always
+/// without a rotor thrust range, and where the thrust is outside it: [`ReferenceBounds::excess`]
+/// reports that). `inputs` is Eq. (5)–(6)'s (u1, u2) of a jet (the controller's model). Four
+/// evaluations of it more than the per-sample bounds: [`crate::Controller::check_reference`]
+/// and [`check_sampled_reference`] check it, a step does not (the `f32` step's budget on the
+/// Cortex-M4, BENCHMARKS.md).
+pub fn attitude_torque_excess<R: Real>(
+    bounds: &ReferenceBounds,
+    hosm: &HosmConfig,
+    reference: &[R; jet::LEN],
+    inputs: impl Fn(&[R; jet::LEN]) -> (R, [R; 3]),
+) -> Option<ReferenceExcess> {
+    let [low, high] = bounds.rotor_thrust?;
+    let (u1, u2) = inputs(reference);
+    let mean = 0.25 * u1.to_f64();
+    let margin = (high - mean).min(mean - low);
+    if margin.is_nan() || margin <= 0.0 {
+        return None;
+    }
+    let reserve = sliding_torque_reserve(reference, &sliding_amplitudes(hosm), |jet| inputs(jet).1);
+    bounds.torque_excess(margin, &u2.map(R::to_f64), &reserve, Bound::SlidingTorque)
+}
+
 /// What the lag bound compares between consecutive reference samples (model (1)'s maps, in
 /// `f64`): the snaps and the body's angular acceleration with the attitude it is seen from.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -224,17 +253,9 @@ impl LagSample {
 }
 
 impl ReferenceBounds {
-    /// The first bound (snap, thrust, torque, torque at the attitude, in that order) that the
-    /// reference sample with snap `snap` = [x*⁗, y*⁗, z*⁗], thrust `u1` and torques `u2`
-    /// exceeds, or None. `sliding_reserve` gives the sample's [`sliding_torque_reserve`]
-    /// (called only with a rotor thrust range, after the other bounds hold).
-    pub fn excess(
-        &self,
-        snap: &[f64; 3],
-        u1: f64,
-        u2: &[f64; 3],
-        sliding_reserve: impl FnOnce() -> [f64; 3],
-    ) -> Option<ReferenceExcess> {
+    /// The first bound (snap, thrust, torque, in that order) that the reference sample with snap
+    /// `snap` = [x*⁗, y*⁗, z*⁗], thrust `u1` and torques `u2` exceeds, or None.
+    pub fn excess(&self, snap: &[f64; 3], u1: f64, u2: &[f64; 3]) -> Option<ReferenceExcess> {
         for (i, s) in snap.iter().enumerate() {
             // A NaN exceeds too (a non-finite reference is refused before this).
             if exceeds(libm::fabs(*s), self.snap) {
@@ -256,20 +277,26 @@ impl ReferenceBounds {
                 limit,
             });
         }
-        let torque = |i: usize, reserve: &[f64; 3], bound: Bound| {
+        self.torque_excess(margin, u2, &self.torque_reserve, Bound::Torque)
+    }
+
+    /// The first body axis i where |u2_i| + reserve_i exceeds `arm_i · margin`, as `bound(i)`.
+    fn torque_excess(
+        &self,
+        margin: f64,
+        u2: &[f64; 3],
+        reserve: &[f64; 3],
+        bound: fn(usize) -> Bound,
+    ) -> Option<ReferenceExcess> {
+        (0..3).find_map(|i| {
             let demand = libm::fabs(u2[i]) + reserve[i];
             let authority = self.torque_arm[i] * margin;
             exceeds(demand, authority).then_some(ReferenceExcess {
-                bound,
+                bound: bound(i),
                 value: demand,
                 limit: authority,
             })
-        };
-        if let Some(e) = (0..3).find_map(|i| torque(i, &self.torque_reserve, Bound::Torque(i))) {
-            return Some(e);
-        }
-        let reserve = sliding_reserve();
-        (0..3).find_map(|i| torque(i, &reserve, Bound::SlidingTorque(i)))
+        })
     }
 
     /// The first channel (x, y, z, ψ) whose lag residual over the sample from `previous` to
@@ -364,54 +391,36 @@ mod tests {
         lag_delay: 0.0,
     };
 
-    /// A sliding term that asks no torque (the per-sample bounds of the design's reserve).
-    fn no_reserve() -> [f64; 3] {
-        [0.0; 3]
-    }
-
     #[test]
     fn within_and_beyond_each_bound() {
         // Hover at 2 N: 0.5 N per rotor, margin 0.5 N, torque authority 0.05 N m (x, y).
         assert_eq!(
-            BOUNDS.excess(&[10.0, -49.0, 0.0], 2.0, &[0.04, -0.04, 0.008], no_reserve),
+            BOUNDS.excess(&[10.0, -49.0, 0.0], 2.0, &[0.04, -0.04, 0.008]),
             None
         );
-        let e = BOUNDS
-            .excess(&[10.0, -51.0, 0.0], 2.0, &[0.0; 3], no_reserve)
-            .unwrap();
+        let e = BOUNDS.excess(&[10.0, -51.0, 0.0], 2.0, &[0.0; 3]).unwrap();
         assert_eq!((e.bound, e.value, e.limit), (Bound::Snap(1), 51.0, 50.0));
         // 0.046 + 0.005 > 0.05.
-        let e = BOUNDS
-            .excess(&[0.0; 3], 2.0, &[0.0, -0.046, 0.0], no_reserve)
-            .unwrap();
+        let e = BOUNDS.excess(&[0.0; 3], 2.0, &[0.0, -0.046, 0.0]).unwrap();
         assert_eq!(e.bound, Bound::Torque(1));
         approx::assert_abs_diff_eq!(e.value, 0.051, epsilon = 1e-15);
         approx::assert_abs_diff_eq!(e.limit, 0.05, epsilon = 1e-15);
         // At 3.6 N the rotors are at 0.9 N: the margin is 0.1 N and 0.02 N m of roll is too much.
-        let e = BOUNDS
-            .excess(&[0.0; 3], 3.6, &[0.02, 0.0, 0.0], no_reserve)
-            .unwrap();
+        let e = BOUNDS.excess(&[0.0; 3], 3.6, &[0.02, 0.0, 0.0]).unwrap();
         assert_eq!(e.bound, Bound::Torque(0));
         // Beyond the range, both ends.
-        let e = BOUNDS
-            .excess(&[0.0; 3], 4.0, &[0.0; 3], no_reserve)
-            .unwrap();
+        let e = BOUNDS.excess(&[0.0; 3], 4.0, &[0.0; 3]).unwrap();
         assert_eq!((e.bound, e.value, e.limit), (Bound::Thrust, 4.0, 4.0));
-        let e = BOUNDS
-            .excess(&[0.0; 3], -0.1, &[0.0; 3], no_reserve)
-            .unwrap();
+        let e = BOUNDS.excess(&[0.0; 3], -0.1, &[0.0; 3]).unwrap();
         assert_eq!((e.bound, e.limit), (Bound::Thrust, 0.0));
         // Without a rotor range only the snap is checked.
         let snap_only = ReferenceBounds {
             rotor_thrust: None,
             ..BOUNDS
         };
-        assert_eq!(
-            snap_only.excess(&[0.0; 3], 40.0, &[9.0; 3], no_reserve),
-            None
-        );
+        assert_eq!(snap_only.excess(&[0.0; 3], 40.0, &[9.0; 3]), None);
         assert!(snap_only
-            .excess(&[f64::NAN, 0.0, 0.0], 2.0, &[0.0; 3], no_reserve)
+            .excess(&[f64::NAN, 0.0, 0.0], 2.0, &[0.0; 3])
             .is_some());
     }
 
@@ -640,9 +649,7 @@ mod tests {
 
     #[test]
     fn the_message_names_the_quantity() {
-        let e = BOUNDS
-            .excess(&[0.0, 0.0, 311.3], 2.0, &[0.0; 3], no_reserve)
-            .unwrap();
+        let e = BOUNDS.excess(&[0.0, 0.0, 311.3], 2.0, &[0.0; 3]).unwrap();
         assert_eq!(
             std::format!("{e}"),
             "reference snap |z*⁗| = 311.3000 m/s⁴ exceeds the design's bound 50.0000 m/s⁴ \
