@@ -372,14 +372,16 @@ class HosmController:
         trajectory: Any,
         t_final: float,
         rotor_speed_feedback: bool = False,
+        check: bool = True,
         **options: Any,
     ) -> "HosmController":
         """The design rule's controller for one reference, or :class:`ReferenceInfeasible` before
         flying. The reference is sampled over [0, t_final] at the rule's Ts; where
         :data:`REFERENCE_SNAP_MARGIN` times its largest |x*⁗| exceeds what the design covers,
         the differentiators' L = 2 A + snap_bound, ``snap_bound`` is raised by the difference;
-        then every sample is checked (:func:`check_jets`). ``trajectory.update`` must not depend
-        on being called in order (RotorPy's circle, Lissajous, MinSnap; not ForwardYaw)."""
+        then every sample is checked (:func:`check_jets`; ``check=False``: not checked, for
+        isolating a cause only). ``trajectory.update`` must not depend on being called in order
+        (RotorPy's circle, Lissajous, MinSnap; not ForwardYaw)."""
         if "config" in options:
             raise ValueError("for_reference designs the controller: give design options, not config")
         from .design import DEFAULTS, design_config
@@ -394,8 +396,9 @@ class HosmController:
             bound = float(options.get("snap_bound", DEFAULTS["snap_bound"]))
             options = dict(options, snap_bound=bound + needed - covered)
         controller = cls(quad_params, rotor_speed_feedback=rotor_speed_feedback, **options)
-        fraction = float(options.get("authority_fraction", DEFAULTS["authority_fraction"]))
-        check_jets(quad_params, jets, sample_time, controller, fraction)
+        if check:
+            fraction = float(options.get("authority_fraction", DEFAULTS["authority_fraction"]))
+            check_jets(quad_params, jets, sample_time, controller, fraction)
         return controller
 
     def reset(self) -> None:
@@ -565,8 +568,12 @@ def check_jets(
        derivative's size (what the law and the
        reference-rate feedforward rely on; RotorPy's ``ThreeDCircularTraj`` with a z radius
        reports z*''' with the wrong sign);
-    2. the controller's own check (``Controller.check_reference``): the flat maps' domain and
-       the design's ``reference_bounds`` (snap, thrust, torque per axis);
+    2. **the controller's own check of the whole reference** (``Controller.check_sampled_reference``,
+       Rust's ``quad_controller::feasibility``, the one implementation): each sample within the
+       flat maps' domain and the design's ``reference_bounds`` (snap, thrust, torque per axis,
+       and the torque at the reference's attitude with the most the sliding term can add), and
+       each pair of consecutive samples within the lag bound ((tau + Ts) |x*⁽⁵⁾| <= A,
+       (tau + Ts) |dψ̈/dt| <= γ4, tau = tau_c where the design compensates the motors);
     3. **every rotor within authority**: the rotor thrusts of the reference's inputs (Eq. 5-6,
        RotorPy's allocation), led by the motor lag as the compensation drives them (speeds
        w* + tau_m dw*/dt), within [F_min + r, F_max - r], r = ``authority_fraction`` of the
@@ -593,11 +600,9 @@ def check_jets(
                     f"not a derivative chain: the rate of {name}* over the sample is {rate[k, i]:.6g}, "
                     f"the mean of its next derivative {mean[k, i + 1]:.6g}",
                 )
-    for k, jet in enumerate(jets):
-        try:
-            controller.controller.check_reference(jet)
-        except ControlError as e:
-            raise ReferenceInfeasible(k * ts, str(e)) from None
+    refused = controller.controller.check_sampled_reference(jets)
+    if refused is not None:
+        raise ReferenceInfeasible(*refused)
     g = controller.geometry
     tau = controller.vehicle.motor_time_constant
     inputs = flat_to_input(jets, controller.params)
