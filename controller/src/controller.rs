@@ -413,7 +413,19 @@ impl<R: Real> Controller<R> {
         reference: &[R; 18],
     ) -> Result<(), ControlError> {
         model.guard_reference(&self.guards, reference)?;
-        match self.reference_excess(model, reference) {
+        // Then the torque at the reference's attitude: four more input maps, so here and not
+        // in a step ([`crate::feasibility::attitude_torque_excess`]).
+        let torques = |jet: &[R; 18]| model.inputs(jet, &self.params);
+        let excess = self.reference_excess(model, reference).or_else(|| {
+            let bounds = self.config.reference_bounds.as_ref()?;
+            crate::feasibility::attitude_torque_excess(
+                bounds,
+                &self.config.hosm,
+                reference,
+                torques,
+            )
+        });
+        match excess {
             Some(excess) => Err(ControlError::ReferenceBeyondBounds(excess)),
             None => Ok(()),
         }

@@ -206,6 +206,12 @@ pub struct ControllerTable {
     /// [`resolve`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub scalar: Option<ScalarName>,
+    /// Whether the reference is checked whole before flying
+    /// ([`crate::feasibility::check_sampled_reference`]; default true): `false` flies a
+    /// reference the check refuses, to see what it would do. Read by the caller that has the
+    /// whole reference (quadsim), not by [`resolve`]; a caller without one refuses it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub preflight: Option<bool>,
 }
 
 /// `[controller.reference_bounds]`: [`ReferenceBounds`] key for key.
@@ -223,6 +229,9 @@ pub struct ReferenceBoundsTable {
     /// [`ReferenceBounds::torque_reserve`] \[N m\] (default 0).
     #[serde(default)]
     pub torque_reserve: [f64; 3],
+    /// [`ReferenceBounds::lag_delay`] \[s\] (default 0: no lag bound).
+    #[serde(default)]
+    pub lag_delay: f64,
 }
 
 fn unit_arm() -> [f64; 3] {
@@ -236,6 +245,7 @@ impl From<ReferenceBounds> for ReferenceBoundsTable {
             rotor_thrust: b.rotor_thrust,
             torque_arm: b.torque_arm,
             torque_reserve: b.torque_reserve,
+            lag_delay: b.lag_delay,
         }
     }
 }
@@ -247,6 +257,7 @@ impl From<ReferenceBoundsTable> for ReferenceBounds {
             rotor_thrust: b.rotor_thrust,
             torque_arm: b.torque_arm,
             torque_reserve: b.torque_reserve,
+            lag_delay: b.lag_delay,
         }
     }
 }
