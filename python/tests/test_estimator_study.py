@@ -7,12 +7,15 @@ import json
 import re
 from pathlib import Path
 
+from quadflat.studies import design
 from quadflat.studies.estimator import (
     AS_IT_WAS,
     CONTROLLERS,
     cause_rows,
     cause_runs,
     cause_table,
+    grid_runs,
+    grid_table,
     table,
 )
 
@@ -50,6 +53,14 @@ def test_the_causes_table_is_the_stored_results_of_every_row():
     wanted = sorted(json.dumps(r, sort_keys=True) for r in cause_runs(11, 5.0, 2.0))
     assert flown == wanted
     assert len(block("estimator:causes").split("\n\n")[0].splitlines()) == 2 + len(cause_rows())
+
+
+def test_the_grid_table_is_the_stored_results():
+    runs = stored("results_grid.json")
+    assert block("estimator:grid") == grid_table(runs, design.stored_results(str(ROOT / "docs" / "design")))
+    assert sorted(
+        r["run"]["label"] + r["run"]["vehicle"] + r["run"]["trajectory"] + r["run"]["wind"] for r in runs
+    ) == sorted(r.label + r.vehicle + r.trajectory + r.wind for r in grid_runs())
 
 
 def test_each_cause_row_differs_from_its_first_only_in_what_it_names():
@@ -137,3 +148,10 @@ def test_the_causes_reading_holds_on_the_stored_rows():
         and r["mocap"]["v"] > 0
     }
     assert 0.2 < rms["σ_d0 = g, 10-s flight, window t ≥ 5 s"] / se3[10.0] < 0.3
+
+
+def test_the_grid_reading_holds():
+    """docs/ESTIMATOR.md's reading of the grids: the option does not regress on the true state."""
+    assert "meets the goal on 12/12 flights of the true-state grid and 12/12 of the held-out grid" in block(
+        "estimator:grid"
+    )
