@@ -485,12 +485,6 @@ pub enum ConfigError {
         value: usize,
         expected: &'static str,
     },
-    /// An option the controller's scalar does not have (`scalar`: `"f32"`).
-    NotForScalar {
-        field: &'static str,
-        scalar: &'static str,
-        why: &'static str,
-    },
 }
 
 impl fmt::Display for ConfigError {
@@ -516,11 +510,6 @@ impl fmt::Display for ConfigError {
                     "invalid controller configuration: {field} = {value}, expected {expected}"
                 )
             }
-            ConfigError::NotForScalar { field, scalar, why } => write!(
-                f,
-                "invalid controller configuration: {field} is not available in \
-                 Controller<{scalar}> ({why})"
-            ),
         }
     }
 }

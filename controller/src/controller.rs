@@ -20,7 +20,7 @@ use crate::config::{
     ControllerConfig, DerivativeSource, FeedforwardSource, Linearization, PositionLaw,
 };
 use crate::differentiator::{Differentiator, MAX_ORDER};
-use crate::estimator::{Estimator, Filter, KnownInput, Slot};
+use crate::estimator::{Estimator, Filter, KnownInput};
 use crate::extension::Extension;
 use crate::feasibility::ReferenceExcess;
 use crate::guards::{finite, ControlError, Guards};
@@ -111,8 +111,8 @@ struct Memory<R: Real> {
     estimators: Option<Estimators<R>>,
     /// Per axis x, y, z, with [`ControllerConfig::disturbance_bandwidth`].
     observers: Option<[DisturbanceObserver<R>; 3]>,
-    /// With [`DerivativeSource::Estimator`] (`f64` only: [`crate::estimator`]).
-    estimator: R::EstimatorState,
+    /// With [`DerivativeSource::Estimator`] ([`crate::estimator`]).
+    estimator: Option<Estimator<R>>,
     /// [x⃛* y⃛* z⃛* ψ̇*] of the last successful step's reference, for
     /// [`FeedforwardSource::ReferenceRate`] (none right after a reset).
     previous_rates: Option<[R; 4]>,
@@ -264,8 +264,8 @@ pub struct Controller<R: Real = f64> {
     allocator: Option<Allocator<R>>,
     laws: [SlidingLaw<R>; 4],
     guards: Guards<R>,
-    /// The estimator's constants, with [`DerivativeSource::Estimator`].
-    filter: R::EstimatorFilter,
+    /// The estimator's constants in `R`, with [`DerivativeSource::Estimator`].
+    filter: Option<Filter<R>>,
     memory: Option<Memory<R>>,
 }
 
@@ -347,26 +347,20 @@ impl<R: Real> TryFrom<ControllerConfig> for Controller<R> {
             position(2),
             SlidingLaw::second_order(h.gains[3], h.time_scales[3], h.yaw_coefficient),
         ];
+        // Computed in f64, rounded to R once.
         let filter = match &config.derivative_source {
-            DerivativeSource::Estimator(e) => Some(Filter::new(
-                e,
-                config.sample_time,
-                config.nominal.gravity,
-                config.nominal.mass,
-                config.nominal_drag.map_or(0.0, |d| d.horizontal),
-            )),
+            DerivativeSource::Estimator(e) => Some(
+                Filter::new(
+                    e,
+                    config.sample_time,
+                    config.nominal.gravity,
+                    config.nominal.mass,
+                    config.nominal_drag.map_or(0.0, |d| d.horizontal),
+                )
+                .to_scalar(),
+            ),
             _ => None,
         };
-        let mut slot = R::EstimatorFilter::empty();
-        if let Some(filter) = filter {
-            if !slot.put(filter) {
-                return Err(crate::ConfigError::NotForScalar {
-                    field: "derivative_source = estimator",
-                    scalar: R::NAME,
-                    why: "the estimator computes in f64",
-                });
-            }
-        }
         Ok(Controller {
             params: array_from_f64(&config.nominal.to_array()),
             sample_time: R::from_f64(config.sample_time),
@@ -375,7 +369,7 @@ impl<R: Real> TryFrom<ControllerConfig> for Controller<R> {
             allocator: config.allocation.as_ref().map(Allocator::new),
             guards: Guards::new(config.guards, &config.nominal),
             laws,
-            filter: slot,
+            filter,
             config,
             memory: None,
         })
@@ -501,16 +495,14 @@ impl<R: Real> Controller<R> {
                 DisturbanceObserver::new(w, ts, chi[POSITION[c]], chi[VELOCITY[c]])
             })
         });
-        let mut estimator = R::EstimatorState::empty();
-        if let Some(filter) = self.filter.get() {
-            // Held: the state slot is of the filter's kind (`Option` for f64).
-            estimator.put(Estimator::reset(
+        let estimator = self.filter.as_ref().map(|filter| {
+            Estimator::reset(
                 filter,
-                POSITION.map(|i| chi[i].to_f64()),
-                VELOCITY.map(|i| chi[i].to_f64()),
-                extension.xi.to_f64(),
-            ));
-        }
+                POSITION.map(|i| chi[i]),
+                VELOCITY.map(|i| chi[i]),
+                extension.xi,
+            )
+        });
         self.memory = Some(Memory {
             extension,
             estimators,
@@ -537,18 +529,18 @@ impl<R: Real> Controller<R> {
             &self.config.derivative_source,
             DerivativeSource::Estimator(e) if e.sensors.accelerometer.is_some()
         );
-        let estimator = match (memory.estimator.get_mut(), has_accelerometer) {
+        let estimator = match (memory.estimator.as_mut(), has_accelerometer) {
             (Some(estimator), true) => estimator,
             _ => return Err(ControlError::NoAccelerometer),
         };
         finite("accelerometer", f)?;
-        estimator.set_accelerometer(f.map(R::to_f64));
+        estimator.set_accelerometer(*f);
         Ok(())
     }
 
     /// The estimator's state after the last step (or reset), with [`DerivativeSource::Estimator`].
-    pub fn estimate(&self) -> Option<&Estimator> {
-        self.memory.as_ref().and_then(|m| m.estimator.get())
+    pub fn estimate(&self) -> Option<&Estimator<R>> {
+        self.memory.as_ref().and_then(|m| m.estimator.as_ref())
     }
 
     /// One sample at time t (checked for finiteness only; the controller assumes it is called
@@ -640,14 +632,10 @@ impl<R: Real> Controller<R> {
         let feedback = self.config.linearization == Linearization::Feedback;
         // The estimator advanced to this sample (on a copy: committed below), and the state with
         // its position and velocity in place of the measured ones.
-        let estimator = match (memory.estimator.get(), self.filter.get()) {
+        let estimator = match (&memory.estimator, &self.filter) {
             (Some(e), Some(filter)) => {
                 let mut e = *e;
-                e.advance(
-                    filter,
-                    &POSITION.map(|i| chi[i].to_f64()),
-                    &VELOCITY.map(|i| chi[i].to_f64()),
-                );
+                e.advance(filter, &POSITION.map(|i| chi[i]), &VELOCITY.map(|i| chi[i]));
                 finite("estimate", e.axes().as_flattened())?;
                 Some(e)
             }
@@ -657,8 +645,8 @@ impl<R: Real> Controller<R> {
             let mut estimated = *chi;
             for c in 0..3 {
                 let [p, v, _, _] = e.axis(c);
-                estimated[POSITION[c]] = R::from_f64(p);
-                estimated[VELOCITY[c]] = R::from_f64(v);
+                estimated[POSITION[c]] = p;
+                estimated[VELOCITY[c]] = v;
             }
             estimated
         });
@@ -688,29 +676,21 @@ impl<R: Real> Controller<R> {
         // The estimator's: the model's acceleration and jerk at the estimated state with the
         // lagged thrust (E9 of `estimator`; the next prediction's known input), plus d̂ and r̂.
         let mut known_input = None;
-        if let (Some(e), Some(filter)) = (&estimator, self.filter.get()) {
-            let at = |k: usize| -> [f64; 3] {
-                core::array::from_fn(|c| d.z[z::CHAIN_START[c] + k].to_f64())
-            };
+        if let (Some(e), Some(filter)) = (&estimator, &self.filter) {
+            let at = |k: usize| -> [R; 3] { core::array::from_fn(|c| d.z[z::CHAIN_START[c] + k]) };
             let (velocity, acceleration, jerk) = (at(1), at(2), at(3));
-            let (lagged, lagged_jerk) = e.lagged(
-                filter,
-                acceleration,
-                jerk,
-                velocity,
-                ext.xi.to_f64(),
-                ext.xi_dot.to_f64(),
-            );
+            let (lagged, lagged_jerk) =
+                e.lagged(filter, acceleration, jerk, velocity, ext.xi, ext.xi_dot);
             for c in 0..3 {
                 let [_, _, disturbance, rate] = e.axis(c);
-                d.sliding[c][2] += R::from_f64(lagged[c] - acceleration[c] + disturbance);
-                d.sliding[c][3] += R::from_f64(lagged_jerk[c] - jerk[c] + rate);
+                d.sliding[c][2] += lagged[c] - acceleration[c] + disturbance;
+                d.sliding[c][3] += lagged_jerk[c] - jerk[c] + rate;
             }
             known_input = Some(KnownInput {
                 acceleration: lagged,
                 jerk: lagged_jerk,
-                attitude: [chi[chi::PHI], chi[chi::THETA], chi[chi::PSI]].map(R::to_f64),
-                thrust: [ext.xi.to_f64(), ext.xi_dot.to_f64()],
+                attitude: [chi[chi::PHI], chi[chi::THETA], chi[chi::PSI]],
+                thrust: [ext.xi, ext.xi_dot],
             });
         }
         // Finite inputs far apart (|χ − jet*| beyond 1e308) overflow here. One sum per channel
@@ -768,7 +748,7 @@ impl<R: Real> Controller<R> {
             };
             memory.previous_rates = Some(rates);
             if let (Some(mut e), Some(input), Some(slot)) =
-                (estimator, known_input, memory.estimator.get_mut())
+                (estimator, known_input, memory.estimator.as_mut())
             {
                 e.set_input(input);
                 *slot = e;
@@ -804,7 +784,6 @@ impl<R: Real> Controller<R> {
 
 pub(crate) mod sealed {
     use super::{Command, ControlError, Controller};
-    use crate::estimator::{Absent, Estimator, Filter, Slot};
 
     /// The controller's `reset` and `step_into`, compiled in this crate for each scalar: a
     /// supertrait of [`crate::Real`], implemented for `f64` and `f32` only (so `Real` is sealed).
@@ -815,12 +794,6 @@ pub(crate) mod sealed {
     /// scalar once, here — as quadflat compiles the maps once per scalar — so every caller runs
     /// the same machine code, the one the callgrind counts of BENCHMARKS.md measure.
     pub trait Compiled: Sized {
-        /// Its name in errors: `"f64"`, `"f32"`.
-        const NAME: &'static str;
-        /// Where the controller keeps the estimator's constants and state (`f64`: `Option`;
-        /// `f32`: [`Absent`], the estimator is `f64` only).
-        type EstimatorFilter: Slot<Filter>;
-        type EstimatorState: Slot<Estimator>;
         fn reset(
             controller: &mut Controller<Self>,
             t: Self,
@@ -841,9 +814,6 @@ pub(crate) mod sealed {
     }
 
     impl Compiled for f64 {
-        const NAME: &'static str = "f64";
-        type EstimatorFilter = Option<Filter>;
-        type EstimatorState = Option<Estimator>;
         fn reset(
             controller: &mut Controller<f64>,
             t: f64,
@@ -864,9 +834,6 @@ pub(crate) mod sealed {
     }
 
     impl Compiled for f32 {
-        const NAME: &'static str = "f32";
-        type EstimatorFilter = Absent;
-        type EstimatorState = Absent;
         fn reset(
             controller: &mut Controller<f32>,
             t: f32,

@@ -154,67 +154,54 @@
 //!
 //! # Scalar
 //!
-//! `f64` only: `Controller<f32>` refuses `DerivativeSource::Estimator`
-//! ([`ConfigError::NotForScalar`]) and keeps no room for it ([`Slot`], [`Absent`]: the `f32`
-//! controller of the C ABI and the microcontroller is as large as before). An `f32` covariance
-//! recursion has not been checked (its positive definiteness in single precision is the known
-//! weak point of the conventional Kalman form; the usual remedy is the square-root or UD form),
-//! and an `f64` filter inside the `f32` controller would be software floating point on a
-//! Cortex-M4F and would add its storage to the controller's, so both are left for the `f32`
-//! port.
+//! The per-sample code — the prediction and the scalar updates (E7), the online noise estimate
+//! (E11), the lag (E9), the accelerometer's rotation (E6) — is generic over the controller's
+//! [`Real`]: `Controller<f64>` and `Controller<f32>` run the same recursion, each in its own
+//! scalar, and the `f64` one computes bit for bit what it computed before it was generic (the
+//! rotation is `quadflat::model::rotation`'s products in its order, checked). What is computed
+//! once from the configuration — Φ's entries, Q (E4), the variances (E3), P∞ (E8), the lag's
+//! decay, q itself (E10) — is computed in `f64` ([`Filter::new`]) and rounded once
+//! ([`Filter::to_scalar`]), so the `f32` controller does no `f64` arithmetic and holds no `f64`
+//! field (on a Cortex-M4F every `f64` operation is a software routine): in `f32` its constants
+//! take 192 B and its state 196 B of the controller (half their `f64` sizes, 384 and 392 B).
+//!
+//! **The covariance recursion in single precision** is the conventional one, measured rather
+//! than replaced: the loss of positive definiteness is the known weak point of the conventional
+//! form in `f32` (the remedies: Joseph's form, a square-root or UD factorisation), and a
+//! stationary gain computed once is not an option, (E11) making the filter time-varying. The
+//! recursion writes one triangle and mirrors it, so P is symmetric bit for bit in both scalars.
+//! Over 600 s at 100, 500 and 1000 Hz, the motion capture every sample or at 100 Hz, with and
+//! without accelerometer, at the stated noise and at (E11)'s floor (10⁻⁶ σ² from the first
+//! sample on: measurements 10⁶ times more precise than P∞ assumed, the stiffest case), the `f32`
+//! P stays positive definite — its smallest Cholesky pivot at least 1.0e-2 of its diagonal
+//! entry, as the `f64` one's — and within 1.9e-5 of the `f64` P relative to its scale
+//! (`|ΔP_ij| / √(P_ii P_jj)`) at the stated noise; at the floor within 1.8e-2 over the first
+//! 10 s (the first updates cancel P⁻_ii against P⁻_ii²/(P⁻_ii + σ²) with P⁻_ii/σ² ≈ 10⁵, losing
+//! about ε₃₂ · 10⁵ of it) and 3.5e-4 after them (the test
+//! `the_f32_covariance_recursion_stays_positive_definite_and_near_the_f64_one`). So the form
+//! stays: a Joseph or factored update would change the `f64` results (the stored studies'),
+//! for no loss measured here.
+//!
+//! **Where `f32` does lose** is the position estimate on exact measurements. p̂ is held to
+//! `f32`'s spacing (4.8e-7 m at 4 to 8 m), and the prediction adds v̂ h, h²/2 (a + d̂) and
+//! h³/6 (j + r̂) to it as three roundings (the last, ~1e-10 m, below the spacing). Through a
+//! motion capture's noise this is nothing (the `f32` and `f64` estimates within 0.7 % of each
+//! other: `the_f32_estimator_follows_a_disturbance_as_the_f64_one`); on exact measurements, with
+//! (E11) at its floor, the velocity is trusted more than the position (position gain ~2e-3 per
+//! sample) and p̂ integrates v̂ through those roundings: 2.7e-5 m off at 3 to 5 m in `f32`
+//! (4e-10 m in `f64`). Summing the increment before adding it to p̂ cuts that about 3× (measured)
+//! but changes the `f64` bits, so it is not done. In closed loop (BENCHMARKS.md, "f32
+//! controller in closed loop", "With the estimator") the `f32` controller flies the flights on
+//! `[sensors]` within 1 % of the `f64` one's RMS errors (issue 17's goal); on the true state the
+//! `f64` loop holds the exact hover it starts in to the bit while the `f32` roundings start the
+//! laws' limit cycle, so the two chatter in different cycles (`paper/tests/f32_controller.rs`
+//! checks both).
 //!
 //! `U` defaults to 20 m/s⁴ ([`crate::DesignRule::DEFAULT`]'s `unmodelled_snap`); the
 //! `[controller]` table names these settings `controller.estimator.*` (`schema`).
 
 use crate::config::ConfigError;
-
-/// Where a controller keeps the estimator's constants ([`Filter`]) or state ([`Estimator`]):
-/// `Option<T>` in `Controller<f64>`, [`Absent`] in `Controller<f32>` (which refuses the
-/// estimator: the module's "Scalar"), so the `f32` controller — the C ABI's and the
-/// microcontroller's — is as large as without it.
-pub trait Slot<T>: Clone + Copy + core::fmt::Debug + PartialEq {
-    /// An empty slot.
-    fn empty() -> Self;
-    /// Keep `value`; `false` (and still empty) if this slot cannot hold one ([`Absent`]).
-    fn put(&mut self, value: T) -> bool;
-    fn get(&self) -> Option<&T>;
-    fn get_mut(&mut self) -> Option<&mut T>;
-}
-
-impl<T: Clone + Copy + core::fmt::Debug + PartialEq> Slot<T> for Option<T> {
-    fn empty() -> Self {
-        None
-    }
-    fn put(&mut self, value: T) -> bool {
-        *self = Some(value);
-        true
-    }
-    fn get(&self) -> Option<&T> {
-        self.as_ref()
-    }
-    fn get_mut(&mut self) -> Option<&mut T> {
-        self.as_mut()
-    }
-}
-
-/// A slot that holds nothing (zero-sized).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct Absent;
-
-impl<T> Slot<T> for Absent {
-    fn empty() -> Self {
-        Absent
-    }
-    fn put(&mut self, _: T) -> bool {
-        false
-    }
-    fn get(&self) -> Option<&T> {
-        None
-    }
-    fn get_mut(&mut self) -> Option<&mut T> {
-        None
-    }
-}
+use crate::real::Real;
 
 /// What the estimator assumes of the sensors: their noise densities and rates (RotorPy's
 /// `mocap_params` and `Imu` parameters, or a datasheet's).
@@ -337,36 +324,38 @@ impl EstimatorConfig {
 }
 
 /// A symmetric 4 × 4 matrix, stored in full (the recursion writes both triangles).
-type Matrix = [[f64; 4]; 4];
+type Matrix<R = f64> = [[R; 4]; 4];
 
 /// Index of the disturbance d in X = [p, v, d, r] (the accelerometer's row).
 const DISTURBANCE: usize = 2;
 
-/// The filter's constants: (E2)–(E4) for one sample time, and P∞ (E8).
+/// The filter's constants: (E2)–(E4) for one sample time, and P∞ (E8), in the scalar `R` the
+/// recursion runs in (computed in `f64` by [`Filter::new`], rounded once by
+/// [`Filter::to_scalar`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Filter {
-    /// h, h²/2, h³/6 (Φ's entries, b_a, b_j).
-    taylor: [f64; 4],
+pub struct Filter<R = f64> {
+    /// 1, h, h²/2, h³/6 (Φ's entries, b_a, b_j).
+    taylor: [R; 4],
     /// Q of (E4).
-    process: Matrix,
+    process: Matrix<R>,
     /// σ_p², σ_v² (None: no velocity measurement), σ_f² (None: no accelerometer).
-    position_variance: f64,
-    velocity_variance: Option<f64>,
-    accelerometer_variance: Option<f64>,
+    position_variance: R,
+    velocity_variance: Option<R>,
+    accelerometer_variance: Option<R>,
     /// m of (E5).
     period: u32,
     /// P∞ (E8): the covariance at a reset.
-    initial: Matrix,
+    initial: Matrix<R>,
     /// g of (E6).
-    gravity: f64,
+    gravity: R,
     /// m and d_xy of the model (E9).
-    mass: f64,
-    drag_horizontal: f64,
+    mass: R,
+    drag_horizontal: R,
     /// (τ_m, e^(−h/τ_m)) of (E9), with a lag.
-    lag: Option<(f64, f64)>,
+    lag: Option<(R, R)>,
 }
 
-impl Filter {
+impl Filter<f64> {
     /// The constants for a valid `config` (see [`EstimatorConfig::validate`]), sample time
     /// `h`, the model's gravity, mass and horizontal rotor drag d_xy (0 for model (1)).
     pub fn new(
@@ -424,6 +413,27 @@ impl Filter {
         filter
     }
 
+    /// These constants rounded to the scalar `S` once (exact for `f64`): what the recursion of
+    /// a `Controller<S>` reads.
+    pub fn to_scalar<S: Real>(&self) -> Filter<S> {
+        let matrix = |m: &Matrix| m.map(|row| row.map(S::from_f64));
+        Filter {
+            taylor: self.taylor.map(S::from_f64),
+            process: matrix(&self.process),
+            position_variance: S::from_f64(self.position_variance),
+            velocity_variance: self.velocity_variance.map(S::from_f64),
+            accelerometer_variance: self.accelerometer_variance.map(S::from_f64),
+            period: self.period,
+            initial: matrix(&self.initial),
+            gravity: S::from_f64(self.gravity),
+            mass: S::from_f64(self.mass),
+            drag_horizontal: S::from_f64(self.drag_horizontal),
+            lag: self
+                .lag
+                .map(|(tau, decay)| (S::from_f64(tau), S::from_f64(decay))),
+        }
+    }
+
     /// (E8): P after the fresh measurement of the recursion's periodic steady state without
     /// accelerometer, from P = diag(σ_p², σ_v², g², g²/s²)·10⁶ (diffuse), until a period changes no
     /// entry by more than 1e-12 of its diagonal scale (at most 10⁶ samples).
@@ -452,53 +462,6 @@ impl Filter {
             }
         }
         p
-    }
-
-    /// Φ P Φᵀ + Q (E7), Φ = I + the upper Taylor entries.
-    fn predict_covariance(&self, p: &Matrix) -> Matrix {
-        self.propagate(p, &self.process)
-    }
-
-    /// Φ P Φᵀ + `process`.
-    fn propagate(&self, p: &Matrix, process: &Matrix) -> Matrix {
-        let t = &self.taylor;
-        // A = Φ P: row i of Φ is t[0..4−i] placed from column i.
-        let mut a = [[0.0; 4]; 4];
-        for i in 0..4 {
-            for c in 0..4 {
-                let mut s = 0.0;
-                for l in i..4 {
-                    s += t[l - i] * p[l][c];
-                }
-                a[i][c] = s;
-            }
-        }
-        // Φ P Φᵀ = A Φᵀ: entry (i, j) = Σ_{l ≥ j} A_il t[l − j]; the upper triangle, mirrored.
-        let mut out = [[0.0; 4]; 4];
-        for i in 0..4 {
-            for j in i..4 {
-                let mut s = process[i][j];
-                for l in j..4 {
-                    s += a[i][l] * t[l - j];
-                }
-                out[i][j] = s;
-                out[j][i] = s;
-            }
-        }
-        out
-    }
-
-    /// The covariance part of the fresh motion-capture update (E7).
-    fn measure_covariance(&self, p: &mut Matrix) {
-        scalar_update_covariance(p, 0, self.position_variance);
-        if let Some(v) = self.velocity_variance {
-            scalar_update_covariance(p, 1, v);
-        }
-    }
-
-    /// Controller samples per motion-capture sample (m of (E5)).
-    pub fn period(&self) -> u32 {
-        self.period
     }
 
     /// The two terms of (E10) for this filter from its steady state, motion capture only:
@@ -558,6 +521,55 @@ impl Filter {
     }
 }
 
+impl<R: Real> Filter<R> {
+    /// Φ P Φᵀ + Q (E7), Φ = I + the upper Taylor entries.
+    fn predict_covariance(&self, p: &Matrix<R>) -> Matrix<R> {
+        self.propagate(p, &self.process)
+    }
+
+    /// Φ P Φᵀ + `process`.
+    fn propagate(&self, p: &Matrix<R>, process: &Matrix<R>) -> Matrix<R> {
+        let t = &self.taylor;
+        // A = Φ P: row i of Φ is t[0..4−i] placed from column i.
+        let mut a = [[R::ZERO; 4]; 4];
+        for i in 0..4 {
+            for c in 0..4 {
+                let mut s = R::ZERO;
+                for l in i..4 {
+                    s += t[l - i] * p[l][c];
+                }
+                a[i][c] = s;
+            }
+        }
+        // Φ P Φᵀ = A Φᵀ: entry (i, j) = Σ_{l ≥ j} A_il t[l − j]; the upper triangle, mirrored.
+        let mut out = [[R::ZERO; 4]; 4];
+        for i in 0..4 {
+            for j in i..4 {
+                let mut s = process[i][j];
+                for l in j..4 {
+                    s += a[i][l] * t[l - j];
+                }
+                out[i][j] = s;
+                out[j][i] = s;
+            }
+        }
+        out
+    }
+
+    /// The covariance part of the fresh motion-capture update (E7).
+    fn measure_covariance(&self, p: &mut Matrix<R>) {
+        scalar_update_covariance(p, 0, self.position_variance);
+        if let Some(v) = self.velocity_variance {
+            scalar_update_covariance(p, 1, v);
+        }
+    }
+
+    /// Controller samples per motion-capture sample (m of (E5)).
+    pub fn period(&self) -> u32 {
+        self.period
+    }
+}
+
 /// How long (E10)'s step response and noise are run \[s\] (the slowest filter of its grid
 /// settles within a few seconds).
 pub const RATE_ERROR_SECONDS: f64 = 20.0;
@@ -607,7 +619,7 @@ pub fn disturbance_density(
 }
 
 /// `P −= P e_i e_iᵀ P / (P_ii + variance)`, returning the gain `P e_i / (P_ii + variance)`.
-fn scalar_update_covariance(p: &mut Matrix, i: usize, variance: f64) -> [f64; 4] {
+fn scalar_update_covariance<R: Real>(p: &mut Matrix<R>, i: usize, variance: R) -> [R; 4] {
     let innovation_variance = p[i][i] + variance;
     let column = [p[0][i], p[1][i], p[2][i], p[3][i]];
     let gain = column.map(|c| c / innovation_variance);
@@ -624,35 +636,35 @@ fn scalar_update_covariance(p: &mut Matrix, i: usize, variance: f64) -> [f64; 4]
 /// The model's acceleration and jerk per axis at a sample, and the measured attitude there:
 /// the known input of the next prediction (E2) and the accelerometer's rotation (E6).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct KnownInput {
+pub struct KnownInput<R = f64> {
     /// a_k per axis x, y, z \[m/s²\] (with the lagged thrust, (E9)).
-    pub acceleration: [f64; 3],
+    pub acceleration: [R; 3],
     /// j_k per axis \[m/s³\].
-    pub jerk: [f64; 3],
+    pub jerk: [R; 3],
     /// The measured (φ, θ, ψ) at the sample \[rad\] (ZXY, `quadflat::model::rotation`).
-    pub attitude: [f64; 3],
+    pub attitude: [R; 3],
     /// The commanded thrust ξ and its rate ξ̇ at the sample (the lag's input over the next, (E9)).
-    pub thrust: [f64; 2],
+    pub thrust: [R; 2],
 }
 
 /// The estimate between two samples (Copy: a step works on a copy and commits it at its end).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Estimator {
+pub struct Estimator<R = f64> {
     /// Per axis x, y, z: [p̂, v̂, d̂, r̂].
-    axes: [[f64; 4]; 3],
+    axes: [[R; 4]; 3],
     /// The covariance shared by the three axes.
-    covariance: Matrix,
+    covariance: Matrix<R>,
     /// Controller samples since the last fresh motion-capture sample (mod m).
     phase: u32,
     /// The previous sample's known input; `None` right after the reset.
-    input: Option<KnownInput>,
+    input: Option<KnownInput<R>>,
     /// T̂: the lagged thrust of (E9) \[N\] (ξ without a lag).
-    thrust: f64,
+    thrust: R,
 
     /// A specific force \[m/s²\], body frame, measured at the previous sample, not yet used.
-    accelerometer: Option<[f64; 3]>,
+    accelerometer: Option<[R; 3]>,
     /// (E11): the innovations' mean square per sensor (position, velocity, accelerometer).
-    innovation_variance: [f64; 3],
+    innovation_variance: [R; 3],
 }
 
 /// The sensors of (E11), by index of `Estimator::innovation_variance`.
@@ -666,17 +678,12 @@ pub const ADAPTATION: f64 = 0.01;
 /// The smallest measurement variance (E11) estimates, relative to the stated one.
 pub const FLOOR: f64 = 1e-6;
 
-impl Estimator {
+impl<R: Real> Estimator<R> {
     /// The reset (E8): the measured position and velocity, no disturbance, P = P∞, and the
     /// thrust T̂ = ξ (the motors at the command).
-    pub fn reset(
-        filter: &Filter,
-        position: [f64; 3],
-        velocity: [f64; 3],
-        thrust: f64,
-    ) -> Estimator {
+    pub fn reset(filter: &Filter<R>, position: [R; 3], velocity: [R; 3], thrust: R) -> Self {
         Estimator {
-            axes: core::array::from_fn(|c| [position[c], velocity[c], 0.0, 0.0]),
+            axes: core::array::from_fn(|c| [position[c], velocity[c], R::ZERO, R::ZERO]),
             covariance: filter.initial,
             phase: 0,
             input: None,
@@ -685,8 +692,8 @@ impl Estimator {
             // At the stated noise: ν² = P_ii + σ² in the steady state.
             innovation_variance: [
                 filter.initial[0][0] + filter.position_variance,
-                filter.initial[1][1] + filter.velocity_variance.unwrap_or(0.0),
-                filter.initial[2][2] + filter.accelerometer_variance.unwrap_or(0.0),
+                filter.initial[1][1] + filter.velocity_variance.unwrap_or(R::ZERO),
+                filter.initial[2][2] + filter.accelerometer_variance.unwrap_or(R::ZERO),
             ],
         }
     }
@@ -696,13 +703,13 @@ impl Estimator {
     /// estimated state), its `velocity` and the command `xi`, `xi_dot`.
     pub fn lagged(
         &self,
-        filter: &Filter,
-        acceleration: [f64; 3],
-        jerk: [f64; 3],
-        velocity: [f64; 3],
-        xi: f64,
-        xi_dot: f64,
-    ) -> ([f64; 3], [f64; 3]) {
+        filter: &Filter<R>,
+        acceleration: [R; 3],
+        jerk: [R; 3],
+        velocity: [R; 3],
+        xi: R,
+        xi_dot: R,
+    ) -> ([R; 3], [R; 3]) {
         let Some((tau, _)) = filter.lag else {
             return (acceleration, jerk);
         };
@@ -714,11 +721,11 @@ impl Estimator {
             acceleration[1] + d * velocity[1],
             acceleration[2] + filter.gravity + d * velocity[2],
         ];
-        let w_dot: [f64; 3] = core::array::from_fn(|i| jerk[i] + d * acceleration[i]);
-        let norm = libm::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+        let w_dot: [R; 3] = core::array::from_fn(|i| jerk[i] + d * acceleration[i]);
+        let norm = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
         let b3 = w.map(|x| x / norm);
         let along = b3[0] * w_dot[0] + b3[1] * w_dot[1] + b3[2] * w_dot[2];
-        let b3_dot: [f64; 3] = core::array::from_fn(|i| (w_dot[i] - along * b3[i]) / norm);
+        let b3_dot: [R; 3] = core::array::from_fn(|i| (w_dot[i] - along * b3[i]) / norm);
         let missing = (self.thrust - xi) / filter.mass;
         let missing_rate = ((xi - self.thrust) / tau - xi_dot) / filter.mass;
         (
@@ -728,42 +735,41 @@ impl Estimator {
     }
 
     /// p̂, v̂, d̂, r̂ per axis x, y, z.
-    pub fn axes(&self) -> &[[f64; 4]; 3] {
+    pub fn axes(&self) -> &[[R; 4]; 3] {
         &self.axes
     }
 
     /// p̂, v̂, d̂, r̂ of axis `c` (0, 1, 2 = x, y, z).
-    pub fn axis(&self, c: usize) -> [f64; 4] {
+    pub fn axis(&self, c: usize) -> [R; 4] {
         self.axes[c]
     }
 
     /// The covariance of each axis's [p, v, d, r] (shared by the axes).
-    pub fn covariance(&self) -> [[f64; 4]; 4] {
+    pub fn covariance(&self) -> Matrix<R> {
         self.covariance
     }
 
     /// Keep a specific force `f` \[m/s²\] (body frame) measured at the previous sample for the
     /// next [`Estimator::advance`] (a second one before it replaces the first).
-    pub fn set_accelerometer(&mut self, f: [f64; 3]) {
+    pub fn set_accelerometer(&mut self, f: [R; 3]) {
         self.accelerometer = Some(f);
     }
 
     /// Advance to the current sample (E7): the pending accelerometer sample at the previous
     /// one, the prediction, and, on a fresh sample, the measured `position` and `velocity`.
     /// Right after the reset (no known input yet) nothing changes.
-    pub fn advance(&mut self, filter: &Filter, position: &[f64; 3], velocity: &[f64; 3]) {
+    pub fn advance(&mut self, filter: &Filter<R>, position: &[R; 3], velocity: &[R; 3]) {
         let Some(input) = self.input else {
             return;
         };
         if let (Some(f), Some(variance)) =
             (self.accelerometer.take(), filter.accelerometer_variance)
         {
-            let r =
-                quadflat::model::rotation(input.attitude[0], input.attitude[1], input.attitude[2]);
-            let world: [f64; 3] =
+            let r = rotation(&input.attitude);
+            let world: [R; 3] =
                 core::array::from_fn(|i| r[i][0] * f[0] + r[i][1] * f[1] + r[i][2] * f[2]);
             let measured = core::array::from_fn(|c| {
-                let gravity = if c == 2 { filter.gravity } else { 0.0 };
+                let gravity = if c == 2 { filter.gravity } else { R::ZERO };
                 world[c] - gravity - input.acceleration[c]
             });
             self.measure(ACCELEROMETER, DISTURBANCE, variance, &measured);
@@ -798,27 +804,40 @@ impl Estimator {
 
     /// The scalar update (E7) of state index `index` on each axis with `measured`, the sensor
     /// `sensor`'s variance estimated online (E11) below its stated `variance`.
-    fn measure(&mut self, sensor: usize, index: usize, variance: f64, measured: &[f64; 3]) {
-        let innovation: [f64; 3] = core::array::from_fn(|c| measured[c] - self.axes[c][index]);
+    fn measure(&mut self, sensor: usize, index: usize, variance: R, measured: &[R; 3]) {
+        let innovation: [R; 3] = core::array::from_fn(|c| measured[c] - self.axes[c][index]);
         let square = (innovation[0] * innovation[0]
             + innovation[1] * innovation[1]
             + innovation[2] * innovation[2])
-            / 3.0;
+            / R::from_f64(3.0);
         let mean = &mut self.innovation_variance[sensor];
-        *mean += ADAPTATION * (square - *mean);
-        let estimated = (*mean - self.covariance[index][index]).clamp(FLOOR * variance, variance);
+        *mean += R::from_f64(ADAPTATION) * (square - *mean);
+        let estimated =
+            (*mean - self.covariance[index][index]).clamp(R::from_f64(FLOOR) * variance, variance);
         let gain = scalar_update_covariance(&mut self.covariance, index, estimated);
         for (axis, nu) in self.axes.iter_mut().zip(innovation) {
             for (x, k) in axis.iter_mut().zip(&gain) {
-                *x += k * nu;
+                *x += *k * nu;
             }
         }
     }
 
     /// Record the current sample's known input (called when the step commits).
-    pub fn set_input(&mut self, input: KnownInput) {
+    pub fn set_input(&mut self, input: KnownInput<R>) {
         self.input = Some(input);
     }
+}
+
+/// ᵂR_B = Rz(ψ) Rx(φ) Ry(θ) at `attitude` = (φ, θ, ψ), in `R`: `quadflat::model::rotation`'s
+/// products in its order (for `f64` its bits, one `sincos` per angle).
+#[inline(always)]
+fn rotation<R: Real>(attitude: &[R; 3]) -> [[R; 3]; 3] {
+    let [(sf, cf), (st, ct), (sp, cp)] = attitude.map(R::sincos);
+    [
+        [cp * ct - sf * sp * st, -cf * sp, cp * st + ct * sf * sp],
+        [ct * sp + cp * sf * st, cf * cp, sp * st - cp * ct * sf],
+        [-cf * st, sf, cf * ct],
+    ]
 }
 
 #[cfg(test)]

@@ -6,8 +6,7 @@
 //!
 //! Inputs are episodes: a random configuration (both linearizations, the three derivative
 //! sources — the estimator with and without an accelerometer, whose samples, finite or not, are
-//! given between the steps; `Controller<f32>` refuses the estimator, which is checked —, both
-//! position laws, both feedforward sources, with and without allocation), a reset at a random perturbation of a point
+//! given between the steps, in both scalars —, both position laws, both feedforward sources, with and without allocation), a reset at a random perturbation of a point
 //! of the paper's helix, then steps at random perturbations of the following samples. Each
 //! input is drawn in one of four modes: close to the reference (mostly accepted, so the laws,
 //! the differentiators and the extension run), moderately off (domain errors, saturations),
@@ -18,9 +17,9 @@
 //! `QUAD_STEP_PROPERTY_CASES` (e.g. `=10000000`). A failure names the case's seed, so it is
 //! reproduced by `QUAD_STEP_PROPERTY_SEED=<seed>` alone.
 use quad_controller::{
-    AllocationConfig, Command, ConfigError, ControlError, Controller, ControllerConfig,
-    DerivativeSource, DifferentiatorConfig, EstimatorConfig, FeedforwardSource, Linearization,
-    PositionLaw, Real, RotorDrag, SensorNoise,
+    AllocationConfig, Command, ControlError, Controller, ControllerConfig, DerivativeSource,
+    DifferentiatorConfig, EstimatorConfig, FeedforwardSource, Linearization, PositionLaw, Real,
+    RotorDrag, SensorNoise,
 };
 use quadflat::maps::{self, layout::chi};
 use quadflat::testing::XorShift;
@@ -181,8 +180,8 @@ fn numbers<R: Real>(command: &Command<R>, controller: &Controller<R>) -> Vec<f64
     all.extend(d.v);
     let mut all: Vec<f64> = all.into_iter().map(R::to_f64).collect();
     if let Some(e) = controller.estimate() {
-        all.extend(e.axes().iter().flatten());
-        all.extend(e.covariance().iter().flatten());
+        all.extend(e.axes().iter().flatten().map(|x| x.to_f64()));
+        all.extend(e.covariance().iter().flatten().map(|x| x.to_f64()));
     }
     all
 }
@@ -218,17 +217,7 @@ fn episode<R: Real>(seed: u64, tally: &mut Tally) {
     let config = draw.config();
     let ts = config.sample_time;
     let params = config.nominal.to_array();
-    let estimator = matches!(config.derivative_source, DerivativeSource::Estimator(_));
-    let mut controller = match Controller::<R>::try_from(config) {
-        // The estimator is f64 only: Controller<f32> refuses it, by name.
-        Err(ConfigError::NotForScalar { field, .. })
-            if estimator && core::mem::size_of::<R>() == 4 =>
-        {
-            assert_eq!(field, "derivative_source = estimator");
-            return;
-        }
-        built => built.expect("a valid configuration"),
-    };
+    let mut controller = Controller::<R>::try_from(config).expect("a valid configuration");
     let start = Helix::PAPER.start_time + 20.0 * draw.unit();
     let reference = Helix::PAPER.jet(start);
     let mut state = maps::flat_to_state(&reference, &params).chi;

@@ -7,8 +7,9 @@ use pyo3::create_exception;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use quad_controller::estimator::Estimator;
 use quad_controller::schema::{self, ActuatorTable, ControllerTable, ScalarName};
-use quad_controller::{Command, Controller, Diagnostics, Params};
+use quad_controller::{Command, Controller, Diagnostics, Params, Real};
 
 use crate::arrays::Rows;
 use crate::tables::{from_dict, to_dict};
@@ -241,10 +242,10 @@ impl PyController {
     /// (4x4, of each axis's [p, v, d, r], shared by the axes).
     fn estimate<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
         let estimate = match &self.inner {
-            Scalar::Double(c) => c.estimate(),
-            Scalar::Single(c) => c.estimate(),
+            Scalar::Double(c) => c.estimate().map(widened),
+            Scalar::Single(c) => c.estimate().map(widened),
         };
-        let Some(e) = estimate else {
+        let Some((axes, covariance)) = estimate else {
             return Ok(None);
         };
         let out = PyDict::new(py);
@@ -252,10 +253,10 @@ impl PyController {
             .into_iter()
             .enumerate()
         {
-            let values: [f64; 3] = core::array::from_fn(|c| e.axis(c)[k]);
+            let values: [f64; 3] = core::array::from_fn(|c| axes[c][k]);
             out.set_item(name, PyArray1::from_slice(py, &values))?;
         }
-        let rows: Vec<Vec<f64>> = e.covariance().iter().map(|r| r.to_vec()).collect();
+        let rows: Vec<Vec<f64>> = covariance.iter().map(|r| r.to_vec()).collect();
         out.set_item(
             "covariance",
             PyArray2::from_vec2(py, &rows).map_err(value_error)?,
@@ -283,6 +284,14 @@ impl PyController {
         .map(|command| PyCommand { command })
         .map_err(control_error)
     }
+}
+
+/// An estimate's [p̂, v̂, d̂, r̂] per axis and covariance in `f64` (an `f32` one widened exactly).
+fn widened<R: Real>(e: &Estimator<R>) -> ([[f64; 4]; 3], [[f64; 4]; 4]) {
+    (
+        e.axes().map(|a| a.map(R::to_f64)),
+        e.covariance().map(|r| r.map(R::to_f64)),
+    )
 }
 
 /// What to apply during the next sample: u1 [N], u2 [N m] (body torques), rotor_thrusts [N]

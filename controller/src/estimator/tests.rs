@@ -44,9 +44,33 @@ fn fly(
     noise: [f64; 2],
     seed: u64,
 ) -> Flight {
+    let flight = fly_in(filter, d, seconds, noise, seed);
+    Flight {
+        estimator: flight.estimator,
+        worst: flight.worst,
+        position_rms: flight.position_rms,
+    }
+}
+
+/// [`fly`] in the estimator's scalar `R`, its inputs (drawn in f64) rounded to `R`.
+struct FlightIn<R> {
+    estimator: Estimator<R>,
+    worst: [f64; 2],
+    position_rms: f64,
+}
+
+fn fly_in<R: Real>(
+    filter: &Filter<R>,
+    d: impl Fn(f64) -> [f64; 2],
+    seconds: f64,
+    noise: [f64; 2],
+    seed: u64,
+) -> FlightIn<R> {
     let mut rng = XorShift::new(seed);
     let a = |t: f64| libm::sin(3.0 * t);
-    let mut est = Estimator::reset(filter, [0.0; 3], [0.0; 3], G);
+    let round = |x: [f64; 3]| x.map(R::from_f64);
+    let zero = [R::ZERO; 3];
+    let mut est = Estimator::reset(filter, zero, zero, R::from_f64(G));
     let (mut p, mut v) = (0.0, 0.0);
     let n = libm::round(seconds / H) as usize;
     let mut worst = [0.0f64; 2];
@@ -55,19 +79,20 @@ fn fly(
         let t = k as f64 * H;
         let measured_p = core::array::from_fn(|_| p + noise[0] * normal(&mut rng));
         let measured_v = core::array::from_fn(|_| v + noise[1] * normal(&mut rng));
-        est.advance(filter, &measured_p, &measured_v);
+        est.advance(filter, &round(measured_p), &round(measured_v));
         if t > seconds - 1.0 {
             let [dt, rt] = d(t);
-            worst[0] = worst[0].max(libm::fabs(est.axis(0)[2] - dt));
-            worst[1] = worst[1].max(libm::fabs(est.axis(0)[3] - rt));
-            sum += (est.axis(0)[0] - p) * (est.axis(0)[0] - p);
+            let [pe, _, de, re] = est.axis(0).map(R::to_f64);
+            worst[0] = worst[0].max(libm::fabs(de - dt));
+            worst[1] = worst[1].max(libm::fabs(re - rt));
+            sum += (pe - p) * (pe - p);
             count += 1.0;
         }
         est.set_input(KnownInput {
-            acceleration: [a(t); 3],
-            jerk: [3.0 * libm::cos(3.0 * t); 3],
-            attitude: [0.0; 3],
-            thrust: [G, 0.0],
+            acceleration: round([a(t); 3]),
+            jerk: round([3.0 * libm::cos(3.0 * t); 3]),
+            attitude: zero,
+            thrust: [R::from_f64(G), R::ZERO],
         });
         // The true motion over the sample: Simpson's rule on 100 sub-steps (error ~1e-15).
         let sub = 100;
@@ -80,7 +105,7 @@ fn fly(
             v += dt * (a0 + 4.0 * am + a1) / 6.0;
         }
     }
-    Flight {
+    FlightIn {
         estimator: est,
         worst,
         position_rms: libm::sqrt(sum / count),
@@ -521,4 +546,188 @@ fn a_constant_disturbance_is_found_with_its_sign() {
             );
         }
     }
+}
+
+/// The estimator's rotation is `quadflat::model::rotation` bit for bit in `f64` (the `f64`
+/// estimator computes what it did before it was generic), and in `f32` within a few `f32`
+/// rounding errors of it.
+#[test]
+fn the_rotation_is_quadflats_in_f64_and_its_rounding_in_f32() {
+    let mut rng = XorShift::new(17);
+    for _ in 0..1000 {
+        let angles: [f64; 3] = core::array::from_fn(|_| 1.5 * rng.symmetric());
+        let exact = quadflat::model::rotation(angles[0], angles[1], angles[2]);
+        assert_eq!(rotation(&angles), exact, "{angles:?}");
+        let single = rotation(&angles.map(|a| a as f32));
+        for i in 0..3 {
+            for j in 0..3 {
+                let error = (f64::from(single[i][j]) - exact[i][j]).abs();
+                // The angles' rounding (|δ| ≤ 1.5 · 2⁻²⁴) and a few roundings of the products.
+                assert!(
+                    error < 8.0 * f64::from(f32::EPSILON),
+                    "{angles:?} [{i}][{j}]: {error}"
+                );
+            }
+        }
+    }
+}
+
+/// The smallest Cholesky pivot of `p` relative to its diagonal entry (≤ 0 or NaN: not
+/// positive definite), in f64 from `p`'s entries.
+fn pivot_ratio(p: &Matrix) -> f64 {
+    let mut l = [[0.0f64; 4]; 4];
+    let mut worst = f64::INFINITY;
+    for i in 0..4 {
+        for j in 0..=i {
+            let s: f64 = (0..j).map(|m| l[i][m] * l[j][m]).sum();
+            if i == j {
+                let pivot = p[i][i] - s;
+                if pivot.is_nan() || pivot <= 0.0 {
+                    return f64::NAN;
+                }
+                worst = worst.min(pivot / p[i][i]);
+                l[i][i] = pivot.sqrt();
+            } else {
+                l[i][j] = (p[i][j] - s) / l[j][j];
+            }
+        }
+    }
+    worst
+}
+
+/// The covariance recursion (E7) in `f32` against `f64` (module doc, "Scalar"), both from their
+/// own rounding of the same P∞, over 600 s at 100, 500 and 1000 Hz, the motion capture every
+/// sample or at 100 Hz, with and without accelerometer, at the stated noise and at (E11)'s floor
+/// (σ² · 10⁻⁶ from the first sample on: the stiffest recursion, its measurements 10⁶ times more
+/// precise than P∞ assumed). Every `f32` covariance is symmetric bit for bit and positive
+/// definite (its smallest Cholesky pivot at least 1e-3 of its diagonal entry; measured ≥ 1.0e-2),
+/// and it stays within `max |ΔP_ij| / √(P_ii P_jj)` of the `f64` one: 1e-4 at the stated noise
+/// (measured ≤ 1.9e-5: a contraction forgets each step's rounding, ε = 6e-8, within its settling
+/// time); at the floor 5e-2 over the first 10 s (measured ≤ 1.8e-2: the first updates cancel
+/// P⁻_ii against P⁻_ii²/(P⁻_ii + σ²) with P⁻_ii/σ² ≈ 10⁵, losing about ε · 10⁵ of it) and 1e-3
+/// after them (measured ≤ 3.5e-4). A recursion that lost definiteness in single precision, or
+/// one whose rounding accumulated, fails.
+#[test]
+fn the_f32_covariance_recursion_stays_positive_definite_and_near_the_f64_one() {
+    for rate in [100.0, 500.0, 1000.0] {
+        let h = 1.0 / rate;
+        for mocap in [None, Some(100.0)] {
+            for accelerometer in [false, true] {
+                for floor in [false, true] {
+                    let mut c = config(accelerometer, 10.0);
+                    c.sensors.measurement_rate = mocap;
+                    if mocap == Some(rate) {
+                        continue; // the same as every sample
+                    }
+                    let double = Filter::new(&c, h, G, 1.0, 0.0);
+                    let single: Filter<f32> = double.to_scalar();
+                    let scale = if floor { FLOOR } else { 1.0 };
+                    let (mut p64, mut p32) = (double.initial, single.initial);
+                    let (mut early, mut late, mut pivot) = (0.0f64, 0.0f64, f64::INFINITY);
+                    let what = std::format!(
+                        "{rate} Hz, mocap {mocap:?}, accelerometer {accelerometer}, floor {floor}"
+                    );
+                    let samples = (600.0 * rate) as u64;
+                    for k in 0..samples {
+                        if accelerometer {
+                            let v = double.accelerometer_variance.unwrap() * scale;
+                            scalar_update_covariance(&mut p64, DISTURBANCE, v);
+                            scalar_update_covariance(&mut p32, DISTURBANCE, v as f32);
+                        }
+                        p64 = double.predict_covariance(&p64);
+                        p32 = single.predict_covariance(&p32);
+                        if (k + 1) % u64::from(double.period) == 0 {
+                            let v = double.position_variance * scale;
+                            scalar_update_covariance(&mut p64, 0, v);
+                            scalar_update_covariance(&mut p32, 0, v as f32);
+                            let v = double.velocity_variance.unwrap() * scale;
+                            scalar_update_covariance(&mut p64, 1, v);
+                            scalar_update_covariance(&mut p32, 1, v as f32);
+                        }
+                        let widened = p32.map(|r| r.map(f64::from));
+                        for i in 0..4 {
+                            for j in 0..4 {
+                                assert_eq!(
+                                    p32[i][j].to_bits(),
+                                    p32[j][i].to_bits(),
+                                    "{what}, sample {k}"
+                                );
+                                let e = (widened[i][j] - p64[i][j]).abs()
+                                    / (p64[i][i] * p64[j][j]).sqrt();
+                                if k as f64 * h < 10.0 {
+                                    early = early.max(e);
+                                } else {
+                                    late = late.max(e);
+                                }
+                            }
+                        }
+                        pivot = pivot.min(pivot_ratio(&widened));
+                        assert!(pivot >= 1e-3, "{what}, sample {k}: pivot ratio {pivot}");
+                    }
+                    let (early_bound, late_bound) = if floor { (5e-2, 1e-3) } else { (1e-4, 1e-4) };
+                    assert!(
+                        early < early_bound && late < late_bound,
+                        "{what}: ΔP {early}, {late}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// The same flights in `f32` (their measurements rounded to `f32`) as in `f64`: through
+/// RotorPy's motion-capture noise the worst error of d̂ over the last second is within 1 % of
+/// the `f64` estimator's and p̂'s RMS error within 2 % (measured: 0.02 %, 0.7 %). On exact
+/// measurements (E11 at its floor) the `f64` p̂ is within 4e-10 m of the truth and the `f32` one
+/// within 1e-4 m (measured 2.7e-5 m at 3–5 m, ~60 of f32's spacing there: the module doc,
+/// "Scalar"), d̂ within 10 % of the `f64` one's worst error (measured 2 %). A frozen or
+/// sign-flipped `f32` recursion would be off by the disturbance itself.
+#[test]
+fn the_f32_estimator_follows_a_disturbance_as_the_f64_one() {
+    let double = Filter::new(&config(false, 10.0), H, G, 1.0, 0.0);
+    let single: Filter<f32> = double.to_scalar();
+    let sigma = [5e-4 * libm::sqrt(500.0), 1e-3 * libm::sqrt(500.0)];
+    let a = fly_in(&double, wind, 10.0, sigma, 2);
+    let b = fly_in(&single, wind, 10.0, sigma, 2);
+    assert!(
+        (b.worst[0] / a.worst[0] - 1.0).abs() < 0.01,
+        "d̂: {:?} vs {:?}",
+        b.worst,
+        a.worst
+    );
+    assert!(
+        (b.position_rms / a.position_rms - 1.0).abs() < 0.02,
+        "p̂: {} vs {}",
+        b.position_rms,
+        a.position_rms
+    );
+    let a = fly_in(&double, wind, 10.0, [0.0, 0.0], 2);
+    let b = fly_in(&single, wind, 10.0, [0.0, 0.0], 2);
+    assert!(
+        a.position_rms < 4e-10 && b.position_rms < 1e-4,
+        "p̂: {} vs {}",
+        b.position_rms,
+        a.position_rms
+    );
+    assert!(
+        (b.worst[0] / a.worst[0] - 1.0).abs() < 0.1,
+        "d̂: {:?} vs {:?}",
+        b.worst,
+        a.worst
+    );
+}
+
+/// The module doc's sizes: the `f32` filter and estimator hold `f32` values only (half the
+/// `f64` sizes, the `u32` phase and period and the options' tags aside).
+#[test]
+fn the_f32_estimator_holds_no_f64() {
+    use core::mem::size_of;
+    assert_eq!(
+        [size_of::<Filter<f32>>(), size_of::<Estimator<f32>>()],
+        [192, 196]
+    );
+    assert_eq!(
+        [size_of::<Filter<f64>>(), size_of::<Estimator<f64>>()],
+        [384, 392]
+    );
 }
