@@ -26,19 +26,37 @@ pub fn write_between(path: &str, begin: &str, end: &str, table: &str) -> Result<
 /// The command line of a table's example `name`: no argument prints the table, `--write PATH`
 /// rewrites it between the markers in PATH; anything else is a usage error (status 2).
 pub fn main(name: &str, begin: &str, end: &str, table: impl FnOnce() -> String) -> ExitCode {
+    main_tables(name, &[(begin, end)], || vec![table()])
+}
+
+/// [`main`] for an example that generates several tables, each between its own `(begin, end)`
+/// markers of one document: `tables` gives them in the order of `markers`.
+pub fn main_tables(
+    name: &str,
+    markers: &[(&str, &str)],
+    tables: impl FnOnce() -> Vec<String>,
+) -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.as_slice() {
         [] => {
-            print!("{}", table());
+            for table in tables() {
+                print!("{table}");
+            }
             ExitCode::SUCCESS
         }
-        [flag, path] if flag == "--write" => match write_between(path, begin, end, &table()) {
-            Ok(()) => ExitCode::SUCCESS,
-            Err(message) => {
-                eprintln!("error: {message}");
-                ExitCode::FAILURE
+        [flag, path] if flag == "--write" => {
+            let written = markers
+                .iter()
+                .zip(tables())
+                .try_for_each(|((begin, end), table)| write_between(path, begin, end, &table));
+            match written {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(message) => {
+                    eprintln!("error: {message}");
+                    ExitCode::FAILURE
+                }
             }
-        },
+        }
         _ => {
             eprintln!("usage: {name} [--write BENCHMARKS.md]");
             ExitCode::from(2)
