@@ -233,8 +233,9 @@ def test_command_without_allocation_has_no_rotor_thrusts():
 def test_the_estimator_option_its_keys_estimate_and_accelerometer():
     """derivative_source = "estimator" through the one schema: its keys written back (q derived
     from the default U = 20 m/s^4), the estimate before and after a step (a hover measured 1 cm
-    high: p^ moves from the reset's measurement towards the new one, never past it), and the
-    accelerometer refused without one configured or with a non-finite value."""
+    high: p^ moves from the reset's measurement towards the new one, never past it), the same in
+    Controller<f32>, and the accelerometer refused without one configured or with a non-finite
+    value."""
     plain = quadflat.Controller({"sample_time": 1e-3, "derivative_source": "estimator"})
     table = plain.explicit_config()
     assert table["derivative_source"] == "estimator"
@@ -273,9 +274,18 @@ def test_the_estimator_option_its_keys_estimate_and_accelerometer():
         fused.accelerometer([0.0, 9.81])
     with pytest.raises(ValueError, match="controller.estimator"):
         quadflat.Controller({"estimator": {}})
-    with pytest.raises(
-        ValueError, match=r"not available in Controller<f32> \(the estimator computes in f64\)"
-    ):
-        quadflat.Controller({"scalar": "f32", "derivative_source": "estimator"})
+    # Controller<f32> runs the same estimator in f32: its estimate widened to f64, the reset's
+    # measurement rounded to f32, the step's p^ between the two measurements as in f64 and
+    # within f32's rounding of the f64 one (the covariance, from P-infinity rounded once, too).
+    single = quadflat.Controller({"scalar": "f32", "sample_time": 1e-3, "derivative_source": "estimator"})
+    single.reset(0.0, chi, jet)
+    np.testing.assert_array_equal(single.estimate()["position"], chi[:3].astype(np.float32))
+    single.step(0.0, chi, jet)
+    single.step(1e-3, high, jet)
+    e32 = single.estimate()
+    assert e32["position"].dtype == np.float64
+    assert chi[2] < e32["position"][2] < high[2]
+    assert e32["position"][2] == pytest.approx(z, rel=1e-6)
+    np.testing.assert_allclose(e32["covariance"], plain.estimate()["covariance"], rtol=1e-5)
     with pytest.raises(ValueError, match="unknown field"):
         quadflat.Controller({"derivative_source": "estimator", "estimator": {"density": 1.0}})
