@@ -104,15 +104,24 @@ impl<R: Real> Estimators<R> {
     }
 }
 
+/// The state of the [`DerivativeSource`]: one of the three, so they share one storage (the
+/// `f32` controller of a microcontroller holds the largest, not their sum).
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Derivatives<R: Real> {
+    /// The model at the measured state, with the disturbance observers per axis x, y, z
+    /// ([`ControllerConfig::disturbance_bandwidth`], a model-only option) if configured.
+    Model(Option<[DisturbanceObserver<R>; 3]>),
+    /// The differentiators of the measured x, y, z, ψ.
+    Differentiators(Estimators<R>),
+    /// The estimator ([`crate::estimator`]).
+    Estimator(Estimator<R>),
+}
+
 /// State carried between samples (present after a successful reset).
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Memory<R: Real> {
     extension: Extension<R>,
-    estimators: Option<Estimators<R>>,
-    /// Per axis x, y, z, with [`ControllerConfig::disturbance_bandwidth`].
-    observers: Option<[DisturbanceObserver<R>; 3]>,
-    /// With [`DerivativeSource::Estimator`] ([`crate::estimator`]).
-    estimator: Option<Estimator<R>>,
+    derivatives: Derivatives<R>,
     /// [x⃛* y⃛* z⃛* ψ̇*] of the last successful step's reference, for
     /// [`FeedforwardSource::ReferenceRate`] (none right after a reset).
     previous_rates: Option<[R; 4]>,
@@ -461,12 +470,25 @@ impl<R: Real> Controller<R> {
         let extension = self.bounded(Extension { xi, xi_dot });
         finite("initial estimate", &[extension.xi, extension.xi_dot])?;
         self.guards.state(chi, reference, extension.xi)?;
-        let estimators = match &self.config.derivative_source {
-            DerivativeSource::Model | DerivativeSource::Estimator(_) => None,
-            DerivativeSource::Differentiator(d) => {
+        let ts = self.config.sample_time;
+        // The filter is there with the estimator source only (`try_from`).
+        let derivatives = match (&self.config.derivative_source, &self.filter) {
+            (_, Some(filter)) => Derivatives::Estimator(Estimator::reset(
+                filter,
+                POSITION.map(|i| chi[i]),
+                VELOCITY.map(|i| chi[i]),
+                extension.xi,
+            )),
+            (DerivativeSource::Model | DerivativeSource::Estimator(_), None) => {
+                Derivatives::Model(self.config.disturbance_bandwidth.map(|w| {
+                    core::array::from_fn(|c| {
+                        DisturbanceObserver::new(w, ts, chi[POSITION[c]], chi[VELOCITY[c]])
+                    })
+                }))
+            }
+            (DerivativeSource::Differentiator(d), None) => {
                 let flat = model.flat_state(chi, extension.xi, extension.xi_dot, &self.params);
                 finite("initial estimate", &flat)?;
-                let ts = self.config.sample_time;
                 let (_, v_star) = maps::split_jet(reference);
                 let channels = core::array::from_fn(|c| {
                     let order = if c < 3 { d.position_order } else { d.yaw_order };
@@ -483,31 +505,15 @@ impl<R: Real> Controller<R> {
                     channel.set(&init);
                     channel
                 });
-                Some(Estimators {
+                Derivatives::Differentiators(Estimators {
                     channels,
                     yaw_unwrapped: chi[chi::PSI],
                 })
             }
         };
-        let ts = self.config.sample_time;
-        let observers = self.config.disturbance_bandwidth.map(|w| {
-            core::array::from_fn(|c| {
-                DisturbanceObserver::new(w, ts, chi[POSITION[c]], chi[VELOCITY[c]])
-            })
-        });
-        let estimator = self.filter.as_ref().map(|filter| {
-            Estimator::reset(
-                filter,
-                POSITION.map(|i| chi[i]),
-                VELOCITY.map(|i| chi[i]),
-                extension.xi,
-            )
-        });
         self.memory = Some(Memory {
             extension,
-            estimators,
-            observers,
-            estimator,
+            derivatives,
             previous_rates: None,
         });
         Ok(())
@@ -529,8 +535,8 @@ impl<R: Real> Controller<R> {
             &self.config.derivative_source,
             DerivativeSource::Estimator(e) if e.sensors.accelerometer.is_some()
         );
-        let estimator = match (memory.estimator.as_mut(), has_accelerometer) {
-            (Some(estimator), true) => estimator,
+        let estimator = match (&mut memory.derivatives, has_accelerometer) {
+            (Derivatives::Estimator(estimator), true) => estimator,
             _ => return Err(ControlError::NoAccelerometer),
         };
         finite("accelerometer", f)?;
@@ -540,7 +546,10 @@ impl<R: Real> Controller<R> {
 
     /// The estimator's state after the last step (or reset), with [`DerivativeSource::Estimator`].
     pub fn estimate(&self) -> Option<&Estimator<R>> {
-        self.memory.as_ref().and_then(|m| m.estimator.as_ref())
+        match &self.memory.as_ref()?.derivatives {
+            Derivatives::Estimator(e) => Some(e),
+            _ => None,
+        }
     }
 
     /// One sample at time t (checked for finiteness only; the controller assumes it is called
@@ -632,8 +641,8 @@ impl<R: Real> Controller<R> {
         let feedback = self.config.linearization == Linearization::Feedback;
         // The estimator advanced to this sample (on a copy: committed below), and the state with
         // its position and velocity in place of the measured ones.
-        let estimator = match (&memory.estimator, &self.filter) {
-            (Some(e), Some(filter)) => {
+        let estimator = match (&memory.derivatives, &self.filter) {
+            (Derivatives::Estimator(e), Some(filter)) => {
                 let mut e = *e;
                 e.advance(filter, &POSITION.map(|i| chi[i]), &VELOCITY.map(|i| chi[i]));
                 finite("estimate", e.axes().as_flattened())?;
@@ -657,18 +666,22 @@ impl<R: Real> Controller<R> {
         d.xi = ext.xi;
         d.xi_dot = ext.xi_dot;
         // z_meas, needed by the feedback law and by model-based sliding variables.
-        if feedback || memory.estimators.is_none() {
+        let differentiators = match &memory.derivatives {
+            Derivatives::Differentiators(est) => Some(est),
+            _ => None,
+        };
+        if feedback || differentiators.is_none() {
             d.z = model.flat_state(state, ext.xi, ext.xi_dot, &self.params);
             finite("flat state", &d.z)?;
         }
-        d.sliding = match &memory.estimators {
+        d.sliding = match differentiators {
             Some(est) => est.sliding(reference),
             None => sliding_from_z(&d.z, reference),
         };
         // The model's acceleration at the measured state (the observers' known input), and
         // their estimate of what it misses added to s̈.
         let model_acceleration: [R; 3] = core::array::from_fn(|c| d.z[z::CHAIN_START[c] + 2]);
-        if let Some(observers) = &memory.observers {
+        if let Derivatives::Model(Some(observers)) = &memory.derivatives {
             for (s, o) in d.sliding.iter_mut().zip(observers) {
                 s[2] += o.disturbance();
             }
@@ -747,32 +760,37 @@ impl<R: Real> Controller<R> {
                 None => ext.advanced(law.xi_ddot, ts),
             };
             memory.previous_rates = Some(rates);
-            if let (Some(mut e), Some(input), Some(slot)) =
-                (estimator, known_input, memory.estimator.as_mut())
-            {
-                e.set_input(input);
-                *slot = e;
-            }
-            if let Some(observers) = &mut memory.observers {
-                for ((o, index), a) in observers.iter_mut().zip(POSITION).zip(model_acceleration) {
-                    o.update(chi[index], a);
-                }
-            }
-            if let Some(est) = &mut memory.estimators {
-                est.yaw_unwrapped += wrap_angle(chi[chi::PSI] - est.yaw_unwrapped);
-                let measured = POSITION.map(|i| chi[i]);
-                let measured = [measured[0], measured[1], measured[2], est.yaw_unwrapped];
-                match self.config.derivative_source {
-                    // Model-aided: the law's v is the known x⁗, ψ̈ of the sample.
-                    DerivativeSource::Differentiator(c) if c.model_input => {
-                        let v = command.diagnostics.v;
-                        for ((channel, f), u) in est.channels.iter_mut().zip(measured).zip(v) {
-                            channel.update_with_input(f, u);
-                        }
+            match &mut memory.derivatives {
+                Derivatives::Estimator(slot) => {
+                    if let (Some(mut e), Some(input)) = (estimator, known_input) {
+                        e.set_input(input);
+                        *slot = e;
                     }
-                    _ => {
-                        for (channel, f) in est.channels.iter_mut().zip(measured) {
-                            channel.update(f);
+                }
+                Derivatives::Model(Some(observers)) => {
+                    for ((o, index), a) in
+                        observers.iter_mut().zip(POSITION).zip(model_acceleration)
+                    {
+                        o.update(chi[index], a);
+                    }
+                }
+                Derivatives::Model(None) => {}
+                Derivatives::Differentiators(est) => {
+                    est.yaw_unwrapped += wrap_angle(chi[chi::PSI] - est.yaw_unwrapped);
+                    let measured = POSITION.map(|i| chi[i]);
+                    let measured = [measured[0], measured[1], measured[2], est.yaw_unwrapped];
+                    match self.config.derivative_source {
+                        // Model-aided: the law's v is the known x⁗, ψ̈ of the sample.
+                        DerivativeSource::Differentiator(c) if c.model_input => {
+                            let v = command.diagnostics.v;
+                            for ((channel, f), u) in est.channels.iter_mut().zip(measured).zip(v) {
+                                channel.update_with_input(f, u);
+                            }
+                        }
+                        _ => {
+                            for (channel, f) in est.channels.iter_mut().zip(measured) {
+                                channel.update(f);
+                            }
                         }
                     }
                 }

@@ -163,7 +163,9 @@
 //! decay, q itself (E10) — is computed in `f64` ([`Filter::new`]) and rounded once
 //! ([`Filter::to_scalar`]), so the `f32` controller does no `f64` arithmetic and holds no `f64`
 //! field (on a Cortex-M4F every `f64` operation is a software routine): in `f32` its constants
-//! take 192 B and its state 196 B of the controller (half their `f64` sizes, 384 and 392 B).
+//! take 192 B and its state 196 B (half their `f64` sizes, 384 and 392 B), the state in the
+//! storage the controller's differentiators or observers take with the other sources (one
+//! derivative source at a time).
 //!
 //! **The covariance recursion in single precision** is the conventional one, measured rather
 //! than replaced: the loss of positive definiteness is the known weak point of the conventional
