@@ -20,7 +20,7 @@ use crate::config::{
     ControllerConfig, DerivativeSource, FeedforwardSource, Linearization, PositionLaw,
 };
 use crate::differentiator::{Differentiator, MAX_ORDER};
-use crate::estimator::{Estimator, Filter, KnownInput, Slot};
+use crate::estimator::{Estimator, Filter, KnownInput};
 use crate::extension::Extension;
 use crate::feasibility::ReferenceExcess;
 use crate::guards::{finite, ControlError, Guards};
@@ -104,15 +104,24 @@ impl<R: Real> Estimators<R> {
     }
 }
 
+/// The state of the [`DerivativeSource`]: one of the three, so they share one storage (the
+/// `f32` controller of a microcontroller holds the largest, not their sum).
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Derivatives<R: Real> {
+    /// The model at the measured state, with the disturbance observers per axis x, y, z
+    /// ([`ControllerConfig::disturbance_bandwidth`], a model-only option) if configured.
+    Model(Option<[DisturbanceObserver<R>; 3]>),
+    /// The differentiators of the measured x, y, z, ψ.
+    Differentiators(Estimators<R>),
+    /// The estimator ([`crate::estimator`]).
+    Estimator(Estimator<R>),
+}
+
 /// State carried between samples (present after a successful reset).
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Memory<R: Real> {
     extension: Extension<R>,
-    estimators: Option<Estimators<R>>,
-    /// Per axis x, y, z, with [`ControllerConfig::disturbance_bandwidth`].
-    observers: Option<[DisturbanceObserver<R>; 3]>,
-    /// With [`DerivativeSource::Estimator`] (`f64` only: [`crate::estimator`]).
-    estimator: R::EstimatorState,
+    derivatives: Derivatives<R>,
     /// [x⃛* y⃛* z⃛* ψ̇*] of the last successful step's reference, for
     /// [`FeedforwardSource::ReferenceRate`] (none right after a reset).
     previous_rates: Option<[R; 4]>,
@@ -264,8 +273,8 @@ pub struct Controller<R: Real = f64> {
     allocator: Option<Allocator<R>>,
     laws: [SlidingLaw<R>; 4],
     guards: Guards<R>,
-    /// The estimator's constants, with [`DerivativeSource::Estimator`].
-    filter: R::EstimatorFilter,
+    /// The estimator's constants in `R`, with [`DerivativeSource::Estimator`].
+    filter: Option<Filter<R>>,
     memory: Option<Memory<R>>,
 }
 
@@ -347,26 +356,20 @@ impl<R: Real> TryFrom<ControllerConfig> for Controller<R> {
             position(2),
             SlidingLaw::second_order(h.gains[3], h.time_scales[3], h.yaw_coefficient),
         ];
+        // Computed in f64, rounded to R once.
         let filter = match &config.derivative_source {
-            DerivativeSource::Estimator(e) => Some(Filter::new(
-                e,
-                config.sample_time,
-                config.nominal.gravity,
-                config.nominal.mass,
-                config.nominal_drag.map_or(0.0, |d| d.horizontal),
-            )),
+            DerivativeSource::Estimator(e) => Some(
+                Filter::new(
+                    e,
+                    config.sample_time,
+                    config.nominal.gravity,
+                    config.nominal.mass,
+                    config.nominal_drag.map_or(0.0, |d| d.horizontal),
+                )
+                .to_scalar(),
+            ),
             _ => None,
         };
-        let mut slot = R::EstimatorFilter::empty();
-        if let Some(filter) = filter {
-            if !slot.put(filter) {
-                return Err(crate::ConfigError::NotForScalar {
-                    field: "derivative_source = estimator",
-                    scalar: R::NAME,
-                    why: "the estimator computes in f64",
-                });
-            }
-        }
         Ok(Controller {
             params: array_from_f64(&config.nominal.to_array()),
             sample_time: R::from_f64(config.sample_time),
@@ -375,7 +378,7 @@ impl<R: Real> TryFrom<ControllerConfig> for Controller<R> {
             allocator: config.allocation.as_ref().map(Allocator::new),
             guards: Guards::new(config.guards, &config.nominal),
             laws,
-            filter: slot,
+            filter,
             config,
             memory: None,
         })
@@ -467,12 +470,25 @@ impl<R: Real> Controller<R> {
         let extension = self.bounded(Extension { xi, xi_dot });
         finite("initial estimate", &[extension.xi, extension.xi_dot])?;
         self.guards.state(chi, reference, extension.xi)?;
-        let estimators = match &self.config.derivative_source {
-            DerivativeSource::Model | DerivativeSource::Estimator(_) => None,
-            DerivativeSource::Differentiator(d) => {
+        let ts = self.config.sample_time;
+        // The filter is there with the estimator source only (`try_from`).
+        let derivatives = match (&self.config.derivative_source, &self.filter) {
+            (_, Some(filter)) => Derivatives::Estimator(Estimator::reset(
+                filter,
+                POSITION.map(|i| chi[i]),
+                VELOCITY.map(|i| chi[i]),
+                extension.xi,
+            )),
+            (DerivativeSource::Model | DerivativeSource::Estimator(_), None) => {
+                Derivatives::Model(self.config.disturbance_bandwidth.map(|w| {
+                    core::array::from_fn(|c| {
+                        DisturbanceObserver::new(w, ts, chi[POSITION[c]], chi[VELOCITY[c]])
+                    })
+                }))
+            }
+            (DerivativeSource::Differentiator(d), None) => {
                 let flat = model.flat_state(chi, extension.xi, extension.xi_dot, &self.params);
                 finite("initial estimate", &flat)?;
-                let ts = self.config.sample_time;
                 let (_, v_star) = maps::split_jet(reference);
                 let channels = core::array::from_fn(|c| {
                     let order = if c < 3 { d.position_order } else { d.yaw_order };
@@ -489,33 +505,15 @@ impl<R: Real> Controller<R> {
                     channel.set(&init);
                     channel
                 });
-                Some(Estimators {
+                Derivatives::Differentiators(Estimators {
                     channels,
                     yaw_unwrapped: chi[chi::PSI],
                 })
             }
         };
-        let ts = self.config.sample_time;
-        let observers = self.config.disturbance_bandwidth.map(|w| {
-            core::array::from_fn(|c| {
-                DisturbanceObserver::new(w, ts, chi[POSITION[c]], chi[VELOCITY[c]])
-            })
-        });
-        let mut estimator = R::EstimatorState::empty();
-        if let Some(filter) = self.filter.get() {
-            // Held: the state slot is of the filter's kind (`Option` for f64).
-            estimator.put(Estimator::reset(
-                filter,
-                POSITION.map(|i| chi[i].to_f64()),
-                VELOCITY.map(|i| chi[i].to_f64()),
-                extension.xi.to_f64(),
-            ));
-        }
         self.memory = Some(Memory {
             extension,
-            estimators,
-            observers,
-            estimator,
+            derivatives,
             previous_rates: None,
         });
         Ok(())
@@ -537,18 +535,21 @@ impl<R: Real> Controller<R> {
             &self.config.derivative_source,
             DerivativeSource::Estimator(e) if e.sensors.accelerometer.is_some()
         );
-        let estimator = match (memory.estimator.get_mut(), has_accelerometer) {
-            (Some(estimator), true) => estimator,
+        let estimator = match (&mut memory.derivatives, has_accelerometer) {
+            (Derivatives::Estimator(estimator), true) => estimator,
             _ => return Err(ControlError::NoAccelerometer),
         };
         finite("accelerometer", f)?;
-        estimator.set_accelerometer(f.map(R::to_f64));
+        estimator.set_accelerometer(*f);
         Ok(())
     }
 
     /// The estimator's state after the last step (or reset), with [`DerivativeSource::Estimator`].
-    pub fn estimate(&self) -> Option<&Estimator> {
-        self.memory.as_ref().and_then(|m| m.estimator.get())
+    pub fn estimate(&self) -> Option<&Estimator<R>> {
+        match &self.memory.as_ref()?.derivatives {
+            Derivatives::Estimator(e) => Some(e),
+            _ => None,
+        }
     }
 
     /// One sample at time t (checked for finiteness only; the controller assumes it is called
@@ -640,14 +641,10 @@ impl<R: Real> Controller<R> {
         let feedback = self.config.linearization == Linearization::Feedback;
         // The estimator advanced to this sample (on a copy: committed below), and the state with
         // its position and velocity in place of the measured ones.
-        let estimator = match (memory.estimator.get(), self.filter.get()) {
-            (Some(e), Some(filter)) => {
+        let estimator = match (&memory.derivatives, &self.filter) {
+            (Derivatives::Estimator(e), Some(filter)) => {
                 let mut e = *e;
-                e.advance(
-                    filter,
-                    &POSITION.map(|i| chi[i].to_f64()),
-                    &VELOCITY.map(|i| chi[i].to_f64()),
-                );
+                e.advance(filter, &POSITION.map(|i| chi[i]), &VELOCITY.map(|i| chi[i]));
                 finite("estimate", e.axes().as_flattened())?;
                 Some(e)
             }
@@ -657,8 +654,8 @@ impl<R: Real> Controller<R> {
             let mut estimated = *chi;
             for c in 0..3 {
                 let [p, v, _, _] = e.axis(c);
-                estimated[POSITION[c]] = R::from_f64(p);
-                estimated[VELOCITY[c]] = R::from_f64(v);
+                estimated[POSITION[c]] = p;
+                estimated[VELOCITY[c]] = v;
             }
             estimated
         });
@@ -669,18 +666,22 @@ impl<R: Real> Controller<R> {
         d.xi = ext.xi;
         d.xi_dot = ext.xi_dot;
         // z_meas, needed by the feedback law and by model-based sliding variables.
-        if feedback || memory.estimators.is_none() {
+        let differentiators = match &memory.derivatives {
+            Derivatives::Differentiators(est) => Some(est),
+            _ => None,
+        };
+        if feedback || differentiators.is_none() {
             d.z = model.flat_state(state, ext.xi, ext.xi_dot, &self.params);
             finite("flat state", &d.z)?;
         }
-        d.sliding = match &memory.estimators {
+        d.sliding = match differentiators {
             Some(est) => est.sliding(reference),
             None => sliding_from_z(&d.z, reference),
         };
         // The model's acceleration at the measured state (the observers' known input), and
         // their estimate of what it misses added to s̈.
         let model_acceleration: [R; 3] = core::array::from_fn(|c| d.z[z::CHAIN_START[c] + 2]);
-        if let Some(observers) = &memory.observers {
+        if let Derivatives::Model(Some(observers)) = &memory.derivatives {
             for (s, o) in d.sliding.iter_mut().zip(observers) {
                 s[2] += o.disturbance();
             }
@@ -688,29 +689,21 @@ impl<R: Real> Controller<R> {
         // The estimator's: the model's acceleration and jerk at the estimated state with the
         // lagged thrust (E9 of `estimator`; the next prediction's known input), plus d̂ and r̂.
         let mut known_input = None;
-        if let (Some(e), Some(filter)) = (&estimator, self.filter.get()) {
-            let at = |k: usize| -> [f64; 3] {
-                core::array::from_fn(|c| d.z[z::CHAIN_START[c] + k].to_f64())
-            };
+        if let (Some(e), Some(filter)) = (&estimator, &self.filter) {
+            let at = |k: usize| -> [R; 3] { core::array::from_fn(|c| d.z[z::CHAIN_START[c] + k]) };
             let (velocity, acceleration, jerk) = (at(1), at(2), at(3));
-            let (lagged, lagged_jerk) = e.lagged(
-                filter,
-                acceleration,
-                jerk,
-                velocity,
-                ext.xi.to_f64(),
-                ext.xi_dot.to_f64(),
-            );
+            let (lagged, lagged_jerk) =
+                e.lagged(filter, acceleration, jerk, velocity, ext.xi, ext.xi_dot);
             for c in 0..3 {
                 let [_, _, disturbance, rate] = e.axis(c);
-                d.sliding[c][2] += R::from_f64(lagged[c] - acceleration[c] + disturbance);
-                d.sliding[c][3] += R::from_f64(lagged_jerk[c] - jerk[c] + rate);
+                d.sliding[c][2] += lagged[c] - acceleration[c] + disturbance;
+                d.sliding[c][3] += lagged_jerk[c] - jerk[c] + rate;
             }
             known_input = Some(KnownInput {
                 acceleration: lagged,
                 jerk: lagged_jerk,
-                attitude: [chi[chi::PHI], chi[chi::THETA], chi[chi::PSI]].map(R::to_f64),
-                thrust: [ext.xi.to_f64(), ext.xi_dot.to_f64()],
+                attitude: [chi[chi::PHI], chi[chi::THETA], chi[chi::PSI]],
+                thrust: [ext.xi, ext.xi_dot],
             });
         }
         // Finite inputs far apart (|χ − jet*| beyond 1e308) overflow here. One sum per channel
@@ -767,32 +760,37 @@ impl<R: Real> Controller<R> {
                 None => ext.advanced(law.xi_ddot, ts),
             };
             memory.previous_rates = Some(rates);
-            if let (Some(mut e), Some(input), Some(slot)) =
-                (estimator, known_input, memory.estimator.get_mut())
-            {
-                e.set_input(input);
-                *slot = e;
-            }
-            if let Some(observers) = &mut memory.observers {
-                for ((o, index), a) in observers.iter_mut().zip(POSITION).zip(model_acceleration) {
-                    o.update(chi[index], a);
-                }
-            }
-            if let Some(est) = &mut memory.estimators {
-                est.yaw_unwrapped += wrap_angle(chi[chi::PSI] - est.yaw_unwrapped);
-                let measured = POSITION.map(|i| chi[i]);
-                let measured = [measured[0], measured[1], measured[2], est.yaw_unwrapped];
-                match self.config.derivative_source {
-                    // Model-aided: the law's v is the known x⁗, ψ̈ of the sample.
-                    DerivativeSource::Differentiator(c) if c.model_input => {
-                        let v = command.diagnostics.v;
-                        for ((channel, f), u) in est.channels.iter_mut().zip(measured).zip(v) {
-                            channel.update_with_input(f, u);
-                        }
+            match &mut memory.derivatives {
+                Derivatives::Estimator(slot) => {
+                    if let (Some(mut e), Some(input)) = (estimator, known_input) {
+                        e.set_input(input);
+                        *slot = e;
                     }
-                    _ => {
-                        for (channel, f) in est.channels.iter_mut().zip(measured) {
-                            channel.update(f);
+                }
+                Derivatives::Model(Some(observers)) => {
+                    for ((o, index), a) in
+                        observers.iter_mut().zip(POSITION).zip(model_acceleration)
+                    {
+                        o.update(chi[index], a);
+                    }
+                }
+                Derivatives::Model(None) => {}
+                Derivatives::Differentiators(est) => {
+                    est.yaw_unwrapped += wrap_angle(chi[chi::PSI] - est.yaw_unwrapped);
+                    let measured = POSITION.map(|i| chi[i]);
+                    let measured = [measured[0], measured[1], measured[2], est.yaw_unwrapped];
+                    match self.config.derivative_source {
+                        // Model-aided: the law's v is the known x⁗, ψ̈ of the sample.
+                        DerivativeSource::Differentiator(c) if c.model_input => {
+                            let v = command.diagnostics.v;
+                            for ((channel, f), u) in est.channels.iter_mut().zip(measured).zip(v) {
+                                channel.update_with_input(f, u);
+                            }
+                        }
+                        _ => {
+                            for (channel, f) in est.channels.iter_mut().zip(measured) {
+                                channel.update(f);
+                            }
                         }
                     }
                 }
@@ -804,7 +802,6 @@ impl<R: Real> Controller<R> {
 
 pub(crate) mod sealed {
     use super::{Command, ControlError, Controller};
-    use crate::estimator::{Absent, Estimator, Filter, Slot};
 
     /// The controller's `reset` and `step_into`, compiled in this crate for each scalar: a
     /// supertrait of [`crate::Real`], implemented for `f64` and `f32` only (so `Real` is sealed).
@@ -815,12 +812,6 @@ pub(crate) mod sealed {
     /// scalar once, here — as quadflat compiles the maps once per scalar — so every caller runs
     /// the same machine code, the one the callgrind counts of BENCHMARKS.md measure.
     pub trait Compiled: Sized {
-        /// Its name in errors: `"f64"`, `"f32"`.
-        const NAME: &'static str;
-        /// Where the controller keeps the estimator's constants and state (`f64`: `Option`;
-        /// `f32`: [`Absent`], the estimator is `f64` only).
-        type EstimatorFilter: Slot<Filter>;
-        type EstimatorState: Slot<Estimator>;
         fn reset(
             controller: &mut Controller<Self>,
             t: Self,
@@ -841,9 +832,6 @@ pub(crate) mod sealed {
     }
 
     impl Compiled for f64 {
-        const NAME: &'static str = "f64";
-        type EstimatorFilter = Option<Filter>;
-        type EstimatorState = Option<Estimator>;
         fn reset(
             controller: &mut Controller<f64>,
             t: f64,
@@ -864,9 +852,6 @@ pub(crate) mod sealed {
     }
 
     impl Compiled for f32 {
-        const NAME: &'static str = "f32";
-        type EstimatorFilter = Absent;
-        type EstimatorState = Absent;
         fn reset(
             controller: &mut Controller<f32>,
             t: f32,
