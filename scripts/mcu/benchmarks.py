@@ -22,6 +22,9 @@ HEADING = "## On the microcontroller (issue 17)"
 CLOCK_HZ = 168e6
 LOOP_S = 2e-3
 GOALS = {"flash": 32 * 1024, "ram": 4 * 1024, "instructions": 6000}
+# The check image's runs (mcu/firmware/src/bin/check.rs): each setup of
+# quadflat_mcu_replay::config::Setup in f32 and f64.
+RUNS = ("f32", "f64", "f32-estimator", "f64-estimator")
 
 
 def figures(text: str, kind: str, scalar: str) -> dict[str, int]:
@@ -44,26 +47,43 @@ def functions(text: str) -> list[tuple[str, int, int]]:
 
 def size(image: Path) -> tuple[int, int, int]:
     """(text, data, bss) of `image` (Berkeley format)."""
-    line = subprocess.run(["arm-none-eabi-size", str(image)], check=True, capture_output=True, text=True).stdout
+    line = subprocess.run(
+        ["arm-none-eabi-size", str(image)], check=True, capture_output=True, text=True
+    ).stdout
     text, data, bss = (int(x) for x in line.splitlines()[1].split()[:3])
     return text, data, bss
 
 
 # Where the code and constants of an image come from, by symbol (first match wins).
 PARTS = [
-    ("core::fmt (the error texts of the C ABI)", re.compile(r"core::fmt|flt2dec|core::num::.*fmt|<.* as core::fmt::")),
-    ("soft-float f64 and mem routines (compiler-builtins)", re.compile(r"compiler_builtins|__aeabi")),
-    ("quadflat::f32_math (sine, cosine and cube root in f32; where not inlined)", re.compile(r"quadflat::f32_math")),
+    (
+        "core::fmt (the error texts of the C ABI)",
+        re.compile(r"core::fmt|flt2dec|core::num::.*fmt|<.* as core::fmt::"),
+    ),
+    (
+        "soft-float f64 and mem routines (compiler-builtins)",
+        re.compile(r"compiler_builtins|__aeabi"),
+    ),
+    (
+        "quadflat::f32_math (sine, cosine and cube root in f32; where not inlined)",
+        re.compile(r"quadflat::f32_math"),
+    ),
     ("libm, f32 functions", re.compile(r"libm::.*::\w+f$")),
     ("libm, f64 functions (the configuration's pow, tan)", re.compile(r"libm::")),
-    ("runtime (vector table, reset)", re.compile(r"__INTERRUPTS|Reset|DefaultHandler|HardFault|pre_init|__EXCEPTIONS")),
+    (
+        "runtime (vector table, reset)",
+        re.compile(r"__INTERRUPTS|Reset|DefaultHandler|HardFault|pre_init|__EXCEPTIONS"),
+    ),
 ]
 
 
 def breakdown(image: Path) -> dict[str, int]:
     """Bytes of code and constants of `image` by part (symbols sized by arm-none-eabi-nm)."""
     nm = subprocess.run(
-        ["arm-none-eabi-nm", "--size-sort", "-S", "-C", str(image)], check=True, capture_output=True, text=True
+        ["arm-none-eabi-nm", "--size-sort", "-S", "-C", str(image)],
+        check=True,
+        capture_output=True,
+        text=True,
     ).stdout
     parts: dict[str, int] = {}
     for line in nm.splitlines():
@@ -71,7 +91,10 @@ def breakdown(image: Path) -> dict[str, int]:
         if len(fields) < 4 or fields[2].lower() in ("b", "d"):
             continue
         name = fields[3]
-        part = next((p for p, pattern in PARTS if pattern.search(name)), "the controller and the maps (with the image's own code)")
+        part = next(
+            (p for p, pattern in PARTS if pattern.search(name)),
+            "the controller and the maps (with the image's own code)",
+        )
         parts[part] = parts.get(part, 0) + int(fields[1], 16)
     return parts
 
@@ -84,16 +107,19 @@ def section(args: argparse.Namespace) -> str:
     crazyflie = size(Path(args.crazyflie))
     calibration = next(line for line in mcu.splitlines() if line.startswith("calibration "))
     rows = {}
-    for scalar in ("f32", "f64"):
+    for run in RUNS:
+        scalar = run.split("-")[0]
+        # The footprint images hold both setups' code (the derivative source is configuration):
+        # flash and static RAM are the scalar's, whichever setup runs.
         text, data, bss = size(images / f"footprint-{scalar}")
-        cost = figures(mcu, "cost", scalar)
-        stack = figures(mcu, "stack", scalar)
+        cost = figures(mcu, "cost", run)
+        stack = figures(mcu, "stack", run)
         flash = text + data - (empty[0] + empty[1])
         ram = data + bss - (empty[1] + empty[2])
-        rows[scalar] = {
+        rows[run] = {
             "flash": flash,
             "ram": ram,
-            "controller": figures(mcu, "size", scalar)["controller"],
+            "controller": figures(mcu, "size", run)["controller"],
             "stack_start": stack["start"],
             "stack_step": stack["step"],
             "peak": ram + max(stack["start"], stack["step"]),
@@ -107,28 +133,48 @@ def section(args: argparse.Namespace) -> str:
     def pct(n: int) -> str:
         return f"{100 * n / (CLOCK_HZ * LOOP_S):.2f} %"
 
+    def cells(key: str, show, goal_of: str | None = None) -> str:
+        """The row's four cells, the f32 ones with the goal's verdict where it has one."""
+        out = []
+        for run in RUNS:
+            value = rows[run][key]
+            text = show(rows[run])
+            if goal_of is not None and run.startswith("f32"):
+                text += f" — {goal(value, GOALS[goal_of])}"
+            out.append(text)
+        return " | ".join(out)
+
+    def in_bytes(key: str):
+        return lambda r: f"{r[key]:,} B"
+
+    def spread(r: dict[str, int]) -> str:
+        return f"{r['min']:,} / {r['median']:,} / {r['max']:,}"
+
     f32, f64 = rows["f32"], rows["f64"]
     lines = [
         BEGIN,
         "",
-        f"`scripts/mcu/check.sh --update-benchmarks` on `{args.toolchain}`. The controller of the MCU check",
+        f"`scripts/mcu/check.sh --update-benchmarks` on `{args.toolchain}`. The controllers of the MCU check",
         "(`mcu/replay/src/config.rs`: RotorPy's Crazyflie under issue 8's design rule at 500 Hz — feedback",
-        "linearization, quasi-continuous law, Levant differentiators, reference-rate feedforward) built for",
-        "`thumbv7em-none-eabihf` (`-C target-cpu=cortex-m4`, `opt-level = 3`, fat LTO, `panic = \"abort\"`) and",
+        "linearization, quasi-continuous law, reference-rate feedforward — with its Levant differentiators, and",
+        "with the state and disturbance estimator on RotorPy's motion-capture noise in their place) built for",
+        '`thumbv7em-none-eabihf` (`-C target-cpu=cortex-m4`, `opt-level = 3`, fat LTO, `panic = "abort"`) and',
         "run on QEMU's emulated STM32F405 (`netduinoplus2`) over the 500 recorded samples of",
-        "`mcu/vectors/closed_loop.bin`.",
+        "`mcu/vectors/closed_loop.bin` (recorded in closed loop with the differentiators; the estimator's runs",
+        "replay the same inputs, open loop). Flash and static RAM are one image's per scalar: both setups' code",
+        "is in it.",
         "",
-        "| | f32 | f64 |",
-        "|---|---|---|",
-        f"| flash: code and constants of the controller (footprint image − runtime-only image) | {f32['flash']:,} B — {goal(f32['flash'], GOALS['flash'])} | {f64['flash']:,} B |",
-        f"| static RAM (the controller in a `static`; `size_of::<Controller<R>>()` = {f32['controller']:,} / {f64['controller']:,} B) | {f32['ram']:,} B | {f64['ram']:,} B |",
-        f"| stack high-water mark of `try_from` + `reset` (building the controller in its `static`) | {f32['stack_start']:,} B | {f64['stack_start']:,} B |",
-        f"| stack high-water mark of `step_into` | {f32['stack_step']:,} B | {f64['stack_step']:,} B |",
-        f"| RAM while stepping (static + step stack) | {f32['steady']:,} B — {goal(f32['steady'], GOALS['ram'])} | {f64['steady']:,} B |",
-        f"| RAM at its peak (static + construction stack) | {f32['peak']:,} B — {goal(f32['peak'], GOALS['ram'])} | {f64['peak']:,} B |",
-        f"| instructions per step, min / median / max | {f32['min']:,} / {f32['median']:,} / {f32['max']:,} — {goal(f32['max'], GOALS['instructions'])} | {f64['min']:,} / {f64['median']:,} / {f64['max']:,} |",
-        f"| the largest step in the 2 ms loop at 168 MHz, one instruction per cycle (a lower bound) | {pct(f32['max'])} | {pct(f64['max'])} |",
-        f"| f64 / f32 instructions (median) | | {f64['median'] / f32['median']:.1f}× |",
+        "| | f32 | f64 | f32, estimator | f64, estimator |",
+        "|---|---|---|---|---|",
+        f"| flash: code and constants of the controller (footprint image − runtime-only image) | {cells('flash', in_bytes('flash'), 'flash')} |",
+        f"| static RAM (the controller in a `static`; `size_of::<Controller<R>>()`) | {cells('ram', in_bytes('ram'))} |",
+        f"| stack high-water mark of `try_from` + `reset` (building the controller in its `static`) | {cells('stack_start', in_bytes('stack_start'))} |",
+        f"| stack high-water mark of `step_into` | {cells('stack_step', in_bytes('stack_step'))} |",
+        f"| RAM while stepping (static + step stack) | {cells('steady', in_bytes('steady'), 'ram')} |",
+        f"| RAM at its peak (static + construction stack) | {cells('peak', in_bytes('peak'), 'ram')} |",
+        f"| instructions per step, min / median / max | {cells('max', spread, 'instructions')} |",
+        f"| the largest step in the 2 ms loop at 168 MHz, one instruction per cycle (a lower bound) | {cells('max', lambda r: pct(r['max']))} |",
+        f"| f64 / f32 instructions (median) | | {f64['median'] / f32['median']:.1f}× | | {rows['f64-estimator']['median'] / rows['f32-estimator']['median']:.1f}× |",
         "",
         "Against the host build of the same code (`quadflat-mcu-host compare`, every step's u1, u2, v, ξ̇, ξ̈):",
         "",
@@ -147,7 +193,10 @@ def section(args: argparse.Namespace) -> str:
         "",
         "| part | bytes |",
         "|---|---|",
-        *(f"| {part} | {n:,} |" for part, n in sorted(breakdown(images / "footprint-f32").items(), key=lambda kv: -kv[1])),
+        *(
+            f"| {part} | {n:,} |"
+            for part, n in sorted(breakdown(images / "footprint-f32").items(), key=lambda kv: -kv[1])
+        ),
         "",
         "The Crazyflie example (`examples/crazyflie/controller_quadflat.c`, `arm-none-eabi-gcc -Os`) linked",
         "with `libquadflat_ffi.a` for the target as the firmware links (newlib-nano, `--gc-sections`, from its",
@@ -156,7 +205,10 @@ def section(args: argparse.Namespace) -> str:
         "",
         "| part | bytes |",
         "|---|---|",
-        *(f"| {part} | {n:,} |" for part, n in sorted(breakdown(Path(args.crazyflie)).items(), key=lambda kv: -kv[1])),
+        *(
+            f"| {part} | {n:,} |"
+            for part, n in sorted(breakdown(Path(args.crazyflie)).items(), key=lambda kv: -kv[1])
+        ),
         "",
         "Method. Instructions: QEMU's `-icount shift=7` advances the virtual clock by exactly 128 ns per",
         "executed instruction and SysTick (core clock, reload 2²⁴ − 1) counts it; the check image calibrates",
@@ -182,7 +234,11 @@ def main() -> None:
     parser.add_argument("--compare", required=True)
     parser.add_argument("--images", required=True)
     parser.add_argument("--toolchain", required=True)
-    parser.add_argument("--crazyflie", required=True, help="the Crazyflie example linked with the C ABI (ELF)")
+    parser.add_argument(
+        "--crazyflie",
+        required=True,
+        help="the Crazyflie example linked with the C ABI (ELF)",
+    )
     parser.add_argument("benchmarks")
     args = parser.parse_args()
     path = Path(args.benchmarks)

@@ -2,7 +2,8 @@
 # The MCU check (issue 17): the controller on the Crazyflie's processor, an STM32F405
 # (Cortex-M4F), emulated by QEMU's netduinoplus2. Builds the mcu/ workspace for
 # thumbv7em-none-eabihf (core from source, Debian's toolchain), runs the check image on the
-# recorded test vectors, compares every step's output with the host build of the same code, runs
+# recorded test vectors (the rule's controller with its differentiators, and with the estimator;
+# each in f32 and f64), compares every step's output with the host build of the same code, runs
 # it on a deliberately corrupted vector (which must be caught), measures the footprint images,
 # builds the C ABI for the target and compiles the Crazyflie out-of-tree controller against it.
 # Exits non-zero on any mismatch or failure; its last line is the figures.
@@ -80,7 +81,7 @@ run_qemu() {
 
 echo "== the controller on the emulated STM32F405, against the host build"
 run_qemu "$vectors" "$work/mcu.txt" || { cat "$work/mcu.txt"; echo "check.sh: the MCU run failed" >&2; exit 1; }
-grep -v '^f[36][24] ' "$work/mcu.txt"
+grep -Ev '^f(32|64)(-estimator)? [0-9]' "$work/mcu.txt"
 "$host" compare "$vectors" "$work/mcu.txt" | tee "$work/compare.txt"
 
 echo "== a corrupted vector (x of sample $corrupt_step off by 1 cm) must be caught"
@@ -104,9 +105,12 @@ figure() { sed -n "s/^$1 .*$2=\([0-9]*\).*/\1/p" "$work/mcu.txt"; }
 declare -A flash ram cost_median cost_max stack_start stack_step
 base_flash=$(size_of footprint-empty flash)
 base_ram=$(size_of footprint-empty ram)
-for s in f32 f64; do
-  flash[$s]=$(( $(size_of footprint-$s flash) - base_flash ))
-  ram[$s]=$(( $(size_of footprint-$s ram) - base_ram ))
+# The check image's runs: each setup (mcu/replay/src/config.rs) in f32 and f64; the footprint
+# images hold both setups' code, so flash and static RAM are the scalar's.
+runs=(f32 f64 f32-estimator f64-estimator)
+for s in "${runs[@]}"; do
+  flash[$s]=$(( $(size_of footprint-${s%%-*} flash) - base_flash ))
+  ram[$s]=$(( $(size_of footprint-${s%%-*} ram) - base_ram ))
   cost_median[$s]=$(figure "cost $s" median)
   cost_max[$s]=$(figure "cost $s" max)
   stack_start[$s]=$(figure "stack $s" start)
@@ -137,11 +141,11 @@ percent() { awk -v n="$1" 'BEGIN { printf "%.2f", 100 * n / (168e6 * 2e-3) }'; }
 kib() { awk -v n="$1" 'BEGIN { printf "%.1f", n / 1024 }'; }
 goal() { [ "$1" -le "$2" ] && echo "met" || echo "missed"; }
 echo "== figures (goals: flash <= 32 KiB, RAM <= 4 KiB with the stack, f32 step <= 6000 instructions)"
-for s in f32 f64; do
+for s in "${runs[@]}"; do
   peak_ram=$(( ram[$s] + (stack_start[$s] > stack_step[$s] ? stack_start[$s] : stack_step[$s]) ))
   echo "$s: flash ${flash[$s]} B ($(kib "${flash[$s]}") KiB, $(goal "${flash[$s]}" 32768)), RAM ${ram[$s]} B static" \
     "+ stack ${stack_start[$s]} B (try_from + reset) / ${stack_step[$s]} B (step) = peak $peak_ram B ($(goal $peak_ram 4096))," \
-    "step ${cost_median[$s]} instructions median, ${cost_max[$s]} max ($(percent "${cost_max[$s]}") % of 2 ms at 168 MHz$([ $s = f32 ] && echo ", $(goal "${cost_max[$s]}" 6000)"))"
+    "step ${cost_median[$s]} instructions median, ${cost_max[$s]} max ($(percent "${cost_max[$s]}") % of 2 ms at 168 MHz$([ "${s%%-*}" = f32 ] && echo ", $(goal "${cost_max[$s]}" 6000)"))"
 done
 
 if [ -n "$update_benchmarks" ]; then
@@ -149,7 +153,9 @@ if [ -n "$update_benchmarks" ]; then
     --images "$images" --crazyflie "$work/controller_quadflat.elf" --toolchain "$("$RUSTC" --version), $(qemu-system-arm --version | head -1)" BENCHMARKS.md
   echo "BENCHMARKS.md: the MCU section rewritten"
 fi
-echo "mcu check passed: f32 and f64 bit-equal to the host on $(grep -c '^f32 ' "$work/mcu.txt") steps, corruption caught;" \
+echo "mcu check passed: ${runs[*]} bit-equal to the host on $(grep -c '^f32 ' "$work/mcu.txt") steps each, corruption caught;" \
   "Crazyflie controller linked: $crazyflie_flash B flash;" \
   "f32 flash ${flash[f32]} B, RAM ${ram[f32]} B + stack ${stack_start[f32]}/${stack_step[f32]} B, step ${cost_max[f32]} instructions max;" \
-  "f64 flash ${flash[f64]} B, RAM ${ram[f64]} B + stack ${stack_start[f64]}/${stack_step[f64]} B, step ${cost_max[f64]} instructions max"
+  "f64 flash ${flash[f64]} B, RAM ${ram[f64]} B + stack ${stack_start[f64]}/${stack_step[f64]} B, step ${cost_max[f64]} instructions max;" \
+  "with the estimator: f32 stack ${stack_start[f32-estimator]}/${stack_step[f32-estimator]} B, step ${cost_max[f32-estimator]} instructions max;" \
+  "f64 stack ${stack_start[f64-estimator]}/${stack_step[f64-estimator]} B, step ${cost_max[f64-estimator]} instructions max"

@@ -14,10 +14,13 @@
 //! committed `mcu/vectors/closed_loop.bin` is its output (check.sh re-records and compares), so a
 //! change of the controller's numbers shows there as a re-recorded file to review.
 //!
-//! `compare` replays the vectors here in f32 and f64 and requires the MCU's lines of each
-//! scalar to be these, bit for bit; it prints one summary line per scalar and exits with status 1
-//! on the first difference (naming the step) or a missing line, 2 on a usage or file error. It
-//! also replays the f32 run through the C ABI (`quadflat-ffi`: the configuration as a
+//! `compare` replays the vectors here with each controller of `config::Setup` (the rule's
+//! differentiators, the estimator) in f32 and f64 and requires the MCU's lines of each run to be
+//! these, bit for bit; it prints one summary line per run and exits with status 1 on a
+//! difference (naming the run and the step) or a missing line, 2 on a usage or file error. The
+//! estimator's runs replay the recorded inputs open loop (the vectors were recorded with the
+//! differentiators' controller): a comparison of two builds' arithmetic, not a flight. It also
+//! replays the first (f32, differentiators) run through the C ABI (`quadflat-ffi`: the configuration as a
 //! `QuadflatConfig`, the controller in `QuadflatController` storage) and requires its commands to
 //! be the Rust replay's, bit for bit.
 use std::fs;
@@ -29,8 +32,8 @@ use quadflat::maps::layout::{chi, jet};
 use quadflat::model::Params;
 use quadflat::testing::rk4_model;
 use quadflat::trajectory::Helix;
-use quadflat_mcu_replay::config;
-use quadflat_mcu_replay::replay::{replay_lines, Named};
+use quadflat_mcu_replay::config::{self, Setup};
+use quadflat_mcu_replay::replay::{replay_lines, Named, Run};
 use quadflat_mcu_replay::vectors::{self, Sample, Vectors};
 
 /// Samples recorded: 1 s at the firmware's 500 Hz.
@@ -136,43 +139,62 @@ fn read_vectors(path: &str) -> Result<Vec<u8>, String> {
     Ok(bytes)
 }
 
-/// The host's lines for the vectors in `bytes`, f32 then f64.
-fn host_lines(bytes: &[u8]) -> Result<[String; 2], String> {
+/// One run's name and the host's lines of it.
+struct HostRun {
+    name: String,
+    lines: String,
+}
+
+/// The host's lines of `run` on `vectors`.
+fn host_run<R: Named>(setup: Setup, vectors: Vectors<'_>) -> Result<HostRun, String> {
+    let run = Run::<R>::new(setup);
+    let config = setup
+        .config()
+        .map_err(|e| format!("configuration of {run}: {e:?}"))?;
+    let mut lines = String::new();
+    replay_lines(&mut lines, &run, config, vectors).map_err(|e| e.to_string())?;
+    Ok(HostRun {
+        name: run.to_string(),
+        lines,
+    })
+}
+
+/// The host's runs of the vectors in `bytes`, in the firmware's order: each setup in f32, then
+/// f64.
+fn host_runs(bytes: &[u8]) -> Result<Vec<HostRun>, String> {
     let vectors = Vectors::parse(bytes).map_err(|e| e.to_string())?;
-    let config = config::config().map_err(|e| format!("configuration: {e:?}"))?;
-    let mut f32_lines = String::new();
-    let mut f64_lines = String::new();
-    replay_lines::<f32>(&mut f32_lines, config, vectors).map_err(|e| e.to_string())?;
-    replay_lines::<f64>(&mut f64_lines, config, vectors).map_err(|e| e.to_string())?;
-    Ok([f32_lines, f64_lines])
+    let mut runs = Vec::new();
+    for setup in Setup::ALL {
+        runs.push(host_run::<f32>(setup, vectors)?);
+        runs.push(host_run::<f64>(setup, vectors)?);
+    }
+    Ok(runs)
 }
 
 fn replay(path: &str) -> Result<(), String> {
     let bytes = read_vectors(path)?;
-    let [a, b] = host_lines(&bytes)?;
-    print!("{a}{b}");
+    for run in host_runs(&bytes)? {
+        print!("{}", run.lines);
+    }
     Ok(())
 }
 
-/// One scalar's comparison: `true` if the MCU printed exactly the host's lines.
-fn compare_scalar<R: Named>(host: &str, mcu: &str) -> bool {
-    let prefix = format!("{} ", <R as Named>::NAME);
+/// One run's comparison: `true` if the MCU printed exactly the host's lines.
+fn compare_run(host: &HostRun, mcu: &str) -> bool {
+    let name = &host.name;
+    let prefix = format!("{name} ");
     let mcu_lines: Vec<&str> = mcu.lines().filter(|l| l.starts_with(&prefix)).collect();
-    let host_lines: Vec<&str> = host.lines().collect();
+    let host_lines: Vec<&str> = host.lines.lines().collect();
     for (k, expected) in host_lines.iter().enumerate() {
         match mcu_lines.get(k) {
             Some(got) if got == expected => {}
             Some(got) => {
-                println!(
-                    "{} step {k} differs:\n  mcu  {got}\n  host {expected}",
-                    <R as Named>::NAME
-                );
+                println!("{name} step {k} differs:\n  mcu  {got}\n  host {expected}");
                 return false;
             }
             None => {
                 println!(
-                    "{}: the MCU printed {} of the host's {} lines",
-                    <R as Named>::NAME,
+                    "{name}: the MCU printed {} of the host's {} lines",
                     mcu_lines.len(),
                     host_lines.len()
                 );
@@ -182,8 +204,7 @@ fn compare_scalar<R: Named>(host: &str, mcu: &str) -> bool {
     }
     if mcu_lines.len() != host_lines.len() {
         println!(
-            "{}: the MCU printed {} lines, the host {}",
-            <R as Named>::NAME,
+            "{name}: the MCU printed {} lines, the host {}",
             mcu_lines.len(),
             host_lines.len()
         );
@@ -191,8 +212,7 @@ fn compare_scalar<R: Named>(host: &str, mcu: &str) -> bool {
     }
     let errors = host_lines.iter().filter(|l| !l.contains(" ok ")).count();
     println!(
-        "{}: {} steps bit-equal on the MCU and the host ({errors} of them errors)",
-        <R as Named>::NAME,
+        "{name}: {} steps bit-equal on the MCU and the host ({errors} of them errors)",
         host_lines.len()
     );
     true
@@ -201,11 +221,12 @@ fn compare_scalar<R: Named>(host: &str, mcu: &str) -> bool {
 fn compare(path: &str, mcu: &str) -> Result<bool, String> {
     let bytes = read_vectors(path)?;
     let mcu = fs::read_to_string(mcu).map_err(|e| format!("{mcu}: {e}"))?;
-    let [a, b] = host_lines(&bytes)?;
-    let f32_equal = compare_scalar::<f32>(&a, &mcu);
-    let f64_equal = compare_scalar::<f64>(&b, &mcu);
-    let abi_equal = compare_abi(&bytes, &a)?;
-    Ok(f32_equal && f64_equal && abi_equal)
+    let runs = host_runs(&bytes)?;
+    // Every run compared (no short circuit: each prints its summary).
+    let equal: Vec<bool> = runs.iter().map(|run| compare_run(run, &mcu)).collect();
+    let equal = equal.iter().all(|&e| e);
+    let abi_equal = compare_abi(&bytes, &runs[0].lines)?;
+    Ok(equal && abi_equal)
 }
 
 /// The f32 replay through the C ABI: its commands (u1, u2) against the Rust replay's lines.

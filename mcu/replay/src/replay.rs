@@ -7,6 +7,7 @@ use core::mem::MaybeUninit;
 
 use quad_controller::{Command, ConfigError, ControlError, Controller, ControllerConfig, Real};
 
+use crate::config::Setup;
 use crate::vectors::Vectors;
 
 /// The name of a scalar in the lines (`f32`, `f64`).
@@ -20,6 +21,27 @@ impl Named for f32 {
 
 impl Named for f64 {
     const NAME: &'static str = "f64";
+}
+
+/// A run's name in the lines: the scalar's with the setup's suffix (`f32`, `f64-estimator`).
+pub struct Run<R> {
+    pub setup: Setup,
+    scalar: core::marker::PhantomData<R>,
+}
+
+impl<R: Named> Run<R> {
+    pub fn new(setup: Setup) -> Self {
+        Run {
+            setup,
+            scalar: core::marker::PhantomData,
+        }
+    }
+}
+
+impl<R: Named> fmt::Display for Run<R> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}{}", <R as Named>::NAME, self.setup.suffix())
+    }
 }
 
 /// Why a replay did not start.
@@ -112,15 +134,16 @@ pub struct Inputs<R> {
     pub jet: [R; 18],
 }
 
-/// The line of step `k`: `<scalar> <k> ok` and the command's u1, u2 and the sample's v, ξ̇, ξ̈
-/// as the hexadecimal bits of their `f64` value (exact for either scalar), or `<scalar> <k>
+/// The line of step `k` of `run`: `<run> <k> ok` and the command's u1, u2 and the sample's v,
+/// ξ̇, ξ̈ as the hexadecimal bits of their `f64` value (exact for either scalar), or `<run> <k>
 /// error <message>`.
 pub fn write_line<R: Named>(
     out: &mut impl Write,
+    run: &Run<R>,
     k: usize,
     result: Result<&Command<R>, ControlError>,
 ) -> fmt::Result {
-    write!(out, "{} {k}", <R as Named>::NAME)?;
+    write!(out, "{run} {k}")?;
     match result {
         Ok(c) => {
             out.write_str(" ok")?;
@@ -138,10 +161,11 @@ pub fn write_line<R: Named>(
     out.write_char('\n')
 }
 
-/// Every line of the replay of `vectors` in `R` (the host's side of the comparison; the
-/// firmware interleaves its measurements between the steps).
+/// Every line of the replay of `vectors` by `run` with its setup's `config` (the host's side of
+/// the comparison; the firmware interleaves its measurements between the steps).
 pub fn replay_lines<R: Named>(
     out: &mut impl Write,
+    run: &Run<R>,
     config: ControllerConfig,
     vectors: Vectors<'_>,
 ) -> fmt::Result {
@@ -151,10 +175,10 @@ pub fn replay_lines<R: Named>(
             for k in 0..replay.len() {
                 let inputs = replay.inputs(k);
                 let result = replay.step(&inputs);
-                write_line(out, k, result)?;
+                write_line(out, run, k, result)?;
             }
             Ok(())
         }
-        Err(e) => writeln!(out, "{} start error {e}", <R as Named>::NAME),
+        Err(e) => writeln!(out, "{run} start error {e}"),
     }
 }

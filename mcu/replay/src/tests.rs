@@ -5,7 +5,8 @@ use std::format;
 use std::string::String;
 use std::vec::Vec;
 
-use crate::replay::write_line;
+use crate::config::Setup;
+use crate::replay::{write_line, Run};
 use crate::vectors::{self, FormatError, Sample, Vectors, HEADER_LEN, SAMPLE_LEN};
 
 fn sample(k: usize) -> Sample {
@@ -89,7 +90,13 @@ fn lines_carry_the_bits_or_the_error() {
         ..Default::default()
     };
     let mut out = String::new();
-    write_line::<f32>(&mut out, 7, Ok(&command)).unwrap();
+    write_line(
+        &mut out,
+        &Run::<f32>::new(Setup::Differentiators),
+        7,
+        Ok(&command),
+    )
+    .unwrap();
     let words: Vec<&str> = out.split_whitespace().collect();
     assert_eq!(&words[..3], ["f32", "7", "ok"]);
     assert_eq!(words[3], "3fd0000000000000");
@@ -100,6 +107,32 @@ fn lines_carry_the_bits_or_the_error() {
     );
     assert_eq!(words.len(), 3 + 10);
     let mut out = String::new();
-    write_line::<f64>(&mut out, 3, Err(quad_controller::ControlError::NotReset)).unwrap();
-    assert_eq!(out, "f64 3 error controller stepped before reset\n");
+    let run = Run::<f64>::new(Setup::Estimator);
+    write_line(
+        &mut out,
+        &run,
+        3,
+        Err(quad_controller::ControlError::NotReset),
+    )
+    .unwrap();
+    assert_eq!(
+        out,
+        "f64-estimator 3 error controller stepped before reset\n"
+    );
+}
+
+/// The written-out q is the one the estimator's (E10) derives for the setup (what the schema's
+/// `derivative_source = "estimator"` would compute at the start).
+#[test]
+fn the_estimator_setup_uses_the_derived_disturbance_density() {
+    use crate::config::{DISTURBANCE_DENSITY, SAMPLE_TIME};
+    use quad_controller::estimator::disturbance_density;
+    use quad_controller::{DesignRule, SensorNoise};
+    let derived = disturbance_density(
+        &SensorNoise::ROTORPY,
+        DesignRule::DEFAULT.unmodelled_snap,
+        SAMPLE_TIME,
+        9.81,
+    );
+    assert_eq!(derived, Some(DISTURBANCE_DENSITY));
 }

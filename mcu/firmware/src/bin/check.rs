@@ -1,18 +1,19 @@
-//! The MCU check (scripts/mcu/check.sh runs it under QEMU): the controller of
-//! `quadflat_mcu_replay::config` replays the test vectors QEMU loaded at `_vectors_start`, in
-//! `f32` and in `f64`, and prints through semihosting, per scalar:
+//! The MCU check (scripts/mcu/check.sh runs it under QEMU): each controller of
+//! `quadflat_mcu_replay::config::Setup` replays the test vectors QEMU loaded at
+//! `_vectors_start`, in `f32` and in `f64`, and prints through semihosting, per run (`f32`,
+//! `f64`, `f32-estimator`, `f64-estimator`):
 //!
 //! ```text
-//! <scalar> <k> ok <u1 u2 v ξ̇ ξ̈ as f64 bits> | <scalar> <k> error <message>   one line per step
-//! cost <scalar> steps=N min=… median=… max=… total=…    instructions per step
-//! stack <scalar> start=… step=…                         bytes below the caller's stack pointer
-//! size <scalar> controller=…                             bytes of Controller<scalar>
+//! <run> <k> ok <u1 u2 v ξ̇ ξ̈ as f64 bits> | <run> <k> error <message>   one line per step
+//! cost <run> steps=N min=… median=… max=… total=…    instructions per step
+//! stack <run> start=… step=…                         bytes below the caller's stack pointer
+//! size <run> controller=…                             bytes of Controller<scalar>
 //! ```
 //!
 //! and first `calibration …` (the instruction counter's check: a block of 1,000 `nop`s must
 //! count 1,000) and `function <name> min=… max=…`: the instructions of each scalar function
-//! the f32 controller calls (`Real for f32`: libm's), and of one f32 and one f64 operation,
-//! over eight arguments. Each scalar runs twice from the same start: once measured (instructions, stack;
+//! the f32 controller calls (`Real for f32`), and of one f32 and one f64 operation,
+//! over eight arguments. Each run runs twice from the same start: once measured (instructions, stack;
 //! nothing printed between the steps, so the stack mark is the controller's), once printed —
 //! the same code on the same inputs, so the same results. Exit status 0 unless a vector file is
 //! missing or malformed or the counter's check fails; the comparison with the host is the host
@@ -29,8 +30,8 @@ use quad_controller::{Controller, Real};
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hio};
 use quadflat_mcu_firmware::measure::{high_water, paint, stack_pointer, Counter};
-use quadflat_mcu_replay::config;
-use quadflat_mcu_replay::replay::{write_line, Named, Replay};
+use quadflat_mcu_replay::config::Setup;
+use quadflat_mcu_replay::replay::{write_line, Named, Replay, Run};
 use quadflat_mcu_replay::vectors::{self, Vectors};
 
 /// A line of output, written to the host in one semihosting call.
@@ -124,9 +125,14 @@ fn run<R: Named>(
     line: &mut Line,
     counter: &Counter,
     slot: &mut MaybeUninit<Controller<R>>,
-    config: quad_controller::ControllerConfig,
+    setup: Setup,
     vectors: Vectors<'static>,
 ) {
+    let name = Run::<R>::new(setup);
+    let config = match setup.config() {
+        Ok(c) => c,
+        Err(e) => fail(line, format_args!("configuration of {name}: {e:?}")),
+    };
     // Measured run: the start's and the steps' stack, every step's instructions.
     let base = stack_pointer();
     paint();
@@ -135,7 +141,7 @@ fn run<R: Named>(
     let mut replay = match started {
         Ok(r) => r,
         // The printed run below reports the error.
-        Err(_) => return print_run::<R>(line, slot, config, vectors),
+        Err(_) => return print_run(line, &name, slot, config, vectors),
     };
     // SAFETY: the only reference to COSTS, in this single-threaded program.
     let costs = unsafe { &mut *core::ptr::addr_of_mut!(COSTS) };
@@ -157,24 +163,20 @@ fn run<R: Named>(
     costs.sort_unstable();
     say!(
         line,
-        "cost {} steps={steps} min={} median={} max={} total={total}",
-        <R as Named>::NAME,
+        "cost {name} steps={steps} min={} median={} max={} total={total}",
         costs[0],
         costs[steps / 2],
         costs[steps - 1]
     );
-    say!(
-        line,
-        "stack {} start={start_stack} step={step_stack}",
-        <R as Named>::NAME
-    );
-    say!(line, "size {} controller={size}", <R as Named>::NAME);
-    print_run::<R>(line, slot, config, vectors);
+    say!(line, "stack {name} start={start_stack} step={step_stack}");
+    say!(line, "size {name} controller={size}");
+    print_run(line, &name, slot, config, vectors);
 }
 
 /// The printed run: one line per step, as the host prints it.
 fn print_run<R: Named>(
     line: &mut Line,
+    name: &Run<R>,
     slot: &mut MaybeUninit<Controller<R>>,
     config: quad_controller::ControllerConfig,
     vectors: Vectors<'static>,
@@ -184,11 +186,11 @@ fn print_run<R: Named>(
             for k in 0..replay.len() {
                 let inputs = replay.inputs(k);
                 let result = replay.step(&inputs);
-                let _ = write_line(line, k, result);
+                let _ = write_line(line, name, k, result);
                 line.flush();
             }
         }
-        Err(e) => say!(line, "{} start error {e}", <R as Named>::NAME),
+        Err(e) => say!(line, "{name} start error {e}"),
     }
 }
 
@@ -273,10 +275,6 @@ fn main() -> ! {
             format_args!("{} samples, at most {MAX_STEPS} measured", vectors.len()),
         );
     }
-    let config = match config::config() {
-        Ok(c) => c,
-        Err(e) => fail(&mut line, format_args!("configuration: {e:?}")),
-    };
     // The controllers in statics, as a flight firmware keeps its controller (and as the
     // footprint images measure it).
     // SAFETY: the only references to them, in this single-threaded program.
@@ -286,8 +284,10 @@ fn main() -> ! {
             &mut *core::ptr::addr_of_mut!(CONTROLLER_F64),
         )
     };
-    run::<f32>(&mut line, &counter, single, config, vectors);
-    run::<f64>(&mut line, &counter, double, config, vectors);
+    for setup in Setup::ALL {
+        run::<f32>(&mut line, &counter, single, setup, vectors);
+        run::<f64>(&mut line, &counter, double, setup, vectors);
+    }
     debug::exit(debug::EXIT_SUCCESS);
     halt()
 }
