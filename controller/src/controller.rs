@@ -20,6 +20,7 @@ use crate::config::{
     ControllerConfig, DerivativeSource, FeedforwardSource, Linearization, PositionLaw,
 };
 use crate::differentiator::{Differentiator, MAX_ORDER};
+use crate::estimator::EstimatorConfig;
 use crate::estimator::{Estimator, Filter, KnownInput};
 use crate::extension::Extension;
 use crate::feasibility::ReferenceExcess;
@@ -104,8 +105,9 @@ impl<R: Real> Estimators<R> {
     }
 }
 
-/// The state of the [`DerivativeSource`]: one of the three, so they share one storage (the
-/// `f32` controller of a microcontroller holds the largest, not their sum).
+/// The state of the [`DerivativeSource`] (and the estimator's constants): one of the three, so
+/// they share one storage (the `f32` controller of a microcontroller holds the largest, not their
+/// sum). Its state is meaningful after a successful reset (the controller's `memory`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Derivatives<R: Real> {
     /// The model at the measured state, with the disturbance observers per axis x, y, z
@@ -113,15 +115,15 @@ enum Derivatives<R: Real> {
     Model(Option<[DisturbanceObserver<R>; 3]>),
     /// The differentiators of the measured x, y, z, ψ.
     Differentiators(Estimators<R>),
-    /// The estimator ([`crate::estimator`]).
-    Estimator(Estimator<R>),
+    /// The estimator ([`crate::estimator`]): its constants (from the configuration, kept
+    /// across resets) and its state.
+    Estimator(Filter<R>, Estimator<R>),
 }
 
 /// State carried between samples (present after a successful reset).
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Memory<R: Real> {
     extension: Extension<R>,
-    derivatives: Derivatives<R>,
     /// [x⃛* y⃛* z⃛* ψ̇*] of the last successful step's reference, for
     /// [`FeedforwardSource::ReferenceRate`] (none right after a reset).
     previous_rates: Option<[R; 4]>,
@@ -273,8 +275,8 @@ pub struct Controller<R: Real = f64> {
     allocator: Option<Allocator<R>>,
     laws: [SlidingLaw<R>; 4],
     guards: Guards<R>,
-    /// The estimator's constants in `R`, with [`DerivativeSource::Estimator`].
-    filter: Option<Filter<R>>,
+    /// The derivative source's state (its constants with the estimator).
+    derivatives: Derivatives<R>,
     memory: Option<Memory<R>>,
 }
 
@@ -331,6 +333,39 @@ impl Controller {
     }
 }
 
+/// The estimator's constants for `config`, computed in `f64` and rounded to `R` once, and a
+/// state (P∞ at zero) until the reset. Not inlined, as [`estimator_at_reset`].
+#[inline(never)]
+fn estimator_filter<R: Real>(e: &EstimatorConfig, config: &ControllerConfig) -> Derivatives<R> {
+    let filter = Filter::new(
+        e,
+        config.sample_time,
+        config.nominal.gravity,
+        config.nominal.mass,
+        config.nominal_drag.map_or(0.0, |d| d.horizontal),
+    )
+    .to_scalar();
+    let zero = [R::ZERO; 3];
+    Derivatives::Estimator(filter, Estimator::reset(&filter, zero, zero, R::ZERO))
+}
+
+/// The estimator with `filter` reset at the measured state `chi` and the thrust `xi`. Not
+/// inlined: its temporaries (the filter's `f64` ones in [`estimator_filter`]) stay out of the
+/// stack frames of [`Controller::try_from`] and [`Controller::reset`] without an estimator, the
+/// microcontroller's peak RAM.
+#[inline(never)]
+fn estimator_at_reset<R: Real>(filter: &Filter<R>, chi: &[R; 12], xi: R) -> Derivatives<R> {
+    Derivatives::Estimator(
+        *filter,
+        Estimator::reset(
+            filter,
+            POSITION.map(|i| chi[i]),
+            VELOCITY.map(|i| chi[i]),
+            xi,
+        ),
+    )
+}
+
 impl<R: Real> TryFrom<ControllerConfig> for Controller<R> {
     type Error = crate::ConfigError;
 
@@ -356,19 +391,10 @@ impl<R: Real> TryFrom<ControllerConfig> for Controller<R> {
             position(2),
             SlidingLaw::second_order(h.gains[3], h.time_scales[3], h.yaw_coefficient),
         ];
-        // Computed in f64, rounded to R once.
-        let filter = match &config.derivative_source {
-            DerivativeSource::Estimator(e) => Some(
-                Filter::new(
-                    e,
-                    config.sample_time,
-                    config.nominal.gravity,
-                    config.nominal.mass,
-                    config.nominal_drag.map_or(0.0, |d| d.horizontal),
-                )
-                .to_scalar(),
-            ),
-            _ => None,
+        // The estimator's constants now, its state at the reset (until then: P∞ at zero).
+        let derivatives = match &config.derivative_source {
+            DerivativeSource::Estimator(e) => estimator_filter(e, &config),
+            _ => Derivatives::Model(None),
         };
         Ok(Controller {
             params: array_from_f64(&config.nominal.to_array()),
@@ -378,7 +404,7 @@ impl<R: Real> TryFrom<ControllerConfig> for Controller<R> {
             allocator: config.allocation.as_ref().map(Allocator::new),
             guards: Guards::new(config.guards, &config.nominal),
             laws,
-            filter,
+            derivatives,
             config,
             memory: None,
         })
@@ -471,22 +497,17 @@ impl<R: Real> Controller<R> {
         finite("initial estimate", &[extension.xi, extension.xi_dot])?;
         self.guards.state(chi, reference, extension.xi)?;
         let ts = self.config.sample_time;
-        // The filter is there with the estimator source only (`try_from`).
-        let derivatives = match (&self.config.derivative_source, &self.filter) {
-            (_, Some(filter)) => Derivatives::Estimator(Estimator::reset(
-                filter,
-                POSITION.map(|i| chi[i]),
-                VELOCITY.map(|i| chi[i]),
-                extension.xi,
-            )),
-            (DerivativeSource::Model | DerivativeSource::Estimator(_), None) => {
+        // The estimator's constants are there with its source only (`try_from`).
+        let derivatives = match (&self.config.derivative_source, &self.derivatives) {
+            (_, Derivatives::Estimator(filter, _)) => estimator_at_reset(filter, chi, extension.xi),
+            (DerivativeSource::Model | DerivativeSource::Estimator(_), _) => {
                 Derivatives::Model(self.config.disturbance_bandwidth.map(|w| {
                     core::array::from_fn(|c| {
                         DisturbanceObserver::new(w, ts, chi[POSITION[c]], chi[VELOCITY[c]])
                     })
                 }))
             }
-            (DerivativeSource::Differentiator(d), None) => {
+            (DerivativeSource::Differentiator(d), _) => {
                 let flat = model.flat_state(chi, extension.xi, extension.xi_dot, &self.params);
                 finite("initial estimate", &flat)?;
                 let (_, v_star) = maps::split_jet(reference);
@@ -511,9 +532,9 @@ impl<R: Real> Controller<R> {
                 })
             }
         };
+        self.derivatives = derivatives;
         self.memory = Some(Memory {
             extension,
-            derivatives,
             previous_rates: None,
         });
         Ok(())
@@ -530,13 +551,13 @@ impl<R: Real> Controller<R> {
     /// [`ControlError::NonFinite`] (`"accelerometer"`) for a non-finite entry. The controller is
     /// unchanged on error.
     pub fn accelerometer(&mut self, f: &[R; 3]) -> Result<(), ControlError> {
-        let memory = self.memory.as_mut().ok_or(ControlError::NotReset)?;
+        self.memory.as_ref().ok_or(ControlError::NotReset)?;
         let has_accelerometer = matches!(
             &self.config.derivative_source,
             DerivativeSource::Estimator(e) if e.sensors.accelerometer.is_some()
         );
-        let estimator = match (&mut memory.derivatives, has_accelerometer) {
-            (Derivatives::Estimator(estimator), true) => estimator,
+        let estimator = match (&mut self.derivatives, has_accelerometer) {
+            (Derivatives::Estimator(_, estimator), true) => estimator,
             _ => return Err(ControlError::NoAccelerometer),
         };
         finite("accelerometer", f)?;
@@ -546,8 +567,9 @@ impl<R: Real> Controller<R> {
 
     /// The estimator's state after the last step (or reset), with [`DerivativeSource::Estimator`].
     pub fn estimate(&self) -> Option<&Estimator<R>> {
-        match &self.memory.as_ref()?.derivatives {
-            Derivatives::Estimator(e) => Some(e),
+        self.memory.as_ref()?;
+        match &self.derivatives {
+            Derivatives::Estimator(_, e) => Some(e),
             _ => None,
         }
     }
@@ -641,8 +663,8 @@ impl<R: Real> Controller<R> {
         let feedback = self.config.linearization == Linearization::Feedback;
         // The estimator advanced to this sample (on a copy: committed below), and the state with
         // its position and velocity in place of the measured ones.
-        let estimator = match (&memory.derivatives, &self.filter) {
-            (Derivatives::Estimator(e), Some(filter)) => {
+        let estimator = match &self.derivatives {
+            Derivatives::Estimator(filter, e) => {
                 let mut e = *e;
                 e.advance(filter, &POSITION.map(|i| chi[i]), &VELOCITY.map(|i| chi[i]));
                 finite("estimate", e.axes().as_flattened())?;
@@ -666,7 +688,7 @@ impl<R: Real> Controller<R> {
         d.xi = ext.xi;
         d.xi_dot = ext.xi_dot;
         // z_meas, needed by the feedback law and by model-based sliding variables.
-        let differentiators = match &memory.derivatives {
+        let differentiators = match &self.derivatives {
             Derivatives::Differentiators(est) => Some(est),
             _ => None,
         };
@@ -681,7 +703,7 @@ impl<R: Real> Controller<R> {
         // The model's acceleration at the measured state (the observers' known input), and
         // their estimate of what it misses added to s̈.
         let model_acceleration: [R; 3] = core::array::from_fn(|c| d.z[z::CHAIN_START[c] + 2]);
-        if let Derivatives::Model(Some(observers)) = &memory.derivatives {
+        if let Derivatives::Model(Some(observers)) = &self.derivatives {
             for (s, o) in d.sliding.iter_mut().zip(observers) {
                 s[2] += o.disturbance();
             }
@@ -689,7 +711,7 @@ impl<R: Real> Controller<R> {
         // The estimator's: the model's acceleration and jerk at the estimated state with the
         // lagged thrust (E9 of `estimator`; the next prediction's known input), plus d̂ and r̂.
         let mut known_input = None;
-        if let (Some(e), Some(filter)) = (&estimator, &self.filter) {
+        if let (Some(e), Derivatives::Estimator(filter, _)) = (&estimator, &self.derivatives) {
             let at = |k: usize| -> [R; 3] { core::array::from_fn(|c| d.z[z::CHAIN_START[c] + k]) };
             let (velocity, acceleration, jerk) = (at(1), at(2), at(3));
             let (lagged, lagged_jerk) =
@@ -760,8 +782,8 @@ impl<R: Real> Controller<R> {
                 None => ext.advanced(law.xi_ddot, ts),
             };
             memory.previous_rates = Some(rates);
-            match &mut memory.derivatives {
-                Derivatives::Estimator(slot) => {
+            match &mut self.derivatives {
+                Derivatives::Estimator(_, slot) => {
                     if let (Some(mut e), Some(input)) = (estimator, known_input) {
                         e.set_input(input);
                         *slot = e;

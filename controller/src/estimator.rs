@@ -163,9 +163,9 @@
 //! decay, q itself (E10) — is computed in `f64` ([`Filter::new`]) and rounded once
 //! ([`Filter::to_scalar`]), so the `f32` controller does no `f64` arithmetic and holds no `f64`
 //! field (on a Cortex-M4F every `f64` operation is a software routine): in `f32` its constants
-//! take 192 B and its state 196 B (half their `f64` sizes, 384 and 392 B), the state in the
-//! storage the controller's differentiators or observers take with the other sources (one
-//! derivative source at a time).
+//! take 192 B and its state 196 B (half their `f64` sizes, 384 and 392 B), both in the storage
+//! the controller's differentiators or observers take with the other sources (one derivative
+//! source at a time).
 //!
 //! **The covariance recursion in single precision** is the conventional one, measured rather
 //! than replaced: the loss of positive definiteness is the known weak point of the conventional
@@ -760,6 +760,10 @@ impl<R: Real> Estimator<R> {
     /// Advance to the current sample (E7): the pending accelerometer sample at the previous
     /// one, the prediction, and, on a fresh sample, the measured `position` and `velocity`.
     /// Right after the reset (no known input yet) nothing changes.
+    ///
+    /// Not inlined: its temporaries (the covariance's) stay out of the step's stack frame when
+    /// there is no estimator.
+    #[inline(never)]
     pub fn advance(&mut self, filter: &Filter<R>, position: &[R; 3], velocity: &[R; 3]) {
         let Some(input) = self.input else {
             return;
