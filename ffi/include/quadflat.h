@@ -13,9 +13,9 @@
 #define QUADFLAT_ROTORS 4
 
 // 64-bit words of a QuadflatController: room for the controller on every target (checked
-// when this crate compiles; 1,160 bytes on x86-64 before issue 20, whose design bounds in the
-// configuration took it past 160 words).
-#define QUADFLAT_CONTROLLER_WORDS 192
+// when this crate compiles; 1,280 bytes on x86-64 once the derivative sources shared their
+// storage, issue 16's estimator included).
+#define QUADFLAT_CONTROLLER_WORDS 176
 
 // Floats in the measured state χ.
 #define QUADFLAT_STATE_LEN 12

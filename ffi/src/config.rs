@@ -357,10 +357,10 @@ fn order(value: u32) -> usize {
 }
 
 impl QuadflatConfig {
-    /// The C form of `config`. The C ABI has no estimator (`DerivativeSource::Estimator` is
-    /// `f64` only and this ABI's controller is `Controller<f32>`, which refuses it; the paper's
-    /// and the rule's configurations, which this crate's functions write, never hold it): a
-    /// configuration with it is written with the model's derivative source.
+    /// The C form of `config`. The C configuration has no estimator fields yet (its
+    /// `Controller<f32>` could run it; the paper's and the rule's configurations, which this
+    /// crate's functions write, never hold it): a configuration with it is written with the
+    /// model's derivative source.
     pub fn from_config(config: &ControllerConfig) -> Self {
         let differentiator = match config.derivative_source {
             DerivativeSource::Model | DerivativeSource::Estimator(_) => DifferentiatorConfig::PAPER,

@@ -17,9 +17,9 @@ use crate::message::{write_message, Error};
 use crate::status::QuadflatStatus;
 
 /// 64-bit words of a QuadflatController: room for the controller on every target (checked
-/// when this crate compiles; 1,160 bytes on x86-64 before issue 20, whose design bounds in the
-/// configuration took it past 160 words).
-pub const QUADFLAT_CONTROLLER_WORDS: usize = 192;
+/// when this crate compiles; 1,280 bytes on x86-64 once the derivative sources shared their
+/// storage, issue 16's estimator included).
+pub const QUADFLAT_CONTROLLER_WORDS: usize = 176;
 
 /// Storage for one controller: declare one (`static QuadflatController controller;`, zeroed)
 /// and pass its address. Its contents are private.
