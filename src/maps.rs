@@ -58,7 +58,8 @@ mod generated {
 
     /// The maps in `f32`, from the same IR (review copy `generated/flat_maps_f32.rs`): the same
     /// tapes, names and signatures with `f32` for `f64`, every constant of the tape rounded to
-    /// `f32` once at emission, `libm`'s `f32` functions (`sincosf`, `atan2f`, `sqrtf`); outputs
+    /// `f32` once at emission, `f32` arithmetic throughout ([`crate::f32_math::sincos`],
+    /// `libm`'s `atan2f`, `sqrtf`); outputs
     /// in the shared structs (`FlatToState<f32>`, …). Generic code reaches either set through
     /// [`Scalar`] (`R::flat_to_state(&jet, &params)`); their accuracy against the `f64` maps is
     /// in BENCHMARKS.md.
