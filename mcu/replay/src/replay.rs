@@ -60,6 +60,17 @@ impl fmt::Display for StartError {
     }
 }
 
+/// The controller of `config` written into `slot`. Not inlined into [`Replay::start`], so that
+/// the construction's temporaries and the reset's share the stack instead of adding up in one
+/// frame.
+#[inline(never)]
+fn build<R: Real>(
+    slot: &mut MaybeUninit<Controller<R>>,
+    config: ControllerConfig,
+) -> Result<&mut Controller<R>, ConfigError> {
+    Ok(slot.write(Controller::<R>::try_from(config)?))
+}
+
 /// A controller in `R` and the vectors it replays. The controller lives where the caller keeps
 /// it (the firmware: a `static`, as a flight firmware keeps its controller), not in the replay.
 pub struct Replay<'a, R: Real> {
@@ -75,7 +86,7 @@ impl<'a, R: Named> Replay<'a, R> {
         config: ControllerConfig,
         vectors: Vectors<'a>,
     ) -> Result<Self, StartError> {
-        let controller = slot.write(Controller::<R>::try_from(config).map_err(StartError::Config)?);
+        let controller = build(slot, config).map_err(StartError::Config)?;
         let s = vectors.sample(0);
         controller
             .reset(
