@@ -552,14 +552,19 @@ def _pair(flights: dict[str, dict[str, Any]], flight: Flight) -> tuple[Optional[
     return flights.get(flight.key()), flights.get(se3.key())
 
 
-def _ours(record: Optional[dict]) -> str:
+def _not_flying(record: Optional[dict]) -> Optional[str]:
+    """The cell of a flight that has no error to show (not flown, refused, diverged), else None."""
     if record is None:
         return "not flown"
     if record.get("refused"):
         return "refused"
     if record.get("diverged_at") is not None:
         return f"diverged {record['diverged_at']:.2f} s"
-    return f"{1000 * record['rms_norm']:.3g}"
+    return None
+
+
+def _ours(record: Optional[dict]) -> str:
+    return _not_flying(record) or f"{1000 * record['rms_norm']:.3g}"
 
 
 def ratio(ours: Optional[dict], se3: Optional[dict]) -> Optional[float]:
@@ -615,12 +620,9 @@ def convergence_table(flights: dict[str, dict[str, Any]]) -> str:
     ]
 
     def cell(r: Optional[dict]) -> str:
-        if r is None:
-            return "not flown"
-        if r.get("refused"):
-            return "refused"
-        if r.get("diverged_at") is not None:
-            return f"diverged {r['diverged_at']:.2f} s"
+        status = _not_flying(r)
+        if status is not None:
+            return status
         at = "never" if r["converged_at"] is None else f"{r['converged_at']:.2f}"
         return f"{1000 * r['max_norm']:.3g}, {at}"
 
