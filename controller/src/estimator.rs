@@ -129,14 +129,30 @@
 //! Scalar updates in sequence are the joint update since the noises are independent.
 //!
 //! **Measurement noise estimated online** (covariance matching, Mehra 1972 / Sage–Husa): the
-//! innovation ν of a sensor has the variance `P⁻_ii + σ²` if σ² is its noise, so its running mean
-//! square (over the three axes, weight β = [`ADAPTATION`] per sample) gives
+//! innovation ν of a sensor has the variance `S = P⁻_ii + σ²` if σ² is its noise, so each
+//! sample's `ν² − P⁻_ii` (ν² averaged over the three axes) is an unbiased sample of σ² whatever
+//! P⁻ is at that sample, of variance 2S²/3; they are averaged with the weights w = (σ²/S)² (the
+//! information of a sample on σ², relative to a sample with P⁻ = 0, at the stated σ²: in (0, 1],
+//! and not a function of the estimate itself), forgotten at the rate β = [`ADAPTATION`]:
 //!
 //! ```text
-//! σ̂² = clamp(⟨ν²⟩ − P⁻_ii,  FLOOR σ²,  σ²)                                          (E11)
+//! W_k = (1 − β) W_{k−1} + w_k,   σ̃²_k = σ̃²_{k−1} + (w_k / W_k) (ν_k² − P⁻_ii − σ̃²_{k−1})
+//! σ̂² = clamp(σ̃²,  FLOOR σ²,  σ²)                                                      (E11)
 //! ```
 //!
-//! used in place of σ² in (E7): the stated density is an upper bound (the estimator never
+//! and at the reset σ̃² = σ², W = (σ²/(P∞_ii + σ²))²/β (the stated noise, worth 1/β samples of the
+//! stationary filter). With P⁻ constant (the steady state) the weights are equal and this is the
+//! running mean of ν² − P⁻_ii with weight β per sample. They matter when P⁻ is not stationary:
+//! after the reset's disturbance prior (E8) P⁻_ii is large for the first samples, and a mean of ν²
+//! over the past minus the current P⁻_ii (the form before, from a stationary ⟨ν²⟩) fell below zero
+//! there: σ̂² at the floor, the noisy measurement taken as exact (at 500 Hz with σ_d0 = g the first
+//! P⁻_vv holds h²g² = 3.8e-4 m²/s², above σ_v² = 2.5e-4: d̂ = 12 m/s² after the first sample, and
+//! the f32 closed-loop table's 500-Hz Crazyflie step 188 mm RMS in z). An unweighted mean of ν² −
+//! P⁻_ii, whose first samples (P⁻ holding the prior) count as much as the stationary ones, was
+//! measured too: 11.6 mm on that flight, but 29.7 and 219 mm with the 100-Hz motion capture without
+//! and with the accelerometer.
+//!
+//! σ̂² is used in place of σ² in (E7): the stated density is an upper bound (the estimator never
 //! assumes a sensor noisier than stated), and a sensor quieter than stated — the simulator's true
 //! state, the extreme case — is trusted accordingly, so the filter's bandwidth rises where the
 //! measurements allow it (on the true state to that of a differentiator of the exact states).
@@ -167,7 +183,7 @@
 //! decay, q itself (E10) — is computed in `f64` ([`Filter::new`]) and rounded once
 //! ([`Filter::to_scalar`]), so the `f32` controller does no `f64` arithmetic and holds no `f64`
 //! field (on a Cortex-M4F every `f64` operation is a software routine): in `f32` its constants
-//! take 196 B and its state 196 B (half their `f64` sizes, 392 and 392 B), both in the storage
+//! take 196 B and its state 208 B (half their `f64` sizes, 392 and 416 B), both in the storage
 //! the controller's differentiators or observers take with the other sources (one derivative
 //! source at a time).
 //!
@@ -683,11 +699,13 @@ pub struct Estimator<R = f64> {
 
     /// A specific force \[m/s²\], body frame, measured at the previous sample, not yet used.
     accelerometer: Option<[R; 3]>,
-    /// (E11): the innovations' mean square per sensor (position, velocity, accelerometer).
-    innovation_variance: [R; 3],
+    /// (E11) per sensor (position, velocity, accelerometer): σ̃², the weighted mean of ν² − P⁻_ii,
+    /// and W, the sum of its weights.
+    noise_estimate: [R; 3],
+    noise_weight: [R; 3],
 }
 
-/// The sensors of (E11), by index of `Estimator::innovation_variance`.
+/// The sensors of (E11), by index of `Estimator::noise_estimate`.
 const POSITION: usize = 0;
 const VELOCITY: usize = 1;
 const ACCELEROMETER: usize = 2;
@@ -713,12 +731,24 @@ impl<R: Real> Estimator<R> {
             input: None,
             thrust,
             accelerometer: None,
-            // At the stated noise: ν² = P_ii + σ² in the steady state.
-            innovation_variance: [
-                filter.initial[0][0] + filter.position_variance,
-                filter.initial[1][1] + filter.velocity_variance.unwrap_or(R::ZERO),
-                filter.initial[2][2] + filter.accelerometer_variance.unwrap_or(R::ZERO),
+            // (E11) at the stated noise, worth 1/β samples of the stationary filter.
+            noise_estimate: [
+                filter.position_variance,
+                filter.velocity_variance.unwrap_or(R::ZERO),
+                filter.accelerometer_variance.unwrap_or(R::ZERO),
             ],
+            noise_weight: [
+                (0, Some(filter.position_variance)),
+                (1, filter.velocity_variance),
+                (DISTURBANCE, filter.accelerometer_variance),
+            ]
+            .map(|(i, variance)| match variance {
+                Some(v) => {
+                    let ratio = v / (filter.initial[i][i] + v);
+                    ratio * ratio / R::from_f64(ADAPTATION)
+                }
+                None => R::ZERO,
+            }),
         }
     }
 
@@ -838,10 +868,17 @@ impl<R: Real> Estimator<R> {
             + innovation[1] * innovation[1]
             + innovation[2] * innovation[2])
             / R::from_f64(3.0);
-        let mean = &mut self.innovation_variance[sensor];
-        *mean += R::from_f64(ADAPTATION) * (square - *mean);
-        let estimated =
-            (*mean - self.covariance[index][index]).clamp(R::from_f64(FLOOR) * variance, variance);
+        let (floor, prior) = (R::from_f64(FLOOR) * variance, self.covariance[index][index]);
+        let mean = &mut self.noise_estimate[sensor];
+        // The sample's weight (σ² / S)², S = P⁻_ii + σ² its innovation variance (E11).
+        let ratio = variance / (prior + variance);
+        let weight = ratio * ratio;
+        let total = &mut self.noise_weight[sensor];
+        *total = (R::ONE - R::from_f64(ADAPTATION)) * *total + weight;
+        if *total > R::ZERO {
+            *mean += weight / *total * (square - prior - *mean);
+        }
+        let estimated = (*mean).clamp(floor, variance);
         let gain = scalar_update_covariance(&mut self.covariance, index, estimated);
         for (axis, nu) in self.axes.iter_mut().zip(innovation) {
             for (x, k) in axis.iter_mut().zip(&gain) {

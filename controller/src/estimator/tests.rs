@@ -217,7 +217,7 @@ fn innovations_are_consistent_with_the_stated_noise() {
             });
         }
         let nis = nis / f64::from(n - 2000);
-        let estimated = (est.innovation_variance[POSITION] - est.covariance[0][0])
+        let estimated = est.noise_estimate[POSITION]
             .clamp(FLOOR * filter.position_variance, filter.position_variance)
             / (sigma[0] * sigma[0]);
         if consistent {
@@ -337,7 +337,7 @@ fn rate_error_agrees_with_a_monte_carlo_flight() {
         let p = core::array::from_fn(|_| noise[0] * normal(&mut rng));
         let v = core::array::from_fn(|_| noise[1] * normal(&mut rng));
         // Keep (E11) at the stated noise: this checks (E10), which assumes it.
-        est.innovation_variance = [1.0; 3];
+        est.noise_estimate = [1.0; 3];
         est.advance(&filter, &p, &v);
         est.set_input(input);
         if k > 5_000 {
@@ -359,7 +359,7 @@ fn rate_error_agrees_with_a_monte_carlo_flight() {
     for k in 1..=20_000 {
         let t = k as f64 * H;
         let (p, v) = (t.powi(4) / 24.0, t.powi(3) / 6.0);
-        est.innovation_variance = [1.0; 3];
+        est.noise_estimate = [1.0; 3];
         est.advance(&filter, &[p; 3], &[v; 3]);
         est.set_input(input);
         worst = worst.max((est.axis(0)[3] - t).abs());
@@ -767,10 +767,79 @@ fn the_f32_estimator_holds_no_f64() {
     use core::mem::size_of;
     assert_eq!(
         [size_of::<Filter<f32>>(), size_of::<Estimator<f32>>()],
-        [196, 196]
+        [196, 208]
     );
     assert_eq!(
         [size_of::<Filter<f64>>(), size_of::<Estimator<f64>>()],
-        [392, 392]
+        [392, 416]
     );
+}
+
+/// (E11) after the reset's disturbance prior (E8): at 500 Hz with σ_d0 = g the first velocity
+/// update's P⁻_vv holds h² g² = 3.8e-4 m²/s², more than σ_v² = 2.5e-4 itself (RotorPy's motion
+/// capture, checked below), so the first innovations are mostly the prior's. Flown at rest on that
+/// noise, the posterior P_pp and P_vv stay above half their stationary values P∞ over the first
+/// second (measured ≥ 0.94), as they do when σ̂² stays near σ²; the mean square of the innovations
+/// minus the current P⁻_ii (this estimate's form before its weights) put σ̂_v² at the floor (10⁻⁶
+/// σ²) at the first update, P_vv at 1.5e-5 P∞_vv: the noisy velocity taken as exact. With the
+/// accelerometer, whose first update takes d̂ out of the prior before the velocity's, neither form
+/// collapses (P_vv above 0.05 P∞_vv, the mocap-only value the accelerometer tightens: measured
+/// 0.15).
+#[test]
+fn the_noise_estimate_holds_through_the_disturbance_prior() {
+    let h = 2e-3;
+    let mut lows = std::vec::Vec::new();
+    for accelerometer in [false, true] {
+        let c = EstimatorConfig {
+            initial_disturbance: G,
+            ..config(accelerometer, 10.0)
+        };
+        let filter = Filter::new(&c, h, G, 1.0, 0.0);
+        let sigma_v2 = filter.velocity_variance.unwrap();
+        assert!(h * h * G * G > sigma_v2, "{} vs {sigma_v2}", h * h * G * G);
+        let sigma = [
+            filter.position_variance,
+            sigma_v2,
+            filter.accelerometer_variance.unwrap_or(0.0),
+        ]
+        .map(libm::sqrt);
+        let mut rng = XorShift::new(23);
+        let mut est = Estimator::reset(&filter, [0.0; 3], [0.0; 3], G);
+        let input = KnownInput {
+            acceleration: [0.0; 3],
+            jerk: [0.0; 3],
+            attitude: [0.0; 3],
+            thrust: [G, 0.0],
+        };
+        est.set_input(input);
+        let mut low = [f64::INFINITY; 2];
+        for _ in 0..500 {
+            if accelerometer {
+                // At rest the specific force is g e3 (body = world frame here) plus its noise.
+                est.set_accelerometer(core::array::from_fn(|i| {
+                    sigma[2] * normal(&mut rng) + if i == 2 { G } else { 0.0 }
+                }));
+            }
+            let p = core::array::from_fn(|_| sigma[0] * normal(&mut rng));
+            let v = core::array::from_fn(|_| sigma[1] * normal(&mut rng));
+            est.advance(&filter, &p, &v);
+            est.set_input(input);
+            for (i, l) in low.iter_mut().enumerate() {
+                *l = l.min(est.covariance[i][i] / filter.initial[i][i]);
+            }
+        }
+        lows.push((accelerometer, low));
+    }
+    for (accelerometer, low) in lows {
+        // The accelerometer's updates tighten d, hence v, below the mocap-only P∞ (0.15).
+        let bound = if accelerometer {
+            [0.5, 0.05]
+        } else {
+            [0.5, 0.5]
+        };
+        assert!(
+            low[0] > bound[0] && low[1] > bound[1],
+            "accelerometer {accelerometer}: min P_ii / P∞_ii (p, v) {low:?}"
+        );
+    }
 }
