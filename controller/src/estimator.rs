@@ -158,16 +158,22 @@
 //! measurements allow it (on the true state to that of a differentiator of the exact states).
 //! β = 0.01 averages about 2/β · 3 = 600 squared innovations (relative accuracy of σ̂² ≈ 6 %).
 //! The process noise (E4) stays as derived. The
-//! **reset** is the first measurement: X = [y_p, y_v, 0, 0] with P = P∞ + σ_d0² e3 e3ᵀ, P∞ the
-//! posterior covariance of the recursion's periodic steady state without accelerometer (E8,
-//! computed in [`Filter::new`] by iterating (E7) from a diffuse prior), so the filter starts at
-//! its stationary gain for p, v, r and tightens when accelerometer samples come. σ_d0
-//! ([`EstimatorConfig::initial_disturbance`], default g) is the disturbance's uncertainty at the
-//! reset: d̂ = 0 there is a guess, not the stationary filter's estimate (a vehicle started at
-//! speed carries its rotor drag, 0.6 m/s² on the Crazyflie at 2.5 m/s; with σ_d0 = 0 the filter
-//! learns it at the bandwidth of |d̈| ≤ U, and its start error dominated the Crazyflie's RMS,
-//! docs/ESTIMATOR.md). The step at the reset's sample neither predicts nor updates (its measurement
-//! is the reset's).
+//! **reset** is the first measurement: X = [y_p, y_v, 0, 0] with P the covariance of that X's
+//! errors (E8): on p and v the measurement's noise σ_p², σ_v² (p̂ and v̂ are that measurement),
+//! uncorrelated with d and r, whose block is P∞'s with σ_d0² added to d's variance; P∞ the
+//! posterior covariance of the recursion's periodic steady state without accelerometer (computed in
+//! [`Filter::new`] by iterating (E7) from a diffuse prior), which the filter then approaches (a
+//! velocity not measured keeps P∞'s row). σ_d0 ([`EstimatorConfig::initial_disturbance`], default
+//! g) is the disturbance's uncertainty at the reset: d̂ = 0 there is a guess, not the stationary
+//! filter's estimate (a vehicle started at speed carries its rotor drag, 0.6 m/s² on the Crazyflie
+//! at 2.5 m/s; with σ_d0 = 0 the filter learns it at the bandwidth of |d̈| ≤ U, and its start error
+//! dominated the Crazyflie's RMS, docs/ESTIMATOR.md). With P∞ on p and v as well (the reset before
+//! this one; at 500 Hz P∞_pp = 2.5e-7 m² against σ_p² = 6.3e-5, P∞_vv = 1.5e-5 m²/s²
+//! against σ_v² = 2.5e-4) the filter, sure of p̂ and v̂ and unsure of d̂, read the noise between
+//! the first velocity samples as a disturbance: d̂'s errors 1.6 to 2.2 times its own σ over the
+//! first 0.2 s (tested), the f32 closed-loop table's 500-Hz Crazyflie step 11.5 mm RMS in z (3.5 mm
+//! with this reset, 7.0 with σ_d0 = 0). The step at the reset's sample neither predicts nor updates
+//! (its measurement is the reset's).
 //!
 //! `no_std`, no allocation, fixed cost per step (one 4 × 4 covariance recursion shared by the
 //! axes, three state vectors).
@@ -717,14 +723,27 @@ pub const ADAPTATION: f64 = 0.01;
 pub const FLOOR: f64 = 1e-6;
 
 impl<R: Real> Estimator<R> {
-    /// The reset (E8): the measured position and velocity, no disturbance, P = P∞ + σ_d0² e3 e3ᵀ,
-    /// and the thrust T̂ = ξ (the motors at the command).
+    /// The reset (E8): the measured position and velocity with the measurement's variances, no
+    /// disturbance with P∞'s d, r block and σ_d0² more on d, and the thrust T̂ = ξ (the motors at
+    /// the command).
     pub fn reset(filter: &Filter<R>, position: [R; 3], velocity: [R; 3], thrust: R) -> Self {
         Estimator {
             axes: core::array::from_fn(|c| [position[c], velocity[c], R::ZERO, R::ZERO]),
             covariance: {
+                // (E8): d̂ = 0 with σ_d0² more than P∞ gives it; p̂, v̂ are the measurement's,
+                // their errors its noise (σ², uncorrelated with the rest).
                 let mut p = filter.initial;
                 p[DISTURBANCE][DISTURBANCE] += filter.initial_disturbance_variance;
+                let measured = [Some(filter.position_variance), filter.velocity_variance];
+                for (i, variance) in measured.into_iter().enumerate() {
+                    if let Some(variance) = variance {
+                        for j in 0..4 {
+                            p[i][j] = R::ZERO;
+                            p[j][i] = R::ZERO;
+                        }
+                        p[i][i] = variance;
+                    }
+                }
                 p
             },
             phase: 0,

@@ -352,8 +352,10 @@ fn rate_error_agrees_with_a_monte_carlo_flight() {
         (measured / sigma - 1.0).abs() < 0.05,
         "{measured} vs {sigma}"
     );
-    // The lag: d̈ = 1 from t = 0, exact measurements, (E11) held at the stated noise.
+    // The lag: d̈ = 1 from t = 0, exact measurements, (E11) held at the stated noise, from the
+    // stationary covariance P∞ (the recursion (E10) assumes; the reset's is wider on p, v).
     let mut est = Estimator::reset(&filter, [0.0; 3], [0.0; 3], G);
+    est.covariance = filter.initial;
     est.set_input(input);
     let mut worst: f64 = 0.0;
     for k in 1..=20_000 {
@@ -557,7 +559,7 @@ fn a_constant_disturbance_is_found_with_its_sign() {
 /// exact measurements of the motion it causes: how much of it the law misses over the first
 /// 0.1 s, the mean of d − d̂ (its integral is the velocity error left at the start). With
 /// σ_d0 = g (E8) the filter takes d from the measurements at once and misses under a tenth of
-/// it; with σ_d0 = 0 (P = P∞: the stationary confidence in d̂ = 0, the estimator before (E8)'s
+/// it; with σ_d0 = 0 (P∞_dd: the stationary confidence in d̂ = 0, the estimator before (E8)'s
 /// prior) it learns d at the bandwidth its process noise q gives d (the time constant of the
 /// order of 0.1 s) and misses more than a quarter. A prior that is not used (σ_d0 ignored)
 /// fails the first bound, a frozen d̂ both.
@@ -841,5 +843,54 @@ fn the_noise_estimate_holds_through_the_disturbance_prior() {
             low[0] > bound[0] && low[1] > bound[1],
             "accelerometer {accelerometer}: min P_ii / P∞_ii (p, v) {low:?}"
         );
+    }
+}
+
+/// (E8) is consistent with the reset's errors: reset at one noisy motion-capture sample (RotorPy's
+/// noise, 1 kHz and 500 Hz, σ_d0 = g) and flown at rest, d̂'s error normalized by its own
+/// √P_dd has a mean square within [0.3, 1.5] over the first 0.2 s (20 seeds, three axes; 1 for
+/// a consistent filter, measured 0.62 and 0.69, below 1 as (E11) lowers σ̂² a little). With P∞
+/// on p and v (the reset before: 250 and 17 times too confident of the measurement at 500 Hz)
+/// the velocity noise between the first samples is read as a disturbance: 4.7 and 2.7.
+#[test]
+fn the_reset_covariance_is_that_of_its_errors() {
+    for h in [1e-3, 2e-3] {
+        let c = EstimatorConfig {
+            initial_disturbance: G,
+            ..config(false, 10.0)
+        };
+        let filter = Filter::new(&c, h, G, 1.0, 0.0);
+        let sigma = [filter.position_variance, filter.velocity_variance.unwrap()].map(libm::sqrt);
+        let input = KnownInput {
+            acceleration: [0.0; 3],
+            jerk: [0.0; 3],
+            attitude: [0.0; 3],
+            thrust: [G, 0.0],
+        };
+        let n = (0.2 / h) as usize;
+        let (mut sum, mut count) = (0.0, 0);
+        for seed in 1..=20 {
+            let mut rng = XorShift::new(seed);
+            let mut sample = || {
+                let p = core::array::from_fn(|_| sigma[0] * normal(&mut rng));
+                let v = core::array::from_fn(|_| sigma[1] * normal(&mut rng));
+                (p, v)
+            };
+            let (p, v) = sample();
+            let mut est = Estimator::reset(&filter, p, v, G);
+            est.set_input(input);
+            for _ in 0..n {
+                let (p, v) = sample();
+                est.advance(&filter, &p, &v);
+                est.set_input(input);
+                for c in 0..3 {
+                    let z = est.axis(c)[2] / libm::sqrt(est.covariance[2][2]);
+                    sum += z * z;
+                    count += 1;
+                }
+            }
+        }
+        let nees = sum / f64::from(count);
+        assert!((0.3..=1.5).contains(&nees), "h {h}: mean (d̂/σ_d)² {nees}");
     }
 }
