@@ -175,6 +175,12 @@ void controllerOutOfTreeInit(void) {
   QuadflatConfig config;
   initialized = false;
   running = false;
+  if (quadflat_abi_version() != QUADFLAT_ABI_VERSION) {
+    /* quadflat.h is not the library's: its structs may not be the library's size. */
+    DEBUG_PRINT("quadflat: header ABI %u, library ABI %u\n", (unsigned)QUADFLAT_ABI_VERSION,
+                (unsigned)quadflat_abi_version());
+    return;
+  }
   quadflat_design_rule_default(&rule);
   rule.sample_time = 1.0 / ATTITUDE_RATE;
   QuadflatStatus status =

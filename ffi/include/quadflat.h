@@ -9,6 +9,10 @@
 #include <stddef.h>
 #include <stdint.h>
 
+// The version of the declarations of `quadflat.h` (types, their fields, functions and
+// constants); raised whenever one of them changes.
+#define QUADFLAT_ABI_VERSION 1
+
 // Rotors of the vehicle description (a quadrotor).
 #define QUADFLAT_ROTORS 4
 
@@ -144,6 +148,8 @@ typedef enum QuadflatStatus {
   QUADFLAT_STATUS_MEASUREMENT_OUT_OF_RANGE = 12,
   // The reference is beyond the design's bounds (issue 20; not returned by reset or step).
   QUADFLAT_STATUS_REFERENCE_BEYOND_BOUNDS = 13,
+  // An accelerometer sample for a controller without an estimator that has an accelerometer.
+  QUADFLAT_STATUS_NO_ACCELEROMETER = 14,
 } QuadflatStatus;
 
 // `QuadflatConfig::linearization`, `QuadflatDesignRule::linearization`.
@@ -194,6 +200,9 @@ enum QuadflatDerivativeSource
   QUADFLAT_DERIVATIVE_SOURCE_MODEL = 0,
   // Levant differentiators on the measured x, y, z, ψ (`QuadflatConfig::differentiator`).
   QUADFLAT_DERIVATIVE_SOURCE_DIFFERENTIATOR = 1,
+  // The state and disturbance estimator on the measured position and velocity, and an
+  // accelerometer if it has one (`QuadflatConfig::estimator`; issue 16).
+  QUADFLAT_DERIVATIVE_SOURCE_ESTIMATOR = 2,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
@@ -288,6 +297,40 @@ typedef struct QuadflatDifferentiator {
   bool model_input;
 } QuadflatDifferentiator;
 
+// An accelerometer fed to the estimator (`AccelerometerConfig`), read if
+// `QuadflatEstimator::has_accelerometer`; its samples go in through
+// [`crate::controller::quadflat_controller_accelerometer`].
+typedef struct QuadflatAccelerometer {
+  // N_f \[m/s²/√Hz\]: its white noise's density.
+  double noise_density;
+  // Its sample rate \[Hz\], read if `has_rate` (unset: every controller sample).
+  bool has_rate;
+  double rate;
+} QuadflatAccelerometer;
+
+// The state and disturbance estimator (`EstimatorConfig`: the sensors' stated noise densities
+// and the disturbance's process noise), read with `QUADFLAT_DERIVATIVE_SOURCE_ESTIMATOR` only.
+typedef struct QuadflatEstimator {
+  // N_p \[m/√Hz\]: the measured position's noise density.
+  double position_noise_density;
+  // N_v \[m/s/√Hz\], read if `has_velocity_noise_density` (unset: the velocity is not
+  // measured).
+  bool has_velocity_noise_density;
+  double velocity_noise_density;
+  // N_θ \[rad/√Hz\]: the measured attitude's noise density.
+  double attitude_noise_density;
+  // f_m \[Hz\]: the position's sample rate, read if `has_measurement_rate` (unset: every
+  // controller sample; else 1/(f_m Ts) must be an integer).
+  bool has_measurement_rate;
+  double measurement_rate;
+  bool has_accelerometer;
+  struct QuadflatAccelerometer accelerometer;
+  // q \[(m/s⁴)²/Hz\]: the density of the noise driving the disturbance's rate.
+  double disturbance_density;
+  // τ_m \[s\]: the motors' lag of the thrust behind the command (0: none).
+  double motor_time_constant;
+} QuadflatEstimator;
+
 // Rotor allocation and limits (`AllocationConfig`), read if `has_allocation`.
 typedef struct QuadflatAllocation {
   // \[m\]
@@ -343,6 +386,7 @@ typedef struct QuadflatConfig {
   // A `QuadflatDerivativeSource`.
   uint32_t derivative_source;
   struct QuadflatDifferentiator differentiator;
+  struct QuadflatEstimator estimator;
   // With model-based derivatives only: a disturbance observer's bandwidth \[rad/s\].
   bool has_disturbance_bandwidth;
   double disturbance_bandwidth;
@@ -462,6 +506,9 @@ typedef struct QuadflatCommand {
 extern "C" {
 #endif // __cplusplus
 
+// [`QUADFLAT_ABI_VERSION`] of the library this program is linked with.
+uint32_t quadflat_abi_version(void);
+
 // Fill `config` with the paper's configuration (`ControllerConfig::paper`: Table I parameters,
 // Eq. (11) gains, model-based derivatives, Ts = 1e-4 s, no allocation) for `linearization` (a
 // `QuadflatLinearization`).
@@ -530,14 +577,29 @@ enum QuadflatStatus quadflat_controller_step(struct QuadflatController *controll
                                              const float *reference,
                                              struct QuadflatCommand *command);
 
-// The text of the last failed reset or step of `controller` (with its values, e.g. which
+// An accelerometer sample `specific_force` (3 floats: the specific force \[m/s²\] in the body
+// frame, what an accelerometer reads: +g along z_B at hover) taken at the sample of the last step
+// (or of the reset, before the first step), for the estimator's next step
+// (`Controller::accelerometer`); a second call before that step replaces it. On an error the
+// controller is left as it was ([`QuadflatStatus::NoAccelerometer`] if its configuration has
+// no estimator with an accelerometer).
+//
+// # Safety
+// `controller` as for [`quadflat_controller_init`]; `specific_force` null or pointing to 3
+// floats.
+enum QuadflatStatus quadflat_controller_accelerometer(struct QuadflatController *controller,
+                                                      const float *specific_force);
+
+// The text of the last failed reset, step or accelerometer sample of `controller` (with its values, e.g. which
 // angle left the domain and by how much) into `message` as by `snprintf(message, size, …)`;
 // "no error" if none failed. Returns the text's length, or 0 if `controller` holds no
 // controller.
 //
 // # Safety
 // As for [`quadflat_controller_reset`]; `message` null or pointing to `size` writable bytes.
-size_t quadflat_controller_error(struct QuadflatController *controller, char *message, size_t size);
+size_t quadflat_controller_error(struct QuadflatController *controller,
+                                 char *message,
+                                 size_t size);
 
 // The text of `status` (a `QuadflatStatus` value): a static, NUL-terminated string; "unknown
 // status" for a value that is no status.

@@ -7,7 +7,8 @@
 //! A firmware author fills either the explicit configuration (start from
 //! [`quadflat_config_paper`] and set the keys of the `[controller]` table: `linearization`,
 //! `sample_time`, `hosm.position_law`, `hosm.gains`, `hosm.time_scales`, `derivative_source`,
-//! `differentiator.lipschitz`, `differentiator.model_input`, `disturbance_bandwidth`,
+//! `differentiator.lipschitz`, `differentiator.model_input`, `estimator` (the sensors' noise
+//! densities, the disturbance's density, the motor lag), `disturbance_bandwidth`,
 //! `feedforward`, `nominal_drag` — the table's `rotor_drag` —, `motor_lag`, `thrust_range`,
 //! `reference_bounds` and the controller's model `nominal`), or a [`QuadflatVehicle`] and a
 //! [`QuadflatDesignRule`] (with `lag_compensation`) and lets
@@ -15,6 +16,7 @@
 use core::ffi::c_char;
 
 use quad_controller::config::GuardConfig;
+use quad_controller::estimator::{AccelerometerConfig, EstimatorConfig, SensorNoise};
 use quad_controller::vehicle::{SpeedCurve, Vehicle, ROTORS};
 
 /// Rotors of the vehicle description (a quadrotor).
@@ -57,6 +59,9 @@ pub enum QuadflatDerivativeSource {
     Model = 0,
     /// Levant differentiators on the measured x, y, z, ψ (`QuadflatConfig::differentiator`).
     Differentiator = 1,
+    /// The state and disturbance estimator on the measured position and velocity, and an
+    /// accelerometer if it has one (`QuadflatConfig::estimator`; issue 16).
+    Estimator = 2,
 }
 
 /// `QuadflatConfig::feedforward`, `QuadflatDesignRule::feedforward`.
@@ -123,6 +128,44 @@ pub struct QuadflatDifferentiator {
     pub yaw_order: u32,
     /// Told the law's v as the known x⁗, ψ̈ (orders 3 and 1).
     pub model_input: bool,
+}
+
+/// An accelerometer fed to the estimator (`AccelerometerConfig`), read if
+/// `QuadflatEstimator::has_accelerometer`; its samples go in through
+/// [`crate::controller::quadflat_controller_accelerometer`].
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct QuadflatAccelerometer {
+    /// N_f \[m/s²/√Hz\]: its white noise's density.
+    pub noise_density: f64,
+    /// Its sample rate \[Hz\], read if `has_rate` (unset: every controller sample).
+    pub has_rate: bool,
+    pub rate: f64,
+}
+
+/// The state and disturbance estimator (`EstimatorConfig`: the sensors' stated noise densities
+/// and the disturbance's process noise), read with `QUADFLAT_DERIVATIVE_SOURCE_ESTIMATOR` only.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct QuadflatEstimator {
+    /// N_p \[m/√Hz\]: the measured position's noise density.
+    pub position_noise_density: f64,
+    /// N_v \[m/s/√Hz\], read if `has_velocity_noise_density` (unset: the velocity is not
+    /// measured).
+    pub has_velocity_noise_density: bool,
+    pub velocity_noise_density: f64,
+    /// N_θ \[rad/√Hz\]: the measured attitude's noise density.
+    pub attitude_noise_density: f64,
+    /// f_m \[Hz\]: the position's sample rate, read if `has_measurement_rate` (unset: every
+    /// controller sample; else 1/(f_m Ts) must be an integer).
+    pub has_measurement_rate: bool,
+    pub measurement_rate: f64,
+    pub has_accelerometer: bool,
+    pub accelerometer: QuadflatAccelerometer,
+    /// q \[(m/s⁴)²/Hz\]: the density of the noise driving the disturbance's rate.
+    pub disturbance_density: f64,
+    /// τ_m \[s\]: the motors' lag of the thrust behind the command (0: none).
+    pub motor_time_constant: f64,
 }
 
 /// Rotor allocation and limits (`AllocationConfig`), read if `has_allocation`.
@@ -197,6 +240,7 @@ pub struct QuadflatConfig {
     /// A `QuadflatDerivativeSource`.
     pub derivative_source: u32,
     pub differentiator: QuadflatDifferentiator,
+    pub estimator: QuadflatEstimator,
     /// With model-based derivatives only: a disturbance observer's bandwidth \[rad/s\].
     pub has_disturbance_bandwidth: bool,
     pub disturbance_bandwidth: f64,
@@ -357,14 +401,18 @@ fn order(value: u32) -> usize {
 }
 
 impl QuadflatConfig {
-    /// The C form of `config`. The C configuration has no estimator fields yet (its
-    /// `Controller<f32>` could run it; the paper's and the rule's configurations, which this
-    /// crate's functions write, never hold it): a configuration with it is written with the
-    /// model's derivative source.
+    /// The C form of `config`. The derivative source that `config` does not use is written as
+    /// the paper's differentiators, or an estimator with every field zero (not read).
     pub fn from_config(config: &ControllerConfig) -> Self {
         let differentiator = match config.derivative_source {
             DerivativeSource::Model | DerivativeSource::Estimator(_) => DifferentiatorConfig::PAPER,
             DerivativeSource::Differentiator(d) => d,
+        };
+        let estimator = match &config.derivative_source {
+            DerivativeSource::Estimator(e) => QuadflatEstimator::from_estimator(e),
+            DerivativeSource::Model | DerivativeSource::Differentiator(_) => {
+                QuadflatEstimator::NONE
+            }
         };
         let h = &config.hosm;
         QuadflatConfig {
@@ -395,12 +443,11 @@ impl QuadflatConfig {
                 yaw_coefficient: h.yaw_coefficient,
             },
             derivative_source: match config.derivative_source {
-                DerivativeSource::Model | DerivativeSource::Estimator(_) => {
-                    QuadflatDerivativeSource::Model as u32
-                }
+                DerivativeSource::Model => QuadflatDerivativeSource::Model as u32,
                 DerivativeSource::Differentiator(_) => {
                     QuadflatDerivativeSource::Differentiator as u32
                 }
+                DerivativeSource::Estimator(_) => QuadflatDerivativeSource::Estimator as u32,
             },
             differentiator: QuadflatDifferentiator {
                 lipschitz: differentiator.lipschitz,
@@ -410,6 +457,7 @@ impl QuadflatConfig {
                 yaw_order: u32::try_from(differentiator.yaw_order).unwrap_or(u32::MAX),
                 model_input: differentiator.model_input,
             },
+            estimator,
             has_disturbance_bandwidth: config.disturbance_bandwidth.is_some(),
             disturbance_bandwidth: config.disturbance_bandwidth.unwrap_or(0.0),
             feedforward: feedforward_code(config.feedforward),
@@ -480,6 +528,7 @@ impl QuadflatConfig {
                 yaw_order: order(d.yaw_order),
                 model_input: d.model_input,
             }),
+            2 => DerivativeSource::Estimator(self.estimator.to_estimator()),
             other => return Err(invalid_enum("derivative_source", other)),
         };
         let a = &self.allocation;
@@ -550,6 +599,73 @@ impl QuadflatConfig {
                 },
             ),
         })
+    }
+}
+
+impl QuadflatEstimator {
+    /// Every field zero and unset: the estimator of a configuration that has none.
+    const NONE: QuadflatEstimator = QuadflatEstimator {
+        position_noise_density: 0.0,
+        has_velocity_noise_density: false,
+        velocity_noise_density: 0.0,
+        attitude_noise_density: 0.0,
+        has_measurement_rate: false,
+        measurement_rate: 0.0,
+        has_accelerometer: false,
+        accelerometer: QuadflatAccelerometer {
+            noise_density: 0.0,
+            has_rate: false,
+            rate: 0.0,
+        },
+        disturbance_density: 0.0,
+        motor_time_constant: 0.0,
+    };
+
+    /// The C form of `e`.
+    pub fn from_estimator(e: &EstimatorConfig) -> Self {
+        let s = &e.sensors;
+        QuadflatEstimator {
+            position_noise_density: s.position_noise_density,
+            has_velocity_noise_density: s.velocity_noise_density.is_some(),
+            velocity_noise_density: s.velocity_noise_density.unwrap_or(0.0),
+            attitude_noise_density: s.attitude_noise_density,
+            has_measurement_rate: s.measurement_rate.is_some(),
+            measurement_rate: s.measurement_rate.unwrap_or(0.0),
+            has_accelerometer: s.accelerometer.is_some(),
+            accelerometer: s.accelerometer.map_or(Self::NONE.accelerometer, |a| {
+                QuadflatAccelerometer {
+                    noise_density: a.noise_density,
+                    has_rate: a.rate.is_some(),
+                    rate: a.rate.unwrap_or(0.0),
+                }
+            }),
+            disturbance_density: e.disturbance_density,
+            motor_time_constant: e.motor_time_constant,
+        }
+    }
+
+    /// The estimator this describes (validated with the configuration).
+    pub fn to_estimator(&self) -> EstimatorConfig {
+        EstimatorConfig {
+            sensors: SensorNoise {
+                position_noise_density: self.position_noise_density,
+                velocity_noise_density: option(
+                    self.has_velocity_noise_density,
+                    self.velocity_noise_density,
+                ),
+                attitude_noise_density: self.attitude_noise_density,
+                measurement_rate: option(self.has_measurement_rate, self.measurement_rate),
+                accelerometer: option(
+                    self.has_accelerometer,
+                    AccelerometerConfig {
+                        noise_density: self.accelerometer.noise_density,
+                        rate: option(self.accelerometer.has_rate, self.accelerometer.rate),
+                    },
+                ),
+            },
+            disturbance_density: self.disturbance_density,
+            motor_time_constant: self.motor_time_constant,
+        }
     }
 }
 

@@ -244,7 +244,31 @@ pub unsafe extern "C" fn quadflat_controller_step(
     slot.record(result)
 }
 
-/// The text of the last failed reset or step of `controller` (with its values, e.g. which
+/// An accelerometer sample `specific_force` (3 floats: the specific force \[m/s²\] in the body
+/// frame, what an accelerometer reads: +g along z_B at hover) taken at the sample of the last step
+/// (or of the reset, before the first step), for the estimator's next step
+/// (`Controller::accelerometer`); a second call before that step replaces it. On an error the
+/// controller is left as it was ([`QuadflatStatus::NoAccelerometer`] if its configuration has
+/// no estimator with an accelerometer).
+///
+/// # Safety
+/// `controller` as for [`quadflat_controller_init`]; `specific_force` null or pointing to 3
+/// floats.
+#[no_mangle]
+pub unsafe extern "C" fn quadflat_controller_accelerometer(
+    controller: *mut QuadflatController,
+    specific_force: *const f32,
+) -> QuadflatStatus {
+    // SAFETY: the caller's contract.
+    let (slot, f) = match unsafe { (slot(controller), floats::<3>(specific_force)) } {
+        (Ok(slot), Ok(f)) => (slot, f),
+        (Err(status), _) | (_, Err(status)) => return status,
+    };
+    let result = slot.controller.accelerometer(&f);
+    slot.record(result)
+}
+
+/// The text of the last failed reset, step or accelerometer sample of `controller` (with its values, e.g. which
 /// angle left the domain and by how much) into `message` as by `snprintf(message, size, …)`;
 /// "no error" if none failed. Returns the text's length, or 0 if `controller` holds no
 /// controller.

@@ -3,6 +3,7 @@
 //!
 //! ```c
 //! static QuadflatController controller;            // storage: no allocation, ever
+//! if (quadflat_abi_version() != QUADFLAT_ABI_VERSION) …                // a stale header
 //! QuadflatConfig config;
 //! quadflat_config_paper(QUADFLAT_LINEARIZATION_FEEDBACK, &config);   // or quadflat_config_design
 //! quadflat_controller_init(&controller, &config, message, sizeof message);
@@ -24,16 +25,19 @@
 //! handler (a trap: no call here panics on any input); elsewhere it uses std's.
 #![cfg_attr(target_os = "none", no_std)]
 
+pub mod abi;
 pub mod config;
 pub mod controller;
 pub mod layout;
 mod message;
 pub mod status;
 
+pub use abi::QUADFLAT_ABI_VERSION;
 pub use config::{
-    QuadflatAllocation, QuadflatConfig, QuadflatDerivativeSource, QuadflatDesignRule,
-    QuadflatDifferentiator, QuadflatFeedforward, QuadflatHosm, QuadflatLinearization,
-    QuadflatModel, QuadflatParams, QuadflatPositionLaw, QuadflatRotorDrag, QuadflatVehicle,
+    QuadflatAccelerometer, QuadflatAllocation, QuadflatConfig, QuadflatDerivativeSource,
+    QuadflatDesignRule, QuadflatDifferentiator, QuadflatEstimator, QuadflatFeedforward,
+    QuadflatHosm, QuadflatLinearization, QuadflatModel, QuadflatParams, QuadflatPositionLaw,
+    QuadflatRotorDrag, QuadflatVehicle,
 };
 pub use controller::{QuadflatCommand, QuadflatController, QUADFLAT_CONTROLLER_WORDS};
 pub use status::QuadflatStatus;

@@ -36,15 +36,15 @@ pub enum QuadflatStatus {
     MeasurementOutOfRange = 12,
     /// The reference is beyond the design's bounds (issue 20; not returned by reset or step).
     ReferenceBeyondBounds = 13,
+    /// An accelerometer sample for a controller without an estimator that has an accelerometer.
+    NoAccelerometer = 14,
 }
 
 impl QuadflatStatus {
     pub fn from_control(e: &ControlError) -> Self {
         match e {
             ControlError::NotReset => QuadflatStatus::NotReset,
-            // An accelerometer sample for a configuration without one (this ABI has no
-            // accelerometer call and its f32 controller no estimator: not reached from C).
-            ControlError::NoAccelerometer => QuadflatStatus::InvalidConfig,
+            ControlError::NoAccelerometer => QuadflatStatus::NoAccelerometer,
             ControlError::NonFinite { .. } => QuadflatStatus::NonFinite,
             ControlError::ThrustNotPositive { .. } => QuadflatStatus::ThrustNotPositive,
             ControlError::TiltOutOfDomain { .. } => QuadflatStatus::TiltOutOfDomain,
@@ -55,7 +55,7 @@ impl QuadflatStatus {
 }
 
 /// Every status with its text (the text of any other value: "unknown status").
-const MESSAGES: [(QuadflatStatus, &core::ffi::CStr); 14] = [
+pub(crate) const MESSAGES: [(QuadflatStatus, &core::ffi::CStr); 15] = [
     (QuadflatStatus::Ok, c"ok"),
     (QuadflatStatus::NullPointer, c"a required pointer argument is null"),
     (QuadflatStatus::Misaligned, c"the controller storage is not aligned to 8 bytes"),
@@ -70,6 +70,7 @@ const MESSAGES: [(QuadflatStatus, &core::ffi::CStr); 14] = [
     (QuadflatStatus::TiltOutOfDomain, c"roll or pitch outside the domain"),
     (QuadflatStatus::MeasurementOutOfRange, c"measured position error, velocity error or body rate beyond its bound"),
     (QuadflatStatus::ReferenceBeyondBounds, c"reference beyond the design's bounds"),
+    (QuadflatStatus::NoAccelerometer, c"the controller's configuration has no estimator with an accelerometer"),
 ];
 
 /// The text of `status` (a `QuadflatStatus` value): a static, NUL-terminated string; "unknown

@@ -5,6 +5,7 @@ use core::ffi::c_char;
 use std::ffi::CStr;
 use std::string::{String, ToString};
 
+use quad_controller::estimator::{AccelerometerConfig, EstimatorConfig, SensorNoise};
 use quad_controller::schema::{resolve, ControllerTable, DesignName, ModelName};
 use quad_controller::vehicle::{SpeedCurve, Vehicle};
 use quad_controller::{
@@ -16,8 +17,8 @@ use quadflat::maps;
 
 use crate::config::{quadflat_config_design, quadflat_config_paper, quadflat_design_rule_default};
 use crate::controller::{
-    quadflat_controller_error, quadflat_controller_init, quadflat_controller_reset,
-    quadflat_controller_step,
+    quadflat_controller_accelerometer, quadflat_controller_error, quadflat_controller_init,
+    quadflat_controller_reset, quadflat_controller_step,
 };
 use crate::status::quadflat_status_message;
 use crate::*;
@@ -71,6 +72,32 @@ fn everything() -> ControllerConfig {
     c
 }
 
+/// [`everything`] with the estimator: RotorPy's stated noise densities with an accelerometer
+/// (`rate` for it), or without the velocity and with a motion capture at 100 Hz.
+fn with_estimator(accelerometer_rate: Option<Option<f64>>) -> ControllerConfig {
+    let mut c = everything();
+    let mut sensors = SensorNoise::ROTORPY;
+    match accelerometer_rate {
+        Some(rate) => {
+            sensors.accelerometer = Some(AccelerometerConfig {
+                noise_density: 1.4e-3,
+                rate,
+            })
+        }
+        None => {
+            sensors.accelerometer = None;
+            sensors.velocity_noise_density = None;
+            sensors.measurement_rate = Some(100.0);
+        }
+    }
+    c.derivative_source = DerivativeSource::Estimator(EstimatorConfig {
+        sensors,
+        disturbance_density: 5.6,
+        motor_time_constant: 0.07,
+    });
+    c
+}
+
 #[test]
 fn configurations_round_trip_through_c() {
     let mut observed = ControllerConfig::paper(Linearization::Feedback);
@@ -80,6 +107,9 @@ fn configurations_round_trip_through_c() {
         ControllerConfig::paper(Linearization::Feedforward),
         observed,
         everything(),
+        with_estimator(Some(None)),
+        with_estimator(Some(Some(250.0))),
+        with_estimator(None),
     ] {
         assert_eq!(config.validate(), Ok(()));
         let back = QuadflatConfig::from_config(&config).to_config();
@@ -312,13 +342,15 @@ fn helix_inputs(t: f32) -> ([f32; 12], [f32; 18]) {
     (chi.map(|x| x as f32), jet.map(|x| x as f32))
 }
 
-#[test]
-fn the_c_controller_steps_as_the_rust_one() {
-    let mut rust_config = everything();
-    rust_config.linearization = Linearization::Feedback;
-    rust_config.nominal = ControllerConfig::paper(Linearization::Feedback).nominal;
-    rust_config.nominal_drag = None;
-    rust_config.hosm = ControllerConfig::paper(Linearization::Feedback).hosm;
+/// A specific force near hover for sample `k` (an accelerometer's reading, varying).
+fn specific_force(k: usize) -> [f32; 3] {
+    [0.01 * (k % 5) as f32, -0.02, 9.81 + 0.003 * (k % 3) as f32]
+}
+
+/// `rust_config` flown on the helix (a perturbed x) for 200 samples by the controller in C
+/// storage and by `Controller<f32>`, with an accelerometer sample before each step if
+/// `accelerometer`: every command bit for bit the same.
+fn steps_as_the_rust_one(rust_config: ControllerConfig, accelerometer: bool) {
     let mut rust = Controller::<f32>::try_from(rust_config).unwrap();
     let mut storage = QuadflatController {
         words: [0; QUADFLAT_CONTROLLER_WORDS],
@@ -340,6 +372,14 @@ fn the_c_controller_steps_as_the_rust_one() {
             let t = 6.0 + k as f32 * 2e-3;
             let (mut chi, jet) = helix_inputs(t);
             chi[0] += 1e-3 * (k % 7) as f32;
+            if accelerometer {
+                let f = specific_force(k);
+                assert_eq!(
+                    quadflat_controller_accelerometer(&mut storage, f.as_ptr()),
+                    QuadflatStatus::Ok
+                );
+                rust.accelerometer(&f).unwrap();
+            }
             let mut command = QuadflatCommand::default();
             let status =
                 quadflat_controller_step(&mut storage, t, chi.as_ptr(), jet.as_ptr(), &mut command);
@@ -354,6 +394,84 @@ fn the_c_controller_steps_as_the_rust_one() {
             assert_eq!(command.rotor_thrusts, expected.rotor_thrusts.unwrap());
             assert!(command.has_rotor_thrusts);
             assert_eq!(command.saturated, expected.saturated);
+        }
+    }
+}
+
+/// [`with_estimator`] or [`everything`] on the paper's model and gains, feedback linearization.
+fn flyable(mut config: ControllerConfig) -> ControllerConfig {
+    let paper = ControllerConfig::paper(Linearization::Feedback);
+    config.linearization = Linearization::Feedback;
+    config.nominal = paper.nominal;
+    config.nominal_drag = None;
+    config.hosm = paper.hosm;
+    config
+}
+
+#[test]
+fn the_c_controller_steps_as_the_rust_one() {
+    steps_as_the_rust_one(flyable(everything()), false);
+}
+
+#[test]
+fn the_c_estimator_steps_as_the_rust_one_with_and_without_its_accelerometer() {
+    steps_as_the_rust_one(flyable(with_estimator(Some(None))), true);
+    steps_as_the_rust_one(flyable(with_estimator(None)), false);
+}
+
+#[test]
+fn accelerometer_samples_are_checked() {
+    let (chi, jet) = helix_inputs(6.0);
+    let f = specific_force(0);
+    let mut text = [0 as c_char; 256];
+    for (config, expected) in [
+        (flyable(everything()), QuadflatStatus::NoAccelerometer),
+        (
+            flyable(with_estimator(None)),
+            QuadflatStatus::NoAccelerometer,
+        ),
+        (flyable(with_estimator(Some(None))), QuadflatStatus::Ok),
+    ] {
+        let mut storage = QuadflatController {
+            words: [0; QUADFLAT_CONTROLLER_WORDS],
+        };
+        let c = QuadflatConfig::from_config(&config);
+        // SAFETY: valid or null pointers.
+        unsafe {
+            assert_eq!(
+                quadflat_controller_accelerometer(&mut storage, f.as_ptr()),
+                QuadflatStatus::NotInitialized
+            );
+            quadflat_controller_init(&mut storage, &c, core::ptr::null_mut(), 0);
+            assert_eq!(
+                quadflat_controller_accelerometer(&mut storage, f.as_ptr()),
+                QuadflatStatus::NotReset
+            );
+            quadflat_controller_reset(&mut storage, 6.0, chi.as_ptr(), jet.as_ptr());
+            assert_eq!(
+                quadflat_controller_accelerometer(&mut storage, core::ptr::null()),
+                QuadflatStatus::NullPointer
+            );
+            assert_eq!(
+                quadflat_controller_accelerometer(&mut storage, f.as_ptr()),
+                expected
+            );
+            if expected == QuadflatStatus::Ok {
+                let nan = [0.0, f32::NAN, 9.81];
+                assert_eq!(
+                    quadflat_controller_accelerometer(&mut storage, nan.as_ptr()),
+                    QuadflatStatus::NonFinite
+                );
+                quadflat_controller_error(&mut storage, text.as_mut_ptr(), 256);
+                assert_eq!(message(&text), "non-finite accelerometer");
+            } else {
+                quadflat_controller_error(&mut storage, text.as_mut_ptr(), 256);
+                assert!(
+                    message(&text).contains("accelerometer"),
+                    "{}",
+                    message(&text)
+                );
+            }
         }
     }
 }
@@ -482,7 +600,13 @@ fn bad_calls_are_typed_statuses() {
 
 #[test]
 fn every_status_has_its_text() {
-    let texts: std::vec::Vec<String> = (0..14)
+    let count = crate::status::MESSAGES.len() as i32;
+    assert_eq!(
+        count,
+        QuadflatStatus::NoAccelerometer as i32 + 1,
+        "the last status's text"
+    );
+    let texts: std::vec::Vec<String> = (0..count)
         .map(|s| {
             // SAFETY: a static NUL-terminated string.
             unsafe { CStr::from_ptr(quadflat_status_message(s)) }
@@ -498,9 +622,9 @@ fn every_status_has_its_text() {
     let mut unique = texts.clone();
     unique.sort();
     unique.dedup();
-    assert_eq!(unique.len(), 14, "{texts:?}");
+    assert_eq!(unique.len(), texts.len(), "{texts:?}");
     assert!(texts.iter().all(|t| t != "unknown status"));
-    for other in [-1, 14, i32::MAX] {
+    for other in [-1, count, i32::MAX] {
         // SAFETY: as above.
         let t = unsafe { CStr::from_ptr(quadflat_status_message(other)) };
         assert_eq!(t.to_str(), Ok("unknown status"));

@@ -3,7 +3,8 @@
 //! `libquadflat_ffi.so`, run:
 //!
 //! - `closed_loop.c`: a loop closed through the C ABI on model (1) in C must converge, statically
-//!   and dynamically linked; with the body rates in deg/s (a convention error) it must not;
+//!   and dynamically linked; with the body rates in deg/s (a convention error) it must not; with
+//!   the estimator and its accelerometer it must converge, with the accelerometer in g not;
 //! - `crazyflie_loop.c` with `examples/crazyflie/controller_quadflat.c`: the Crazyflie
 //!   out-of-tree controller, driven through the firmware's types (minimal headers in
 //!   `examples/crazyflie/include`) at 1 kHz, must fly the plant along a setpoint trajectory; with
@@ -69,10 +70,13 @@ fn compile(name: &str, sources: &[&str], link: Link) -> PathBuf {
             "-ldl",
             "-lc",
         ]),
+        // DT_RPATH (not RUNPATH): searched before LD_LIBRARY_PATH, which cargo test sets to
+        // target/<profile> too, where a `cargo build` leaves a copy of the library that
+        // `cargo test` does not refresh.
         Link::Dynamic => cc
             .arg("-L")
             .arg(&libs)
-            .arg(format!("-Wl,-rpath,{}", libs.display()))
+            .arg(format!("-Wl,--disable-new-dtags,-rpath,{}", libs.display()))
             .args(["-lquadflat_ffi", "-lm"]),
     };
     let status = cc.status().unwrap_or_else(|e| panic!("{compiler}: {e}"));
@@ -100,6 +104,21 @@ fn a_c_closed_loop_converges_and_a_convention_error_does_not() {
     assert!(text.contains(": converged"), "{text}");
     let (status, text) = run(&program, &["degrees"]);
     assert_eq!(status, 1, "the rates in deg/s were not caught: {text}");
+}
+
+#[test]
+fn the_c_estimator_closes_the_loop_with_its_accelerometer_and_not_in_g() {
+    let program = compile(
+        "closed-loop-estimator",
+        &["ffi/tests/c/closed_loop.c"],
+        Link::Static,
+    );
+    let (status, text) = run(&program, &["estimator"]);
+    assert_eq!(status, 0, "{text}");
+    assert!(text.contains("(estimator, accelerometer): "), "{text}");
+    assert!(text.contains(": converged"), "{text}");
+    let (status, text) = run(&program, &["estimator-in-g"]);
+    assert_eq!(status, 1, "the accelerometer in g was not caught: {text}");
 }
 
 #[test]

@@ -4,13 +4,17 @@
  * along a circle of 0.5 m radius at 1 rad/s with a turning yaw, from 5 cm and 0.1 rad off it,
  * for 10 s. Run by ffi/tests/c_programs.rs.
  *
- *   closed_loop [degrees]
+ *   closed_loop [degrees | estimator | estimator-in-g]
  *
  * Exit status 0 if the loop converged (every step succeeded and the largest position error over
  * the last 2 s is below a tenth of the initial one), 1 if not, 2 if a check of the API's error
  * paths failed. `degrees` hands the controller the body rates in deg/s (the Crazyflie gyro's
  * unit) instead of rad/s: a convention error the criterion must catch (the test requires status
- * 1 then). */
+ * 1 then). `estimator` puts the state and disturbance estimator in place of the differentiators
+ * (RotorPy's stated motion-capture and accelerometer noise densities) and hands it, before each
+ * step, the specific force of the last sample (model (1)'s: thrust / mass along z_B, what an
+ * accelerometer on this plant reads); `estimator-in-g` hands it that force in g (the Crazyflie
+ * accelerometer's unit): a convention error the criterion must catch too. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -78,16 +82,46 @@ static int check_errors(const float chi[QUADFLAT_STATE_LEN], const float jet[QUA
   return 0;
 }
 
+/* The estimator on RotorPy's stated noise densities (its MotionCapture and Imu: position
+ * 5e-4 m/sqrt(Hz), velocity 1e-3 m/s/sqrt(Hz), attitude 5e-4 rad/sqrt(Hz), accelerometer
+ * 0.038^2 m/s^2/sqrt(Hz) as RotorPy writes it), the disturbance's q = 10^(3/4) (mcu/replay's
+ * DISTURBANCE_DENSITY, derived there) and the vehicle's motor lag. */
+static void use_estimator(QuadflatConfig *config, double motor_time_constant) {
+  const QuadflatEstimator estimator = {
+      .position_noise_density = 5e-4,
+      .has_velocity_noise_density = true,
+      .velocity_noise_density = 1e-3,
+      .attitude_noise_density = 5e-4,
+      .has_accelerometer = true,
+      .accelerometer = {.noise_density = 0.038 * 0.038},
+      .disturbance_density = 5.623413251903491,
+      .motor_time_constant = motor_time_constant,
+  };
+  config->derivative_source = QUADFLAT_DERIVATIVE_SOURCE_ESTIMATOR;
+  config->estimator = estimator;
+}
+
 int main(int argc, char **argv) {
-  const int degrees = argc > 1 && strcmp(argv[1], "degrees") == 0;
+  const char *mode = argc > 1 ? argv[1] : "";
+  const int degrees = strcmp(mode, "degrees") == 0;
+  const int in_g = strcmp(mode, "estimator-in-g") == 0;
+  const int estimator = in_g || strcmp(mode, "estimator") == 0;
   char message[160];
+  if (quadflat_abi_version() != QUADFLAT_ABI_VERSION) {
+    printf("quadflat.h is ABI %u, the library %u\n", (unsigned)QUADFLAT_ABI_VERSION, (unsigned)quadflat_abi_version());
+    return 2;
+  }
   const QuadflatVehicle vehicle = crazyflie();
   QuadflatDesignRule rule;
   QuadflatConfig config;
   quadflat_design_rule_default(&rule);
   rule.sample_time = SAMPLE_TIME;
-  if (quadflat_config_design(&vehicle, &rule, QUADFLAT_MODEL_RIGID_BODY, &config, message, sizeof message) != QUADFLAT_STATUS_OK ||
-      quadflat_controller_init(&controller, &config, message, sizeof message) != QUADFLAT_STATUS_OK) {
+  if (quadflat_config_design(&vehicle, &rule, QUADFLAT_MODEL_RIGID_BODY, &config, message, sizeof message) != QUADFLAT_STATUS_OK) {
+    printf("no configuration: %s\n", message);
+    return 2;
+  }
+  if (estimator) use_estimator(&config, vehicle.motor_time_constant);
+  if (quadflat_controller_init(&controller, &config, message, sizeof message) != QUADFLAT_STATUS_OK) {
     printf("no controller: %s\n", message);
     return 2;
   }
@@ -107,6 +141,7 @@ int main(int argc, char **argv) {
   const double initial = position_error(x, jet);
   double worst = 0.0;
   const long samples = (long)(DURATION / SAMPLE_TIME + 0.5);
+  QuadflatCommand command = {0};
   for (long k = 0; k < samples; k++) {
     const double t = (double)k * SAMPLE_TIME;
     reference_jet(t, jet);
@@ -123,7 +158,12 @@ int main(int argc, char **argv) {
         return 2;
       }
     }
-    QuadflatCommand command;
+    if (status == QUADFLAT_STATUS_OK && estimator && k > 0) {
+      /* The last sample's specific force: its thrust over the plant's mass, along z_B. */
+      const float unit = in_g ? (float)(1.0 / plant.gravity) : 1.0f;
+      const float force[3] = {0.0f, 0.0f, (float)(command.thrust / plant.mass) * unit};
+      status = quadflat_controller_accelerometer(&controller, force);
+    }
     if (status == QUADFLAT_STATUS_OK) status = quadflat_controller_step(&controller, (float)t, chi, jet, &command);
     if (status != QUADFLAT_STATUS_OK) {
       quadflat_controller_error(&controller, message, sizeof message);
@@ -139,7 +179,8 @@ int main(int argc, char **argv) {
     }
   }
   const int converged = isfinite(worst) && worst < 0.1 * initial;
-  printf("closed loop%s: initial position error %.3e m, largest over the last %.0f s %.3e m: %s\n",
-         degrees ? " (body rates in deg/s)" : "", initial, WINDOW, worst, converged ? "converged" : "not converged");
+  printf("closed loop%s%s: initial position error %.3e m, largest over the last %.0f s %.3e m: %s\n",
+         degrees ? " (body rates in deg/s)" : "",
+         estimator ? (in_g ? " (estimator, accelerometer in g)" : " (estimator, accelerometer)") : "", initial, WINDOW, worst, converged ? "converged" : "not converged");
   return converged ? 0 : 1;
 }
