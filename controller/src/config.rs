@@ -520,6 +520,7 @@ impl core::error::Error for ConfigError {}
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::format;
     use std::string::ToString;
 
     #[test]
@@ -558,196 +559,141 @@ mod tests {
 
     #[test]
     fn each_invalid_field_is_named_with_value_and_expectation() {
-        let e = rejected(|c| c.sample_time = 0.0);
-        assert_eq!(
-            e.to_string(),
-            "invalid controller configuration: sample_time = 0, expected a finite value > 0"
-        );
+        // The full texts of a few, one per kind of check.
+        let texts: [(Edit, &str); 4] = [
+            (
+                |c| c.sample_time = 0.0,
+                "sample_time = 0, expected a finite value > 0",
+            ),
+            (
+                |c| differentiator(c).position_order = 2,
+                "derivative_source.position_order = 2, expected an integer in 3..=5",
+            ),
+            (
+                |c| allocation(c).max_rotor_thrust = 0.0,
+                "allocation.max_rotor_thrust = 0, expected a finite value > allocation.min_rotor_thrust",
+            ),
+            (
+                |c| c.nominal_drag = drag(-0.1, 0.2),
+                "nominal_drag.horizontal = -0.1, expected a finite value >= 0",
+            ),
+        ];
+        for (edit, text) in texts {
+            assert_eq!(
+                rejected(edit).to_string(),
+                format!("invalid controller configuration: {text}")
+            );
+        }
         let e = rejected(|c| c.nominal.mass = -0.5);
         assert_eq!(e, invalid("nominal.mass", -0.5, "a finite value > 0"));
-        assert!(matches!(
-            rejected(|c| c.sample_time = f64::NAN),
-            ConfigError::InvalidValue {
-                field: "sample_time",
-                ..
-            }
-        ));
-        assert!(matches!(
-            rejected(|c| c.nominal.gravity = 0.0),
-            ConfigError::InvalidValue {
-                field: "nominal.gravity",
-                ..
-            }
-        ));
-        assert!(matches!(
-            rejected(|c| c.nominal.inertia[2] = 0.0),
-            ConfigError::InvalidValue {
-                field: "nominal.inertia[2]",
-                ..
-            }
-        ));
-        assert!(matches!(
-            rejected(|c| c.hosm.gains[3] = -1.0),
-            ConfigError::InvalidValue {
-                field: "hosm.gains[3]",
-                ..
-            }
-        ));
-        assert!(matches!(
-            rejected(|c| c.hosm.time_scales[1] = 0.0),
-            ConfigError::InvalidValue {
-                field: "hosm.time_scales[1]",
-                ..
-            }
-        ));
-        assert!(matches!(
-            rejected(|c| c.hosm.nested_coefficients[0] = 0.0),
-            ConfigError::InvalidValue {
-                field: "hosm.nested_coefficients[0]",
-                ..
-            }
-        ));
-        assert!(matches!(
-            rejected(|c| c.hosm.yaw_coefficient = f64::INFINITY),
-            ConfigError::InvalidValue {
-                field: "hosm.yaw_coefficient",
-                ..
-            }
-        ));
-        let e = rejected(|c| {
-            if let DerivativeSource::Differentiator(d) = &mut c.derivative_source {
-                d.position_order = 2;
-            }
-        });
-        assert_eq!(
-            e.to_string(),
-            "invalid controller configuration: derivative_source.position_order = 2, expected an integer in 3..=5"
-        );
-        assert!(matches!(
-            rejected(
-                |c| if let DerivativeSource::Differentiator(d) = &mut c.derivative_source {
-                    d.yaw_order = 6
-                }
+        // The field each check names.
+        let fields: [(Edit, &str); 21] = [
+            (|c| c.sample_time = f64::NAN, "sample_time"),
+            (|c| c.nominal.gravity = 0.0, "nominal.gravity"),
+            (|c| c.nominal.inertia[2] = 0.0, "nominal.inertia[2]"),
+            (|c| c.hosm.gains[3] = -1.0, "hosm.gains[3]"),
+            (|c| c.hosm.time_scales[1] = 0.0, "hosm.time_scales[1]"),
+            (
+                |c| c.hosm.nested_coefficients[0] = 0.0,
+                "hosm.nested_coefficients[0]",
             ),
-            ConfigError::InvalidOrder {
-                field: "derivative_source.yaw_order",
-                value: 6,
-                ..
-            }
-        ));
-        // The known input v is x⁗ and ψ̈: model_input only with orders 3 and 1.
-        assert!(matches!(
-            rejected(
-                |c| if let DerivativeSource::Differentiator(d) = &mut c.derivative_source {
+            (
+                |c| c.hosm.yaw_coefficient = f64::INFINITY,
+                "hosm.yaw_coefficient",
+            ),
+            (
+                |c| differentiator(c).position_order = 6,
+                "derivative_source.position_order",
+            ),
+            (
+                |c| differentiator(c).yaw_order = 6,
+                "derivative_source.yaw_order",
+            ),
+            // The known input v is x⁗ and ψ̈: model_input only with orders 3 and 1.
+            (
+                |c| {
+                    let d = differentiator(c);
                     d.model_input = true;
                     d.position_order = 4;
-                }
+                },
+                "derivative_source.position_order",
             ),
-            ConfigError::InvalidOrder {
-                field: "derivative_source.position_order",
-                value: 4,
-                ..
-            }
-        ));
-        assert!(matches!(
-            rejected(
-                |c| if let DerivativeSource::Differentiator(d) = &mut c.derivative_source {
+            (
+                |c| {
+                    let d = differentiator(c);
                     d.model_input = true;
                     d.yaw_order = 2;
-                }
+                },
+                "derivative_source.yaw_order",
             ),
-            ConfigError::InvalidOrder {
-                field: "derivative_source.yaw_order",
-                value: 2,
-                ..
-            }
-        ));
-        // The observer corrects the model-based s̈ only, and needs ω > 0.
-        assert!(matches!(
-            rejected(|c| c.disturbance_bandwidth = Some(30.0)),
-            ConfigError::InvalidValue {
-                field: "disturbance_bandwidth",
-                ..
-            }
-        ));
-        assert!(matches!(
-            rejected(|c| {
-                c.derivative_source = DerivativeSource::Model;
-                c.disturbance_bandwidth = Some(f64::NAN);
-            }),
-            ConfigError::InvalidValue {
-                field: "disturbance_bandwidth",
-                ..
-            }
-        ));
-        assert!(matches!(
-            rejected(
-                |c| if let DerivativeSource::Differentiator(d) = &mut c.derivative_source {
-                    d.lipschitz[3] = 0.0
-                }
+            // The observer corrects the model-based s̈ only, and needs ω > 0.
+            (
+                |c| c.disturbance_bandwidth = Some(30.0),
+                "disturbance_bandwidth",
             ),
-            ConfigError::InvalidValue {
-                field: "derivative_source.lipschitz[3]",
-                ..
-            }
-        ));
-        let e = rejected(|c| {
-            c.allocation
-                .as_mut()
-                .map_or((), |a| a.max_rotor_thrust = 0.0)
-        });
-        assert_eq!(
-            e.to_string(),
-            "invalid controller configuration: allocation.max_rotor_thrust = 0, expected a finite value > allocation.min_rotor_thrust"
-        );
-        assert!(matches!(
-            rejected(|c| c
-                .allocation
-                .as_mut()
-                .map_or((), |a| a.min_rotor_thrust = -1.0)),
-            ConfigError::InvalidValue {
-                field: "allocation.min_rotor_thrust",
-                ..
-            }
-        ));
-        assert!(matches!(
-            rejected(|c| c.allocation.as_mut().map_or((), |a| a.arm_length = 0.0)),
-            ConfigError::InvalidValue {
-                field: "allocation.arm_length",
-                ..
-            }
-        ));
-        let drag = |horizontal, vertical| {
-            Some(RotorDrag {
-                horizontal,
-                vertical,
-            })
-        };
-        let e = rejected(|c| c.nominal_drag = drag(-0.1, 0.2));
-        assert_eq!(
-            e.to_string(),
-            "invalid controller configuration: nominal_drag.horizontal = -0.1, expected a finite value >= 0"
-        );
-        assert!(matches!(
-            rejected(|c| c.nominal_drag = drag(0.1, f64::NAN)),
-            ConfigError::InvalidValue {
-                field: "nominal_drag.vertical",
-                ..
-            }
-        ));
-        assert!(matches!(
-            rejected(|c| c.guards.max_tilt = 1.6),
-            ConfigError::InvalidValue {
-                field: "guards.max_tilt",
-                ..
-            }
-        ));
-        assert!(matches!(
-            rejected(|c| c.guards.min_thrust = 0.0),
-            ConfigError::InvalidValue {
-                field: "guards.min_thrust",
-                ..
-            }
-        ));
+            (
+                |c| {
+                    c.derivative_source = DerivativeSource::Model;
+                    c.disturbance_bandwidth = Some(f64::NAN);
+                },
+                "disturbance_bandwidth",
+            ),
+            (
+                |c| differentiator(c).lipschitz[3] = 0.0,
+                "derivative_source.lipschitz[3]",
+            ),
+            (
+                |c| allocation(c).min_rotor_thrust = -1.0,
+                "allocation.min_rotor_thrust",
+            ),
+            (|c| allocation(c).arm_length = 0.0, "allocation.arm_length"),
+            (
+                |c| c.nominal_drag = drag(0.1, f64::NAN),
+                "nominal_drag.vertical",
+            ),
+            (|c| c.guards.max_tilt = 1.6, "guards.max_tilt"),
+            (|c| c.guards.min_thrust = 0.0, "guards.min_thrust"),
+            (
+                |c| differentiator(c).position_order = 2,
+                "derivative_source.position_order",
+            ),
+            (
+                |c| c.nominal_drag = drag(-0.1, 0.2),
+                "nominal_drag.horizontal",
+            ),
+        ];
+        for (edit, field) in fields {
+            let e = rejected(edit);
+            let named = match e {
+                ConfigError::InvalidValue { field, .. }
+                | ConfigError::InvalidOrder { field, .. } => field,
+            };
+            assert_eq!(named, field, "{e}");
+        }
+    }
+
+    /// An edit of [`rejected`]'s configuration.
+    type Edit = fn(&mut ControllerConfig);
+
+    /// The differentiators of [`rejected`]'s configuration.
+    fn differentiator(c: &mut ControllerConfig) -> &mut DifferentiatorConfig {
+        match &mut c.derivative_source {
+            DerivativeSource::Differentiator(d) => d,
+            _ => unreachable!("rejected's configuration has differentiators"),
+        }
+    }
+
+    /// The allocation of [`rejected`]'s configuration.
+    fn allocation(c: &mut ControllerConfig) -> &mut AllocationConfig {
+        c.allocation
+            .as_mut()
+            .expect("rejected's configuration has an allocation")
+    }
+
+    fn drag(horizontal: f64, vertical: f64) -> Option<RotorDrag> {
+        Some(RotorDrag {
+            horizontal,
+            vertical,
+        })
     }
 }

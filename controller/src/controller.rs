@@ -865,43 +865,29 @@ pub(crate) mod sealed {
             Self: crate::Real;
     }
 
-    impl Compiled for f64 {
-        fn reset(
-            controller: &mut Controller<f64>,
-            t: f64,
-            chi: &[f64; 12],
-            reference: &[f64; 18],
-        ) -> Result<(), ControlError> {
-            controller.reset_any(t, chi, reference)
-        }
-        fn step_into(
-            controller: &mut Controller<f64>,
-            t: f64,
-            chi: &[f64; 12],
-            reference: &[f64; 18],
-            command: &mut Command<f64>,
-        ) -> Result<(), ControlError> {
-            controller.step_into_any(t, chi, reference, command)
-        }
+    /// `Compiled` for each scalar: the same two calls, monomorphic.
+    macro_rules! compiled {
+        ($($scalar:ty),*) => {$(
+            impl Compiled for $scalar {
+                fn reset(
+                    controller: &mut Controller<$scalar>,
+                    t: $scalar,
+                    chi: &[$scalar; 12],
+                    reference: &[$scalar; 18],
+                ) -> Result<(), ControlError> {
+                    controller.reset_any(t, chi, reference)
+                }
+                fn step_into(
+                    controller: &mut Controller<$scalar>,
+                    t: $scalar,
+                    chi: &[$scalar; 12],
+                    reference: &[$scalar; 18],
+                    command: &mut Command<$scalar>,
+                ) -> Result<(), ControlError> {
+                    controller.step_into_any(t, chi, reference, command)
+                }
+            }
+        )*};
     }
-
-    impl Compiled for f32 {
-        fn reset(
-            controller: &mut Controller<f32>,
-            t: f32,
-            chi: &[f32; 12],
-            reference: &[f32; 18],
-        ) -> Result<(), ControlError> {
-            controller.reset_any(t, chi, reference)
-        }
-        fn step_into(
-            controller: &mut Controller<f32>,
-            t: f32,
-            chi: &[f32; 12],
-            reference: &[f32; 18],
-            command: &mut Command<f32>,
-        ) -> Result<(), ControlError> {
-            controller.step_into_any(t, chi, reference, command)
-        }
-    }
+    compiled!(f64, f32);
 }

@@ -1015,7 +1015,7 @@ mod tests {
         let back = ControllerTable::explicit(&c).unwrap();
         assert_eq!(resolve(back, None, Params::PAPER, None).unwrap(), c);
 
-        let v = crate::vehicle::tests::crazyflie();
+        let v = crate::vehicle::Vehicle::ROTORPY_CRAZYFLIE;
         let rule = resolve(
             table(
                 r#"{"design": "authority", "derivative_source": "estimator",

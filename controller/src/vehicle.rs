@@ -222,7 +222,43 @@ fn invertible(mut m: [[f64; ROTORS]; ROTORS]) -> bool {
     true
 }
 
+/// RotorPy's `0.70710678118` (the X layout's cos 45°), as RotorPy writes it (not 1/√2 exactly).
+#[allow(clippy::approx_constant)]
+const ROTORPY_DIAGONAL: f64 = 0.707_106_781_18;
+
+/// RotorPy's Crazyflie arm length \[m\] along each diagonal.
+const ROTORPY_CRAZYFLIE_ARM: f64 = 0.043 * ROTORPY_DIAGONAL;
+
 impl Vehicle {
+    /// The Crazyflie 2.x of RotorPy (`rotorpy/vehicles/crazyflie_params.py`, RotorPy 3.0.0), key
+    /// for key as `quadflat.rotorpy.vehicle_from_rotorpy` reads it: mass, Ixx, Iyy, Izz,
+    /// `rotor_pos` r1..r4, `rotor_directions`, `k_eta`, `k_m` (no linear term),
+    /// `rotor_speed_min`/`_max`, `tau_m`, `k_d`, `k_z`; no gravity key (the standard one).
+    pub const ROTORPY_CRAZYFLIE: Vehicle = Vehicle {
+        mass: 0.03,
+        gravity: None,
+        inertia: [1.43e-5, 1.43e-5, 2.89e-5],
+        rotor_positions: [
+            [ROTORPY_CRAZYFLIE_ARM, ROTORPY_CRAZYFLIE_ARM, 0.0],
+            [ROTORPY_CRAZYFLIE_ARM, -ROTORPY_CRAZYFLIE_ARM, 0.0],
+            [-ROTORPY_CRAZYFLIE_ARM, -ROTORPY_CRAZYFLIE_ARM, 0.0],
+            [-ROTORPY_CRAZYFLIE_ARM, ROTORPY_CRAZYFLIE_ARM, 0.0],
+        ],
+        rotor_directions: [1.0, -1.0, 1.0, -1.0],
+        thrust_curve: SpeedCurve {
+            quadratic: 2.3e-8,
+            linear: 0.0,
+        },
+        moment_curve: SpeedCurve {
+            quadratic: 7.8e-10,
+            linear: 0.0,
+        },
+        rotor_speed_range: [0.0, 2500.0],
+        motor_time_constant: 0.072,
+        motor_time_constant_down: None,
+        rotor_drag: Some([10.2506e-7, 7.553e-7]),
+    };
+
     /// Gravity \[m/s²\], given or [`STANDARD_GRAVITY`].
     pub fn gravity(&self) -> f64 {
         self.gravity.unwrap_or(STANDARD_GRAVITY)
@@ -430,34 +466,16 @@ impl Vehicle {
 }
 
 #[cfg(test)]
-pub(crate) mod tests {
+mod tests {
     use super::*;
 
     /// RotorPy's arm factor 0.70710678118 (its value of 1/√2, as its file writes it).
     #[allow(clippy::approx_constant)]
     const ROTORPY_HALF_SQRT_2: f64 = 0.707_106_781_18;
 
-    /// RotorPy's Crazyflie (`rotorpy/vehicles/crazyflie_params.py`).
-    pub(crate) fn crazyflie() -> Vehicle {
-        let d = 0.043 * ROTORPY_HALF_SQRT_2;
-        Vehicle {
-            mass: 0.03,
-            gravity: None,
-            inertia: [1.43e-5, 1.43e-5, 2.89e-5],
-            rotor_positions: [[d, d, 0.0], [d, -d, 0.0], [-d, -d, 0.0], [-d, d, 0.0]],
-            rotor_directions: [1.0, -1.0, 1.0, -1.0],
-            thrust_curve: SpeedCurve::from([2.3e-8, 0.0]),
-            moment_curve: SpeedCurve::from([7.8e-10, 0.0]),
-            rotor_speed_range: [0.0, 2500.0],
-            motor_time_constant: 0.072,
-            motor_time_constant_down: None,
-            rotor_drag: Some([10.2506e-07, 7.553e-07]),
-        }
-    }
-
     #[test]
     fn crazyflie_by_hand() {
-        let v = crazyflie();
+        let v = Vehicle::ROTORPY_CRAZYFLIE;
         assert_eq!(v.validate(), Ok(()));
         // F_max = 2.3e-8 · 2500² = 0.14375 N < 2 F_h = 0.14715 N: the upper margin binds.
         let hover = 0.03 * 9.81 / 4.0;
@@ -482,7 +500,7 @@ pub(crate) mod tests {
     /// ratio at hover.
     #[test]
     fn a_linear_term_moves_the_hover_speed_and_the_yaw_ratio() {
-        let mut v = crazyflie();
+        let mut v = Vehicle::ROTORPY_CRAZYFLIE;
         v.thrust_curve = SpeedCurve::from([1.5e-8, 2.0e-5]);
         v.moment_curve = SpeedCurve::from([5e-10, 1e-7]);
         assert_eq!(v.validate(), Ok(()));
@@ -505,7 +523,7 @@ pub(crate) mod tests {
     /// it, a negative thrust to the minimum speed, reporting the clip.
     #[test]
     fn speed_commands_invert_the_thrust_curve_within_the_range() {
-        let v = crazyflie();
+        let v = Vehicle::ROTORPY_CRAZYFLIE;
         for thrust in [0.0, 0.0736, 0.14375] {
             let c = v.rotor_speed_command(thrust);
             assert_eq!(c.speed, (thrust / 2.3e-8_f64).sqrt());
@@ -515,7 +533,7 @@ pub(crate) mod tests {
             let c = v.rotor_speed_command(thrust);
             assert_eq!((c.speed, c.saturated), (speed, true));
         }
-        let mut linear = crazyflie();
+        let mut linear = Vehicle::ROTORPY_CRAZYFLIE;
         linear.thrust_curve = SpeedCurve::from([1.5e-8, 2.0e-5]);
         linear.rotor_speed_range = [100.0, 2500.0];
         for w in [100.0, 1234.5, 2500.0] {
@@ -528,7 +546,7 @@ pub(crate) mod tests {
     #[test]
     fn bad_fields_are_named() {
         let field = |edit: fn(&mut Vehicle)| {
-            let mut v = crazyflie();
+            let mut v = Vehicle::ROTORPY_CRAZYFLIE;
             edit(&mut v);
             v.validate().unwrap_err().field
         };
@@ -558,7 +576,7 @@ pub(crate) mod tests {
             "rotor_positions"
         );
         let e = {
-            let mut v = crazyflie();
+            let mut v = Vehicle::ROTORPY_CRAZYFLIE;
             v.rotor_directions[0] = 2.0;
             v.validate().unwrap_err()
         };

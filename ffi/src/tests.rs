@@ -7,7 +7,7 @@ use std::string::{String, ToString};
 
 use quad_controller::estimator::{AccelerometerConfig, EstimatorConfig, SensorNoise};
 use quad_controller::schema::{resolve, ControllerTable, DesignName, ModelName};
-use quad_controller::vehicle::{SpeedCurve, Vehicle};
+use quad_controller::vehicle::Vehicle;
 use quad_controller::{
     AllocationConfig, Command, Controller, ControllerConfig, DerivativeSource, DesignRule,
     DifferentiatorConfig, FeedforwardSource, Linearization, MotorLag, Params, PositionLaw,
@@ -135,28 +135,11 @@ fn vehicles_and_rules_round_trip_through_c() {
     assert_eq!(QuadflatDesignRule::from_rule(&rule).to_rule(), Ok(rule));
 }
 
-/// RotorPy's Crazyflie (`crazyflie_params.py`), with every optional key set.
-#[allow(clippy::approx_constant)] // RotorPy's 0.70710678118, as it writes it
+/// RotorPy's Crazyflie, with every optional key set.
 fn crazyflie() -> Vehicle {
-    let d = 0.043 * 0.707_106_781_18;
     Vehicle {
-        mass: 0.03,
         gravity: Some(9.81),
-        inertia: [1.43e-5, 1.43e-5, 2.89e-5],
-        rotor_positions: [[d, d, 0.0], [d, -d, 0.0], [-d, -d, 0.0], [-d, d, 0.0]],
-        rotor_directions: [1.0, -1.0, 1.0, -1.0],
-        thrust_curve: SpeedCurve {
-            quadratic: 2.3e-8,
-            linear: 0.0,
-        },
-        moment_curve: SpeedCurve {
-            quadratic: 7.8e-10,
-            linear: 0.0,
-        },
-        rotor_speed_range: [0.0, 2500.0],
-        motor_time_constant: 0.072,
-        motor_time_constant_down: None,
-        rotor_drag: Some([10.2506e-7, 7.553e-7]),
+        ..Vehicle::ROTORPY_CRAZYFLIE
     }
 }
 

@@ -5,7 +5,7 @@
 //! and the same design with the state and disturbance estimator in front of the sliding
 //! variables ([`Setup::Estimator`], issue 16), as the schema's `design = "authority"` with
 //! `derivative_source = "estimator"` builds it.
-use quad_controller::vehicle::{SpeedCurve, Vehicle};
+use quad_controller::vehicle::Vehicle;
 use quad_controller::{
     design, ConfigError, ControllerConfig, DerivativeSource, DesignError, DesignRule,
     EstimatorConfig, SensorNoise, VehicleError,
@@ -14,40 +14,8 @@ use quad_controller::{
 /// The Crazyflie firmware's controller rate (`ATTITUDE_RATE` = 500 Hz) as the sample time \[s\].
 pub const SAMPLE_TIME: f64 = 2e-3;
 
-/// RotorPy's arm length of the Crazyflie, `d` \[m\].
-const ARM: f64 = 0.043;
-/// RotorPy's `0.70710678118` (the X layout's cos 45°), as RotorPy writes it (not 1/√2 exactly).
-#[allow(clippy::approx_constant)]
-const DIAGONAL: f64 = 0.707_106_781_18;
-
-/// RotorPy's `rotorpy/vehicles/crazyflie_params.py` (RotorPy 3.0.0), key for key as
-/// `quadflat.rotorpy.vehicle_from_rotorpy` reads it: mass, Ixx, Iyy, Izz, `rotor_pos` r1..r4,
-/// `rotor_directions`, `k_eta`, `k_m` (no linear term), `rotor_speed_min`/`_max`, `tau_m`,
-/// `k_d`, `k_z`; gravity 9.81.
-pub const CRAZYFLIE: Vehicle = Vehicle {
-    mass: 0.03,
-    gravity: Some(9.81),
-    inertia: [1.43e-5, 1.43e-5, 2.89e-5],
-    rotor_positions: [
-        [ARM * DIAGONAL, ARM * DIAGONAL, 0.0],
-        [ARM * DIAGONAL, -ARM * DIAGONAL, 0.0],
-        [-ARM * DIAGONAL, -ARM * DIAGONAL, 0.0],
-        [-ARM * DIAGONAL, ARM * DIAGONAL, 0.0],
-    ],
-    rotor_directions: [1.0, -1.0, 1.0, -1.0],
-    thrust_curve: SpeedCurve {
-        quadratic: 2.3e-8,
-        linear: 0.0,
-    },
-    moment_curve: SpeedCurve {
-        quadratic: 7.8e-10,
-        linear: 0.0,
-    },
-    rotor_speed_range: [0.0, 2500.0],
-    motor_time_constant: 0.072,
-    motor_time_constant_down: None,
-    rotor_drag: Some([10.2506e-7, 7.553e-7]),
-};
+/// RotorPy's `rotorpy/vehicles/crazyflie_params.py` (RotorPy 3.0.0).
+pub const CRAZYFLIE: Vehicle = Vehicle::ROTORPY_CRAZYFLIE;
 
 /// Why [`config`] has no configuration.
 #[derive(Clone, Copy, Debug, PartialEq)]
