@@ -42,3 +42,35 @@ pub fn run_controller<R: Real>(slot: &'static mut MaybeUninit<Controller<R>>) ->
         black_box((&result, &command));
     }
 }
+
+/// The footprint images' panic handler: a trap, as a firmware's would (no formatting code in
+/// the footprint).
+#[macro_export]
+macro_rules! trap_on_panic {
+    () => {
+        #[panic_handler]
+        fn panic(_: &core::panic::PanicInfo) -> ! {
+            cortex_m::asm::udf()
+        }
+    };
+}
+
+/// A footprint image of the controller in `$scalar`: the runtime of `footprint-empty` plus
+/// `Controller::<$scalar>::try_from`, `reset` and `step_into` ([`run_controller`]), the
+/// controller in a `static`.
+#[macro_export]
+macro_rules! controller_image {
+    ($scalar:ty) => {
+        static mut CONTROLLER: core::mem::MaybeUninit<quad_controller::Controller<$scalar>> =
+            core::mem::MaybeUninit::uninit();
+
+        #[cortex_m_rt::entry]
+        fn main() -> ! {
+            // SAFETY: the one reference to CONTROLLER, taken once.
+            let slot = unsafe { &mut *core::ptr::addr_of_mut!(CONTROLLER) };
+            $crate::footprint::run_controller(slot)
+        }
+
+        $crate::trap_on_panic!();
+    };
+}

@@ -10,8 +10,4 @@ fn main() -> ! {
     quadflat_mcu_firmware::footprint::run_empty()
 }
 
-#[panic_handler]
-fn panic(_: &core::panic::PanicInfo) -> ! {
-    // A trap, as a firmware's would: no formatting code in the footprint.
-    cortex_m::asm::udf()
-}
+quadflat_mcu_firmware::trap_on_panic!();
