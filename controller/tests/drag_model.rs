@@ -2,31 +2,16 @@
 //! the `drag_*` maps (the extension starts at the drag model's thrust, the feedback law's z is
 //! the drag inverse map's), and at zero drag every command equals the paper model's bit for bit
 //! (the drag maps reduce to the paper's exactly, `tests/drag_maps_derivatives.rs`).
-use quad_controller::{
-    Controller, ControllerConfig, DerivativeSource, DifferentiatorConfig, Linearization, RotorDrag,
-};
+use quad_controller::{Controller, ControllerConfig, Linearization, RotorDrag};
 use quadflat::maps;
 use quadflat::trajectory::Helix;
+
+mod support;
 
 const DRAG: RotorDrag = RotorDrag {
     horizontal: 0.45,
     vertical: 0.1,
 };
-
-fn configs() -> Vec<ControllerConfig> {
-    let mut all = Vec::new();
-    for lin in [Linearization::Feedback, Linearization::Feedforward] {
-        for source in [
-            DerivativeSource::Model,
-            DerivativeSource::Differentiator(DifferentiatorConfig::PAPER),
-        ] {
-            let mut c = ControllerConfig::paper(lin);
-            c.derivative_source = source;
-            all.push(c);
-        }
-    }
-    all
-}
 
 /// On the moving helix (|q̇*| ≈ 2.5 m/s, so the drag terms are not zero), 1 cm off in x.
 fn point(t: f64) -> ([f64; 12], [f64; 18]) {
@@ -43,7 +28,7 @@ fn point(t: f64) -> ([f64; 12], [f64; 18]) {
 fn reset_and_step_use_the_drag_maps() {
     let t = 7.0;
     let (chi, reference) = point(t);
-    for mut config in configs() {
+    for mut config in support::paper_configs() {
         config.nominal_drag = Some(DRAG);
         let params = config.nominal.to_array();
         let mut controller = Controller::new(config).unwrap();
@@ -72,7 +57,7 @@ fn zero_drag_flies_the_papers_controller_bit_for_bit() {
         vertical: 0.0,
     };
     let mut compared = 0;
-    for config in configs() {
+    for config in support::paper_configs() {
         let mut paper = Controller::new(config).unwrap();
         let mut variant = Controller::new(ControllerConfig {
             nominal_drag: Some(zero),
@@ -93,5 +78,6 @@ fn zero_drag_flies_the_papers_controller_bit_for_bit() {
             compared += 1;
         }
     }
-    assert_eq!(compared, 80);
+    // Two linearizations × three derivative sources × 20 steps.
+    assert_eq!(compared, 120);
 }

@@ -1,11 +1,10 @@
 //! Domain guards: outside the flat maps' domain, or with non-finite inputs, the controller returns
 //! a typed error and leaves its state unchanged; it never emits a NaN command.
-use quad_controller::{
-    ControlError, Controller, ControllerConfig, DerivativeSource, DifferentiatorConfig,
-    Linearization, Subject, Tilt,
-};
+use quad_controller::{ControlError, Controller, ControllerConfig, Linearization, Subject, Tilt};
 use quadflat::maps::{self, layout::chi, layout::jet};
 use quadflat::model::Params;
+
+mod support;
 
 /// Hover at (0, 0, 1), ψ = 0.3: a reference jet well inside the domain.
 fn hover() -> [f64; 18] {
@@ -15,23 +14,18 @@ fn hover() -> [f64; 18] {
     reference
 }
 
+/// [`support::paper_configs`]' controllers, reset at the hover.
 fn controllers() -> Vec<Controller> {
-    let mut out = Vec::new();
-    for lin in [Linearization::Feedback, Linearization::Feedforward] {
-        for source in [
-            DerivativeSource::Model,
-            DerivativeSource::Differentiator(DifferentiatorConfig::PAPER),
-        ] {
-            let mut c = ControllerConfig::paper(lin);
-            c.derivative_source = source;
+    support::paper_configs()
+        .into_iter()
+        .map(|c| {
             let mut ctl = Controller::new(c).expect("valid");
             let chi = maps::flat_to_state(&hover(), &Params::PAPER.to_array()).chi;
             ctl.reset(0.0, &chi, &hover())
                 .expect("hover is in the domain");
-            out.push(ctl);
-        }
-    }
-    out
+            ctl
+        })
+        .collect()
 }
 
 fn hover_state() -> [f64; 12] {
