@@ -1,11 +1,10 @@
 //! `Controller::step_into` (the command written into the caller's buffer) gives exactly what
 //! `Controller::step` returns (which writes into a zeroed one), whatever the buffer held before:
 //! every field is written.
-use quad_controller::{
-    AllocationConfig, Command, Controller, ControllerConfig, DerivativeSource,
-    DifferentiatorConfig, Linearization,
-};
+use quad_controller::{AllocationConfig, Command, Controller, ControllerConfig};
 use quadflat::{maps, model::Params};
+
+mod support;
 
 #[test]
 fn step_into_a_dirty_buffer_equals_step() {
@@ -24,48 +23,42 @@ fn step_into_a_dirty_buffer_equals_step() {
         max_rotor_thrust: 1.3,
     };
     let mut compared = 0;
-    for lin in [Linearization::Feedback, Linearization::Feedforward] {
-        for source in [
-            DerivativeSource::Model,
-            DerivativeSource::Differentiator(DifferentiatorConfig::PAPER),
-        ] {
-            for allocation in [None, Some(tight)] {
-                let mut c = ControllerConfig::paper(lin);
-                c.derivative_source = source;
-                c.allocation = allocation;
-                let mut a = Controller::new(c).unwrap();
-                a.reset(0.0, &chi, &reference).unwrap();
-                let mut b = a.clone();
-                let mut buffer = Command {
-                    u1: f64::NAN,
-                    u2: [f64::NAN; 3],
-                    rotor_thrusts: Some([f64::NAN; 4]),
-                    saturated: true,
-                    reference_excess: Some(quad_controller::ReferenceExcess {
-                        bound: quad_controller::Bound::Thrust,
-                        value: f64::NAN,
-                        limit: f64::NAN,
-                    }),
-                    diagnostics: Default::default(),
-                };
-                buffer.diagnostics.z = [f64::NAN; 14];
-                buffer.diagnostics.sliding = [[f64::NAN; 4]; 4];
-                buffer.diagnostics.v = [f64::NAN; 4];
-                buffer.diagnostics.xi = f64::NAN;
-                buffer.diagnostics.xi_dot = f64::NAN;
-                buffer.diagnostics.xi_ddot = f64::NAN;
-                for k in 0..5 {
-                    let t = k as f64 * c.sample_time;
-                    let expected = a.step(t, &chi, &reference).unwrap();
-                    b.step_into(t, &chi, &reference, &mut buffer).unwrap();
-                    assert_eq!(
-                        buffer, expected,
-                        "{lin:?} {source:?} {allocation:?} k = {k}"
-                    );
-                    compared += 1;
-                }
+    for config in support::paper_configs() {
+        for allocation in [None, Some(tight)] {
+            let c = ControllerConfig {
+                allocation,
+                ..config
+            };
+            let mut a = Controller::new(c).unwrap();
+            a.reset(0.0, &chi, &reference).unwrap();
+            let mut b = a.clone();
+            let mut buffer = Command {
+                u1: f64::NAN,
+                u2: [f64::NAN; 3],
+                rotor_thrusts: Some([f64::NAN; 4]),
+                saturated: true,
+                reference_excess: Some(quad_controller::ReferenceExcess {
+                    bound: quad_controller::Bound::Thrust,
+                    value: f64::NAN,
+                    limit: f64::NAN,
+                }),
+                diagnostics: Default::default(),
+            };
+            buffer.diagnostics.z = [f64::NAN; 14];
+            buffer.diagnostics.sliding = [[f64::NAN; 4]; 4];
+            buffer.diagnostics.v = [f64::NAN; 4];
+            buffer.diagnostics.xi = f64::NAN;
+            buffer.diagnostics.xi_dot = f64::NAN;
+            buffer.diagnostics.xi_ddot = f64::NAN;
+            for k in 0..5 {
+                let t = k as f64 * c.sample_time;
+                let expected = a.step(t, &chi, &reference).unwrap();
+                b.step_into(t, &chi, &reference, &mut buffer).unwrap();
+                assert_eq!(buffer, expected, "{c:?} k = {k}");
+                compared += 1;
             }
         }
     }
-    assert_eq!(compared, 40);
+    // Two linearizations × three derivative sources × two allocations × 5 steps.
+    assert_eq!(compared, 60);
 }
