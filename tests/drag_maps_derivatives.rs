@@ -11,19 +11,16 @@
 
 mod support;
 
-use quadflat::maps::layout::{chi, drag as d};
+use quadflat::maps::layout::drag as d;
 use quadflat::maps::{
     drag_flat_to_input, drag_flat_to_state, drag_linearizing_law, drag_state_to_flat,
     flat_to_input, flat_to_state, linearizing_law, split_jet, state_to_flat,
 };
 use quadflat::model::{state_derivative_with_drag, RotorDrag};
-use support::{
-    along_trajectories, central_difference, euler_angular_acceleration, max_relative_error, params,
-    trajectories, PARAMS,
-};
+use support::variants::{self, Input, VariantMaps};
+use support::{central_difference, max_relative_error, params, trajectories, PARAMS};
 
 const H: f64 = 1e-3;
-const TOL: f64 = 1e-8;
 
 const DRAGS: [RotorDrag; 2] = [
     RotorDrag {
@@ -36,68 +33,48 @@ const DRAGS: [RotorDrag; 2] = [
     },
 ];
 
-#[test]
-fn thrust_rate_and_acceleration_match_differences_of_thrust() {
-    for drag in DRAGS.map(|r| r.to_array()) {
-        along_trajectories("drag: u1_dot, u1_ddot vs differences", |traj, t| {
-            let out = drag_flat_to_input(&traj.jet(t), &PARAMS, &drag);
-            let u1 = |s: f64| drag_flat_to_input(&traj.jet(s), &PARAMS, &drag);
-            let du1 = central_difference(|s| [u1(s).u1], t, H);
-            let ddu1 = central_difference(|s| [u1(s).u1_dot], t, H);
-            vec![
-                ("u1_dot", vec![out.u1_dot], du1.to_vec(), TOL, 1.0),
-                ("u1_ddot", vec![out.u1_ddot], ddu1.to_vec(), TOL, 1.0),
-            ]
-        });
+/// The drag maps at one drag and the hand-written model with linear rotor drag.
+struct Drag(RotorDrag);
+
+impl VariantMaps for Drag {
+    fn name(&self) -> String {
+        format!("drag {:?}", self.0.to_array())
+    }
+    fn flat_to_state(&self, jet: &[f64; 18]) -> ([f64; 12], f64) {
+        let state = drag_flat_to_state(jet, &PARAMS, &self.0.to_array());
+        (state.chi, state.u1)
+    }
+    fn flat_to_input(&self, jet: &[f64; 18]) -> Input {
+        let input = drag_flat_to_input(jet, &PARAMS, &self.0.to_array());
+        Input {
+            u1: input.u1,
+            u1_dot: input.u1_dot,
+            u1_ddot: input.u1_ddot,
+            u2: input.u2,
+        }
+    }
+    fn state_to_flat(&self, chi: &[f64; 12], xi: f64, xi_dot: f64) -> [f64; 14] {
+        drag_state_to_flat(chi, xi, xi_dot, &PARAMS, &self.0.to_array()).z
+    }
+    fn linearizing_law(&self, z: &[f64; 14], v: &[f64; 4]) -> (f64, [f64; 3]) {
+        let law = drag_linearizing_law(z, v, &PARAMS, &self.0.to_array());
+        (law.xi_ddot, law.u2)
+    }
+    fn model(&self, chi: &[f64; 12], u1: f64, u2: &[f64; 3]) -> [f64; 12] {
+        state_derivative_with_drag(chi, u1, u2, &params(), &self.0.diagonal())
     }
 }
 
-/// ω̇ implied by the torques, I⁻¹ (u2 − ω × I ω), must be the rate of change of the body rates
-/// of the state map (the rotational dynamics are model (1)'s: no drag torque).
+/// The checks of every variant (`support::variants`: finite differences, the model with drag,
+/// the inverse map, the linearizing law against the input map) on the drag maps, at both drags.
 #[test]
-fn body_acceleration_implied_by_u2_matches_differences_of_rates() {
-    let inertia = params().inertia;
-    for drag in DRAGS.map(|r| r.to_array()) {
-        let rates = |jet: &[f64; 18]| {
-            let chi = drag_flat_to_state(jet, &PARAMS, &drag).chi;
-            [chi[chi::P], chi[chi::Q], chi[chi::R]]
-        };
-        along_trajectories("drag: ω̇ vs differences of rates", |traj, t| {
-            let jet = traj.jet(t);
-            let u2 = drag_flat_to_input(&jet, &PARAMS, &drag).u2;
-            let implied = euler_angular_acceleration(u2, rates(&jet), inertia);
-            let differenced = central_difference(|s| rates(&traj.jet(s)), t, H);
-            vec![("ω̇", implied, differenced.to_vec(), TOL, 1.0)]
-        });
-    }
-}
-
-/// The decisive test that the drag maps invert the model with drag: along any smooth flat
-/// trajectory, d/dt χ(σ(t)) equals the hand-written model with linear rotor drag at (χ, u1, u2)
-/// from the maps.
-#[test]
-fn flat_state_moves_as_the_drag_model_predicts() {
-    let params = params();
+fn the_drag_maps_pass_the_variant_checks() {
     for drag in DRAGS {
-        let (array, diagonal) = (drag.to_array(), drag.diagonal());
-        along_trajectories("drag: d/dt χ vs the drag model", |traj, t| {
-            let jet = traj.jet(t);
-            let state = drag_flat_to_state(&jet, &PARAMS, &array);
-            let input = drag_flat_to_input(&jet, &PARAMS, &array);
-            assert_eq!(state.u1.to_bits(), input.u1.to_bits(), "u1 differs");
-            let model =
-                state_derivative_with_drag(&state.chi, input.u1, &input.u2, &params, &diagonal);
-            let differenced = central_difference(
-                |s| drag_flat_to_state(&traj.jet(s), &PARAMS, &array).chi,
-                t,
-                H,
-            );
-            vec![("χ̇", model.to_vec(), differenced.to_vec(), TOL, 1.0)]
-        });
+        variants::check_all(&Drag(drag));
     }
 }
 
-/// The test above can fail: the paper's maps, and the drag maps with the drag's sign flipped in
+/// The model check of [`variants::flat_state_moves_as_the_model_predicts`] can fail: the paper's maps, and the drag maps with the drag's sign flipped in
 /// the model, miss the drag model's χ̇ by far more than the tolerance (worst over the
 /// trajectories above 1e-2 relative, the size of d·|q̇| against |q̈|).
 #[test]
@@ -140,39 +117,6 @@ fn the_drag_model_test_detects_a_missing_or_flipped_drag() {
         flipped_worst > 1e-2,
         "flipped drag passes: {flipped_worst:e}"
     );
-}
-
-/// The inverse map recovers z = [σ σ̇ σ̈ σ⁽³⁾ …, ψ ψ̇] from the state and ξ = u1, ξ̇ = u̇1:
-/// rounding-level agreement (1e-12).
-#[test]
-fn drag_state_to_flat_inverts_drag_flat_to_state() {
-    for drag in DRAGS.map(|r| r.to_array()) {
-        along_trajectories("drag: state_to_flat ∘ flat_to_state", |traj, t| {
-            let jet = traj.jet(t);
-            let chi = drag_flat_to_state(&jet, &PARAMS, &drag).chi;
-            let input = drag_flat_to_input(&jet, &PARAMS, &drag);
-            let z = drag_state_to_flat(&chi, input.u1, input.u1_dot, &PARAMS, &drag).z;
-            let (expected, _) = split_jet(&jet);
-            vec![("z", z.to_vec(), expected.to_vec(), 1e-12, 1.0)]
-        });
-    }
-}
-
-/// The linearizing law on z and v of the same jet reproduces the input map (1e-12).
-#[test]
-fn drag_linearizing_law_equals_drag_input_map_on_matching_jets() {
-    for drag in DRAGS.map(|r| r.to_array()) {
-        along_trajectories("drag: linearizing_law vs flat_to_input", |traj, t| {
-            let jet = traj.jet(t);
-            let (z, v) = split_jet(&jet);
-            let law = drag_linearizing_law(&z, &v, &PARAMS, &drag);
-            let input = drag_flat_to_input(&jet, &PARAMS, &drag);
-            vec![
-                ("ξ̈", vec![law.xi_ddot], vec![input.u1_ddot], 1e-12, 1.0),
-                ("u2", law.u2.to_vec(), input.u2.to_vec(), 1e-12, 1e-3),
-            ]
-        });
-    }
 }
 
 /// At zero drag the variant is the paper's maps bit for bit: every drag term is a product with

@@ -11,105 +11,48 @@
 mod support;
 
 use quadflat::maps::layout::{chi, jet, params as p};
-use quadflat::maps::{flat_to_input, flat_to_state, linearizing_law, split_jet, state_to_flat};
+use quadflat::maps::{flat_to_input, flat_to_state, linearizing_law, state_to_flat};
 use quadflat::model::state_derivative;
-use support::{
-    along_trajectories, central_difference, euler_angular_acceleration, params, trajectories,
-    PARAMS,
-};
+use support::variants::{self, Input, VariantMaps};
+use support::{along_trajectories, params, trajectories, PARAMS};
 
-const H: f64 = 1e-3;
-const TOL: f64 = 1e-8;
+/// The paper's maps and model (1).
+struct Paper;
 
-#[test]
-fn thrust_rate_and_acceleration_match_differences_of_thrust() {
-    along_trajectories(
-        "thrust_rate_and_acceleration_match_differences_of_thrust",
-        |traj, t| {
-            let out = flat_to_input(&traj.jet(t), &PARAMS);
-            let du1 = central_difference(|s| [flat_to_input(&traj.jet(s), &PARAMS).u1], t, H);
-            let ddu1 = central_difference(|s| [flat_to_input(&traj.jet(s), &PARAMS).u1_dot], t, H);
-            vec![
-                ("u1_dot", vec![out.u1_dot], du1.to_vec(), TOL, 1.0),
-                ("u1_ddot", vec![out.u1_ddot], ddu1.to_vec(), TOL, 1.0),
-            ]
-        },
-    );
+impl VariantMaps for Paper {
+    fn name(&self) -> String {
+        "paper".into()
+    }
+    fn flat_to_state(&self, jet: &[f64; 18]) -> ([f64; 12], f64) {
+        let state = flat_to_state(jet, &PARAMS);
+        (state.chi, state.u1)
+    }
+    fn flat_to_input(&self, jet: &[f64; 18]) -> Input {
+        let input = flat_to_input(jet, &PARAMS);
+        Input {
+            u1: input.u1,
+            u1_dot: input.u1_dot,
+            u1_ddot: input.u1_ddot,
+            u2: input.u2,
+        }
+    }
+    fn state_to_flat(&self, chi: &[f64; 12], xi: f64, xi_dot: f64) -> [f64; 14] {
+        state_to_flat(chi, xi, xi_dot, &PARAMS).z
+    }
+    fn linearizing_law(&self, z: &[f64; 14], v: &[f64; 4]) -> (f64, [f64; 3]) {
+        let law = linearizing_law(z, v, &PARAMS);
+        (law.xi_ddot, law.u2)
+    }
+    fn model(&self, chi: &[f64; 12], u1: f64, u2: &[f64; 3]) -> [f64; 12] {
+        state_derivative(chi, u1, u2, &params())
+    }
 }
 
-/// ω̇ implied by Eq. (6), I⁻¹ (u2 − ω × I ω), must be the rate of change of the body rates of
-/// the state map (4).
+/// The checks of every variant (`support::variants`: finite differences, model (1), the inverse
+/// map, Eq. (7) against the input map) on the paper's maps.
 #[test]
-fn body_acceleration_implied_by_u2_matches_differences_of_rates() {
-    let inertia = params().inertia;
-    let rates = |jet: &[f64; 18]| {
-        let chi = flat_to_state(jet, &PARAMS).chi;
-        [chi[chi::P], chi[chi::Q], chi[chi::R]]
-    };
-    along_trajectories(
-        "body_acceleration_implied_by_u2_matches_differences_of_rates",
-        |traj, t| {
-            let jet = traj.jet(t);
-            let u2 = flat_to_input(&jet, &PARAMS).u2;
-            let implied = euler_angular_acceleration(u2, rates(&jet), inertia);
-            let differenced = central_difference(|s| rates(&traj.jet(s)), t, H);
-            vec![("ω̇", implied, differenced.to_vec(), TOL, 1.0)]
-        },
-    );
-}
-
-/// The decisive test that the flat maps invert the model: along any smooth flat trajectory,
-/// d/dt χ(σ(t)) must equal model (1) evaluated at (χ, u1, u2) from the maps.
-#[test]
-fn flat_state_moves_as_model_one_predicts() {
-    let params = params();
-    along_trajectories("flat_state_moves_as_model_one_predicts", |traj, t| {
-        let jet = traj.jet(t);
-        let state = flat_to_state(&jet, &PARAMS);
-        let input = flat_to_input(&jet, &PARAMS);
-        assert_eq!(
-            state.u1.to_bits(),
-            input.u1.to_bits(),
-            "u1 differs between maps"
-        );
-        let model = state_derivative(&state.chi, input.u1, &input.u2, &params);
-        let differenced = central_difference(|s| flat_to_state(&traj.jet(s), &PARAMS).chi, t, H);
-        vec![("χ̇", model.to_vec(), differenced.to_vec(), TOL, 1.0)]
-    });
-}
-
-/// The inverse map (used by feedback linearization) recovers z = [σ σ̇ σ̈ σ⁽³⁾ …, ψ ψ̇] from the
-/// state and the dynamic extension ξ = u1, ξ̇ = u̇1. Pure algebra, so the tolerance is rounding:
-/// 1e-12 relative.
-#[test]
-fn state_to_flat_inverts_flat_to_state() {
-    along_trajectories("state_to_flat_inverts_flat_to_state", |traj, t| {
-        let jet = traj.jet(t);
-        let chi = flat_to_state(&jet, &PARAMS).chi;
-        let input = flat_to_input(&jet, &PARAMS);
-        let z = state_to_flat(&chi, input.u1, input.u1_dot, &PARAMS).z;
-        let (expected, _) = split_jet(&jet);
-        vec![("z", z.to_vec(), expected.to_vec(), 1e-12, 1.0)]
-    });
-}
-
-/// Eq. (7) on z and v taken from the same jet must reproduce the input map: ξ̈ = ü1 and the same
-/// torques. Same expression tree up to CSE, so rounding-level agreement (1e-12) is expected.
-#[test]
-fn linearizing_law_equals_input_map_on_matching_jets() {
-    along_trajectories(
-        "linearizing_law_equals_input_map_on_matching_jets",
-        |traj, t| {
-            let jet = traj.jet(t);
-            let (z, v) = split_jet(&jet);
-            let law = linearizing_law(&z, &v, &PARAMS);
-            let input = flat_to_input(&jet, &PARAMS);
-            vec![
-                ("ξ̈", vec![law.xi_ddot], vec![input.u1_ddot], 1e-12, 1.0),
-                ("u2", law.u2.to_vec(), input.u2.to_vec(), 1e-12, 1e-3),
-            ]
-        },
-    );
+fn the_papers_maps_pass_the_variant_checks() {
+    variants::check_all(&Paper);
 }
 
 /// The paper's closed form, ü1 = m / √(αᵀα) · [αᵀγ + βᵀβ − (αᵀβ)² / (αᵀα)], typed in here

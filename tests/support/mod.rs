@@ -7,6 +7,8 @@ use quadflat::model::Params;
 use quadflat::testing::XorShift;
 use quadflat::trajectory::Helix;
 
+pub mod variants;
+
 /// A smooth flat-output trajectory σ(t) = (x, y, z, ψ) with analytic derivatives.
 pub trait Trajectory {
     /// The 18-component jet [x ẋ ẍ x⃛ x⁗, y …, z …, ψ ψ̇ ψ̈] at time t.
