@@ -45,13 +45,8 @@ impl VariantMaps for Drag {
         (state.chi, state.u1)
     }
     fn flat_to_input(&self, jet: &[f64; 18]) -> Input {
-        let input = drag_flat_to_input(jet, &PARAMS, &self.0.to_array());
-        Input {
-            u1: input.u1,
-            u1_dot: input.u1_dot,
-            u1_ddot: input.u1_ddot,
-            u2: input.u2,
-        }
+        let i = drag_flat_to_input(jet, &PARAMS, &self.0.to_array());
+        Input::new([i.u1, i.u1_dot, i.u1_ddot], i.u2)
     }
     fn state_to_flat(&self, chi: &[f64; 12], xi: f64, xi_dot: f64) -> [f64; 14] {
         drag_state_to_flat(chi, xi, xi_dot, &PARAMS, &self.0.to_array()).z

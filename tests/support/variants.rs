@@ -13,12 +13,24 @@ use super::{along_trajectories, central_difference, euler_angular_acceleration, 
 const H: f64 = 1e-3;
 const TOL: f64 = 1e-8;
 
-/// What the input map gives: u1, u̇1, ü1, u2.
+/// What the input map gives.
 pub struct Input {
     pub u1: f64,
     pub u1_dot: f64,
     pub u1_ddot: f64,
     pub u2: [f64; 3],
+}
+
+impl Input {
+    /// u1, u̇1, ü1, u2 in this order (as the maps' structs hold them).
+    pub fn new([u1, u1_dot, u1_ddot]: [f64; 3], u2: [f64; 3]) -> Self {
+        Input {
+            u1,
+            u1_dot,
+            u1_ddot,
+            u2,
+        }
+    }
 }
 
 /// One variant's four maps at [`super::PARAMS`] (and its own extra inputs), and its model.
