@@ -286,6 +286,11 @@ def test_the_estimator_option_its_keys_estimate_and_accelerometer():
     assert e32["position"].dtype == np.float64
     assert chi[2] < e32["position"][2] < high[2]
     assert e32["position"][2] == pytest.approx(z, rel=1e-6)
-    np.testing.assert_allclose(e32["covariance"], plain.estimate()["covariance"], rtol=1e-5)
+    # The covariance relative to its diagonal's scale, |dP_ij| / sqrt(P_ii P_jj) (the reset's p-d
+    # and p-r cross terms start at 0 and are small after one step: f32 rounds them relative to
+    # P's scale, not their own; measured 7e-8, elementwise 8e-5 on those two).
+    p64, p32 = plain.estimate()["covariance"], e32["covariance"]
+    scale = np.sqrt(np.outer(np.diag(p64), np.diag(p64)))
+    assert np.max(np.abs(p32 - p64) / scale) < 1e-5
     with pytest.raises(ValueError, match="unknown field"):
         quadflat.Controller({"derivative_source": "estimator", "estimator": {"density": 1.0}})
