@@ -65,7 +65,9 @@
 #define QUADFLAT_MOTOR_TIME_CONSTANT 0.072
 #define QUADFLAT_GRAVITY 9.81
 
-static QuadflatController controller; /* zeroed: holds no controller until init */
+/* Zeroed: holds no controller until init. Not `controller`: controller.h declares the
+ * stabilizer's controller(). */
+static QuadflatController oot_controller;
 static bool initialized;              /* controllerOutOfTreeInit built it */
 static bool running;                  /* reset on the current run of position setpoints */
 static float yaw_reference;           /* psi* [rad] while the setpoint gives a yaw rate */
@@ -186,7 +188,7 @@ void controllerOutOfTreeInit(void) {
   QuadflatStatus status =
       quadflat_config_design(&vehicle, &rule, QUADFLAT_MODEL_RIGID_BODY, &config, message, sizeof message);
   if (status == QUADFLAT_STATUS_OK) {
-    status = quadflat_controller_init(&controller, &config, message, sizeof message);
+    status = quadflat_controller_init(&oot_controller, &config, message, sizeof message);
   }
   if (status != QUADFLAT_STATUS_OK) {
     DEBUG_PRINT("quadflat: no controller: %s\n", message);
@@ -218,16 +220,16 @@ void controllerOutOfTree(control_t *control, const setpoint_t *setpoint, const s
   }
   QuadflatStatus status = QUADFLAT_STATUS_OK;
   if (!running) {
-    status = quadflat_controller_reset(&controller, t, chi, jet);
+    status = quadflat_controller_reset(&oot_controller, t, chi, jet);
   }
   QuadflatCommand command;
   if (status == QUADFLAT_STATUS_OK) {
-    status = quadflat_controller_step(&controller, t, chi, jet, &command);
+    status = quadflat_controller_step(&oot_controller, t, chi, jet, &command);
   }
   if (status != QUADFLAT_STATUS_OK) {
     if (running) {
       char message[160];
-      quadflat_controller_error(&controller, message, sizeof message);
+      quadflat_controller_error(&oot_controller, message, sizeof message);
       DEBUG_PRINT("quadflat: %s\n", message);
     }
     stop(control);
