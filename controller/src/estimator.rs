@@ -450,7 +450,7 @@ impl Filter<f64> {
         for _ in 0..periods {
             let previous = p;
             for _ in 0..self.period {
-                p = self.predict_covariance(&p);
+                self.predict_covariance(&mut p);
             }
             self.measure_covariance(&mut p);
             let converged = (0..4).all(|i| {
@@ -484,8 +484,8 @@ impl Filter<f64> {
         let mut lag: f64 = 0.0;
         for _ in 0..periods {
             for _ in 0..self.period {
-                p = self.predict_covariance(&p);
-                noise = self.propagate(&noise, &zero);
+                self.predict_covariance(&mut p);
+                self.propagate(&mut noise, &zero);
                 let t = &self.taylor;
                 let [e0, e1, e2, e3] = error;
                 error = [
@@ -524,38 +524,48 @@ impl Filter<f64> {
 }
 
 impl<R: Real> Filter<R> {
-    /// Φ P Φᵀ + Q (E7), Φ = I + the upper Taylor entries.
-    fn predict_covariance(&self, p: &Matrix<R>) -> Matrix<R> {
-        self.propagate(p, &self.process)
+    /// P ← Φ P Φᵀ + Q (E7), in place.
+    fn predict_covariance(&self, p: &mut Matrix<R>) {
+        self.propagate(p, &self.process);
     }
 
-    /// Φ P Φᵀ + `process`.
-    fn propagate(&self, p: &Matrix<R>, process: &Matrix<R>) -> Matrix<R> {
+    /// P ← Φ P Φᵀ + `process`, in place (no temporary matrix: the microcontroller's stack).
+    ///
+    /// Φ's row i is `t[0..4−i]` placed from column i, with `t[0] = 1`: that product is the
+    /// entry itself (exact), so it is not formed. First A = Φ P, upper triangle only (all that
+    /// A Φᵀ's upper triangle reads): row i of A reads rows l ≥ i of P, which later rows have not
+    /// yet overwritten (P's lower triangle, read here, is not written). Then A Φᵀ + `process`,
+    /// entry (i, j ≥ i) = `process_ij + Σ_{l ≥ j} A_il t[l − j]` in that order, which reads A_il
+    /// for l ≥ j only (so row i is written in place, j ascending); then mirrored. Bit for bit the
+    /// sums `Σ_l t[l − i] P_lc` from 0 and `process_ij + Σ_l A_il t[l − j]` of the full
+    /// products: without the leading `0 +` an A_ic may be −0 where they give +0, and a −0 and a +0
+    /// term add alike to a sum that starts from `process_ij` (positive, or +0 in
+    /// [`Filter::rate_error`]), which no sum of finite terms turns into −0.
+    fn propagate(&self, p: &mut Matrix<R>, process: &Matrix<R>) {
         let t = &self.taylor;
-        // A = Φ P: row i of Φ is t[0..4−i] placed from column i.
-        let mut a = [[R::ZERO; 4]; 4];
         for i in 0..4 {
-            for c in 0..4 {
-                let mut s = R::ZERO;
-                for l in i..4 {
+            for c in i..4 {
+                let mut s = p[i][c];
+                for l in i + 1..4 {
                     s += t[l - i] * p[l][c];
                 }
-                a[i][c] = s;
+                p[i][c] = s;
             }
         }
-        // Φ P Φᵀ = A Φᵀ: entry (i, j) = Σ_{l ≥ j} A_il t[l − j]; the upper triangle, mirrored.
-        let mut out = [[R::ZERO; 4]; 4];
         for i in 0..4 {
             for j in i..4 {
-                let mut s = process[i][j];
-                for l in j..4 {
-                    s += a[i][l] * t[l - j];
+                let mut s = process[i][j] + p[i][j];
+                for l in j + 1..4 {
+                    s += p[i][l] * t[l - j];
                 }
-                out[i][j] = s;
-                out[j][i] = s;
+                p[i][j] = s;
             }
         }
-        out
+        for i in 0..4 {
+            for j in i + 1..4 {
+                p[j][i] = p[i][j];
+            }
+        }
     }
 
     /// The covariance part of the fresh motion-capture update (E7).
@@ -798,7 +808,7 @@ impl<R: Real> Estimator<R> {
                 r,
             ];
         }
-        self.covariance = filter.predict_covariance(&self.covariance);
+        filter.predict_covariance(&mut self.covariance);
         self.phase = (self.phase + 1) % filter.period;
         if self.phase == 0 {
             self.measure(POSITION, 0, filter.position_variance, position);

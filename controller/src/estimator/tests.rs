@@ -198,7 +198,9 @@ fn innovations_are_consistent_with_the_stated_noise() {
         let n = 20_000;
         for k in 0..n {
             // At rest (a = j = 0): the prior of the position and its variance, before the update.
-            let prior = filter.predict_covariance(&est.covariance)[0][0];
+            let mut prior = est.covariance;
+            filter.predict_covariance(&mut prior);
+            let prior = prior[0][0];
             let [p, v, d, r] = est.axis(0);
             let predicted = p + H * v + 0.5 * H * H * d + H * H * H / 6.0 * r;
             let measured_p = core::array::from_fn(|_| sigma[0] * normal(&mut rng));
@@ -464,6 +466,101 @@ fn reset_and_validation() {
     assert_eq!(config(true, 10.0).validate(H), Ok(()));
 }
 
+/// Φ P Φᵀ + Q of the plain products, with Φ as a full 4 × 4 matrix (zeros below the diagonal,
+/// ones on it): `A_ic = Σ_l Φ_il P_lc` summed from 0 over l = 0..4, then entry (i, j ≥ i) =
+/// `Q_ij + Σ_l A_il Φ_jl` over l = 0..4 and (j, i) the same number — the definition, in the
+/// order the recursion has always summed in, one triangle mirrored (P symmetric bit for bit).
+fn plain_prediction<R: Real>(taylor: &[R; 4], p: &Matrix<R>, q: &Matrix<R>) -> Matrix<R> {
+    let phi: Matrix<R> = core::array::from_fn(|i| {
+        core::array::from_fn(|j| if j < i { R::ZERO } else { taylor[j - i] })
+    });
+    let mut a = [[R::ZERO; 4]; 4];
+    for i in 0..4 {
+        for c in 0..4 {
+            for l in 0..4 {
+                a[i][c] += phi[i][l] * p[l][c];
+            }
+        }
+    }
+    core::array::from_fn(|i| {
+        core::array::from_fn(|j| {
+            let (i, j) = (i.min(j), i.max(j));
+            let mut s = q[i][j];
+            for l in 0..4 {
+                s += a[i][l] * phi[j][l];
+            }
+            s
+        })
+    })
+}
+
+/// The in-place prediction (it skips Φ's zeros and its ones and forms one triangle) is the
+/// plain products bit for bit, in `f64` and `f32`: on the covariances of a flight, and on
+/// symmetric matrices with entries of either sign over 30 decades, some of them ±0 (where
+/// skipping the leading `0 +` could show as a zero's sign).
+#[test]
+fn the_covariance_prediction_is_the_plain_products_bit_for_bit() {
+    fn check<R: Real>(filter: &Filter<R>, p: &Matrix<R>, process: &Matrix<R>, what: &str) {
+        let want = plain_prediction(&filter.taylor, p, process);
+        let mut got = *p;
+        filter.propagate(&mut got, process);
+        for i in 0..4 {
+            for j in 0..4 {
+                assert_eq!(
+                    got[i][j].to_f64().to_bits(),
+                    want[i][j].to_f64().to_bits(),
+                    "{what}: entry ({i}, {j})"
+                );
+            }
+        }
+    }
+    let mut c = config(true, 10.0);
+    c.sensors.measurement_rate = Some(100.0);
+    let double = Filter::new(&c, H, G, 1.0, 0.0);
+    let single: Filter<f32> = double.to_scalar();
+    let zero = [[0.0; 4]; 4];
+    let mut rng = XorShift::new(11);
+    let mut p = double.initial;
+    for k in 0..2000 {
+        let what = std::format!("flight, sample {k}");
+        check(&double, &p, &double.process, &what);
+        check(
+            &single,
+            &p.map(|r| r.map(|x| x as f32)),
+            &single.process,
+            &what,
+        );
+        double.predict_covariance(&mut p);
+        if k % 10 == 0 {
+            scalar_update_covariance(&mut p, 0, double.position_variance);
+            scalar_update_covariance(&mut p, 1, double.velocity_variance.unwrap());
+        }
+        if k % 3 == 0 {
+            scalar_update_covariance(&mut p, DISTURBANCE, double.accelerometer_variance.unwrap());
+        }
+    }
+    for k in 0..2000 {
+        let mut m = [[0.0; 4]; 4];
+        for i in 0..4 {
+            for j in i..4 {
+                let x = match rng.next_u64() % 8 {
+                    0 => 0.0,
+                    1 => -0.0,
+                    _ => rng.symmetric() * libm::pow(10.0, 15.0 * rng.symmetric()),
+                };
+                m[i][j] = x;
+                m[j][i] = x;
+            }
+        }
+        let what = std::format!("random matrix {k}: {m:?}");
+        for process in [&double.process, &zero] {
+            check(&double, &m, process, &what);
+            let process32 = process.map(|r| r.map(|x| x as f32));
+            check(&single, &m.map(|r| r.map(|x| x as f32)), &process32, &what);
+        }
+    }
+}
+
 /// The covariance stays symmetric and positive definite over a long noisy flight with
 /// accelerometer samples and a 100-Hz motion capture (Cholesky succeeds; every principal
 /// minor positive), and its diagonal settles: the gains neither blow up nor collapse.
@@ -634,8 +731,8 @@ fn the_f32_covariance_recursion_stays_positive_definite_and_near_the_f64_one() {
                             scalar_update_covariance(&mut p64, DISTURBANCE, v);
                             scalar_update_covariance(&mut p32, DISTURBANCE, v as f32);
                         }
-                        p64 = double.predict_covariance(&p64);
-                        p32 = single.predict_covariance(&p32);
+                        double.predict_covariance(&mut p64);
+                        single.predict_covariance(&mut p32);
                         if (k + 1) % u64::from(double.period) == 0 {
                             let v = double.position_variance * scale;
                             scalar_update_covariance(&mut p64, 0, v);
