@@ -337,16 +337,17 @@ impl Controller {
 /// state (P∞ at zero) until the reset. Not inlined, as [`estimator_at_reset`].
 #[inline(never)]
 fn estimator_filter<R: Real>(e: &EstimatorConfig, config: &ControllerConfig) -> Derivatives<R> {
-    let filter = Filter::new(
-        e,
-        config.sample_time,
+    let model = [
         config.nominal.gravity,
         config.nominal.mass,
         config.nominal_drag.map_or(0.0, |d| d.horizontal),
-    )
-    .to_scalar();
-    let zero = [R::ZERO; 3];
-    Derivatives::Estimator(filter, Estimator::reset(&filter, zero, zero, R::ZERO))
+    ];
+    // Built where the filter is rounded (`Filter::new_into`): not a temporary of this frame,
+    // which P∞'s recursion runs below.
+    Filter::new_into(e, config.sample_time, model, |filter| {
+        let zero = [R::ZERO; 3];
+        Derivatives::Estimator(filter, Estimator::reset(&filter, zero, zero, R::ZERO))
+    })
 }
 
 /// The estimator with `filter` reset at the measured state `chi` and the thrust `xi`. Not

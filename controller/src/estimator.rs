@@ -160,8 +160,8 @@
 //! scalar, and the `f64` one computes bit for bit what it computed before it was generic (the
 //! rotation is `quadflat::model::rotation`'s products in its order, checked). What is computed
 //! once from the configuration — Φ's entries, Q (E4), the variances (E3), P∞ (E8), the lag's
-//! decay, q itself (E10) — is computed in `f64` ([`Filter::new`]) and rounded once
-//! ([`Filter::to_scalar`]), so the `f32` controller does no `f64` arithmetic and holds no `f64`
+//! decay, q itself (E10) — is computed in `f64` and rounded once ([`Filter::new`]), so the
+//! `f32` controller does no `f64` arithmetic and holds no `f64`
 //! field (on a Cortex-M4F every `f64` operation is a software routine): in `f32` its constants
 //! take 192 B and its state 196 B (half their `f64` sizes, 384 and 392 B), both in the storage
 //! the controller's differentiators or observers take with the other sources (one derivative
@@ -328,12 +328,25 @@ impl EstimatorConfig {
 /// A symmetric 4 × 4 matrix, stored in full (the recursion writes both triangles).
 type Matrix<R = f64> = [[R; 4]; 4];
 
+/// The upper triangle's (i, j ≥ i), row by row.
+const UPPER: [(usize, usize); 10] = [
+    (0, 0),
+    (0, 1),
+    (0, 2),
+    (0, 3),
+    (1, 1),
+    (1, 2),
+    (1, 3),
+    (2, 2),
+    (2, 3),
+    (3, 3),
+];
+
 /// Index of the disturbance d in X = [p, v, d, r] (the accelerometer's row).
 const DISTURBANCE: usize = 2;
 
 /// The filter's constants: (E2)–(E4) for one sample time, and P∞ (E8), in the scalar `R` the
-/// recursion runs in (computed in `f64` by [`Filter::new`], rounded once by
-/// [`Filter::to_scalar`]).
+/// recursion runs in (computed in `f64` and rounded once by [`Filter::new`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Filter<R = f64> {
     /// 1, h, h²/2, h³/6 (Φ's entries, b_a, b_j).
@@ -357,115 +370,192 @@ pub struct Filter<R = f64> {
     lag: Option<(R, R)>,
 }
 
-impl Filter<f64> {
+impl<R: Real> Filter<R> {
     /// The constants for a valid `config` (see [`EstimatorConfig::validate`]), sample time
-    /// `h`, the model's gravity, mass and horizontal rotor drag d_xy (0 for model (1)).
+    /// `h`, the model's gravity, mass and horizontal rotor drag d_xy (0 for model (1)):
+    /// computed in `f64` and rounded to `R` once (exact for `f64`), what the recursion of a
+    /// `Controller<R>` reads.
     pub fn new(
         config: &EstimatorConfig,
         h: f64,
         gravity: f64,
         mass: f64,
         drag_horizontal: f64,
-    ) -> Filter {
-        let period = config.period(h).unwrap_or(1);
-        let per_sample = |density: f64, rate: f64| {
-            let s = density * libm::sqrt(0.5 * rate);
-            s * s
+    ) -> Filter<R> {
+        Filter::new_into(config, h, [gravity, mass, drag_horizontal], |filter| filter)
+    }
+
+    /// [`Filter::new`] with the model's `[g, m, d_xy]`, handed to `into` in the frame that
+    /// rounds it: a caller that moves it into a larger value (the controller's derivative
+    /// source) builds that value there, not in a temporary of its own frame, above P∞'s
+    /// recursion.
+    ///
+    /// For the microcontroller's stack (in software `f64`, P∞'s recursion is the deepest of
+    /// the controller's construction), in three steps that are not inlined: the `f64` constants
+    /// P∞ needs ([`Recursion::new`]), P∞ from them, and the rounded constants
+    /// ([`Filter::rounded`]); while P∞ runs, the frames above it hold its constants and P, and
+    /// its own, the previous period's P.
+    #[inline(always)]
+    pub(crate) fn new_into<T>(
+        config: &EstimatorConfig,
+        h: f64,
+        model: [f64; 3],
+        into: impl FnOnce(Filter<R>) -> T,
+    ) -> T {
+        let recursion = Recursion::new(config, h, model[0]);
+        let mut initial = [[0.0; 4]; 4];
+        recursion.stationary_covariance(&mut initial, model[0]);
+        Filter::rounded(&recursion, &initial, config, h, model, into)
+    }
+
+    /// `into` of the filter of `recursion`'s constants and P∞ `initial`, its other constants
+    /// from `config` and `h`, and the model's `[g, m, d_xy]`, each rounded to `R`.
+    #[inline(never)]
+    fn rounded<T>(
+        recursion: &Recursion,
+        initial: &Matrix,
+        config: &EstimatorConfig,
+        h: f64,
+        [gravity, mass, drag_horizontal]: [f64; 3],
+        into: impl FnOnce(Filter<R>) -> T,
+    ) -> T {
+        let mut filter = Filter {
+            taylor: recursion.taylor.map(R::from_f64),
+            process: [[R::ZERO; 4]; 4],
+            position_variance: R::from_f64(recursion.position_variance),
+            velocity_variance: recursion.velocity_variance.map(R::from_f64),
+            accelerometer_variance: config
+                .sensors
+                .accelerometer
+                .map(|a| R::from_f64(per_sample(a.noise_density, a.rate.unwrap_or(1.0 / h)))),
+            period: recursion.period,
+            initial: [[R::ZERO; 4]; 4],
+            gravity: R::from_f64(gravity),
+            mass: R::from_f64(mass),
+            drag_horizontal: R::from_f64(drag_horizontal),
+            lag: (config.motor_time_constant > 0.0).then(|| {
+                let tau = config.motor_time_constant;
+                (R::from_f64(tau), R::from_f64(libm::exp(-h / tau)))
+            }),
         };
+        // Entry by entry into place (rounded as whole matrices, the sixteen values of each were
+        // held before they were stored: on the microcontroller, 96 B of stack more).
+        for (to, from) in [
+            (&mut filter.process, &recursion.process),
+            (&mut filter.initial, initial),
+        ] {
+            for (x, &y) in to.as_flattened_mut().iter_mut().zip(from.as_flattened()) {
+                *x = R::from_f64(y);
+            }
+        }
+        into(filter)
+    }
+}
+
+/// The variance of the white samples of a sensor of (one-sided) noise density `density`
+/// sampled at `rate` (E3): σ² with σ = N √(f_s/2).
+fn per_sample(density: f64, rate: f64) -> f64 {
+    let s = density * libm::sqrt(0.5 * rate);
+    s * s
+}
+
+/// The `f64` constants of the covariance recursion without accelerometer (E2–E4, E7), from
+/// which [`Filter::new`] computes P∞ (E8) before it rounds them.
+struct Recursion {
+    /// 1, h, h²/2, h³/6.
+    taylor: [f64; 4],
+    /// Q of (E4).
+    process: Matrix,
+    /// σ_p², σ_v² (None: no velocity measurement).
+    position_variance: f64,
+    velocity_variance: Option<f64>,
+    /// m of (E5).
+    period: u32,
+}
+
+impl Recursion {
+    /// The constants for a valid `config`, sample time `h` and gravity `gravity`. Not inlined:
+    /// its temporaries (in software `f64`, many) stay out of the frame P∞'s recursion runs
+    /// below ([`Filter::new_into`]'s caller's).
+    #[inline(never)]
+    fn new(config: &EstimatorConfig, h: f64, gravity: f64) -> Recursion {
+        let period = config.period(h).unwrap_or(1);
         let m = config.measurement_rate(h);
         let sensors = &config.sensors;
-        let taylor = [1.0, h, 0.5 * h * h, h * h * h / 6.0];
-        let b_a = [taylor[2], h, 0.0, 0.0];
         let attitude = gravity * gravity * per_sample(sensors.attitude_noise_density, m);
         let input = f64::from(period) * attitude;
+        let b_a = [0.5 * h * h, h, 0.0, 0.0];
         // (E4): q h^(7−i−j) / ((3−i)! (3−j)! (7−i−j)) + m (g σ_θ)² b_a,i b_a,j.
         const FACTORIAL: [f64; 4] = [1.0, 1.0, 2.0, 6.0];
         let q = config.disturbance_density;
-        let process: Matrix = core::array::from_fn(|i| {
-            core::array::from_fn(|j| {
+        let mut process = [[0.0; 4]; 4];
+        for (i, row) in process.iter_mut().enumerate() {
+            for (j, entry) in row.iter_mut().enumerate() {
                 let n = 7 - i - j;
                 let mut power = 1.0;
                 for _ in 0..n {
                     power *= h;
                 }
-                q * power / (FACTORIAL[3 - i] * FACTORIAL[3 - j] * n as f64)
-                    + input * b_a[i] * b_a[j]
-            })
-        });
-
-        let mut filter = Filter {
-            taylor,
+                *entry = q * power / (FACTORIAL[3 - i] * FACTORIAL[3 - j] * n as f64)
+                    + input * b_a[i] * b_a[j];
+            }
+        }
+        Recursion {
+            taylor: [1.0, h, 0.5 * h * h, h * h * h / 6.0],
             process,
             position_variance: per_sample(sensors.position_noise_density, m),
             velocity_variance: sensors.velocity_noise_density.map(|n| per_sample(n, m)),
-            accelerometer_variance: sensors
-                .accelerometer
-                .map(|a| per_sample(a.noise_density, a.rate.unwrap_or(1.0 / h))),
             period,
-            initial: [[0.0; 4]; 4],
-            gravity,
-            mass,
-            drag_horizontal,
-            lag: (config.motor_time_constant > 0.0).then(|| {
-                let tau = config.motor_time_constant;
-                (tau, libm::exp(-h / tau))
-            }),
-        };
-        filter.initial = filter.stationary_covariance();
-        filter
-    }
-
-    /// These constants rounded to the scalar `S` once (exact for `f64`): what the recursion of
-    /// a `Controller<S>` reads.
-    pub fn to_scalar<S: Real>(&self) -> Filter<S> {
-        let matrix = |m: &Matrix| m.map(|row| row.map(S::from_f64));
-        Filter {
-            taylor: self.taylor.map(S::from_f64),
-            process: matrix(&self.process),
-            position_variance: S::from_f64(self.position_variance),
-            velocity_variance: self.velocity_variance.map(S::from_f64),
-            accelerometer_variance: self.accelerometer_variance.map(S::from_f64),
-            period: self.period,
-            initial: matrix(&self.initial),
-            gravity: S::from_f64(self.gravity),
-            mass: S::from_f64(self.mass),
-            drag_horizontal: S::from_f64(self.drag_horizontal),
-            lag: self
-                .lag
-                .map(|(tau, decay)| (S::from_f64(tau), S::from_f64(decay))),
         }
     }
 
-    /// (E8): P after the fresh measurement of the recursion's periodic steady state without
-    /// accelerometer, from P = diag(σ_p², σ_v², g², g²/s²)·10⁶ (diffuse), until a period changes no
-    /// entry by more than 1e-12 of its diagonal scale (at most 10⁶ samples).
-    fn stationary_covariance(&self) -> Matrix {
-        let v = self.velocity_variance.unwrap_or(self.position_variance);
-        let g2 = self.gravity * self.gravity;
-        let mut p = [[0.0; 4]; 4];
-        for (i, d) in [self.position_variance, v, g2, g2].into_iter().enumerate() {
+    /// (E8) into `p`: P after the fresh measurement of the recursion's periodic steady state
+    /// without accelerometer, from P = diag(σ_p², σ_v², g², g²/s²)·10⁶ (diffuse; σ_p² for σ_v²
+    /// without a velocity measurement, g = `gravity`), until a period changes no entry by more
+    /// than 1e-12 of its diagonal scale (at most 10⁶ samples).
+    ///
+    /// In place, with the previous period's upper triangle as the only other matrix (P is
+    /// symmetric bit for bit, so the test of the triangle is the test of every entry).
+    #[inline(never)]
+    fn stationary_covariance(&self, p: &mut Matrix, gravity: f64) {
+        let g2 = gravity * gravity;
+        *p = [[0.0; 4]; 4];
+        let velocity = self.velocity_variance.unwrap_or(self.position_variance);
+        for (i, d) in [self.position_variance, velocity, g2, g2]
+            .into_iter()
+            .enumerate()
+        {
             p[i][i] = 1e6 * d;
         }
         let periods = 1_000_000 / self.period;
         for _ in 0..periods {
-            let previous = p;
+            let previous = UPPER.map(|(i, j)| p[i][j]);
             for _ in 0..self.period {
-                self.predict_covariance(&mut p);
+                propagate(&self.taylor, p, &self.process);
             }
-            self.measure_covariance(&mut p);
-            let converged = (0..4).all(|i| {
-                (0..4).all(|j| {
-                    let scale = libm::sqrt(p[i][i] * p[j][j]);
-                    libm::fabs(p[i][j] - previous[i][j]) <= 1e-12 * scale
-                })
-            });
-            if converged {
+            scalar_update_covariance(p, 0, self.position_variance);
+            if let Some(v) = self.velocity_variance {
+                scalar_update_covariance(p, 1, v);
+            }
+            if settled(p, &previous) {
                 break;
             }
         }
-        p
     }
+}
 
+/// Whether no entry of `p` differs from the `previous` upper triangle by more than 1e-12 of its
+/// diagonal scale `√(P_ii P_jj)` (P∞'s test, (E8)). Not inlined: its temporaries stay out of
+/// [`Recursion::stationary_covariance`]'s frame, which the recursion runs below.
+#[inline(never)]
+fn settled(p: &Matrix, previous: &[f64; 10]) -> bool {
+    UPPER.iter().zip(previous).all(|(&(i, j), before)| {
+        let scale = libm::sqrt(p[i][i] * p[j][j]);
+        libm::fabs(p[i][j] - before) <= 1e-12 * scale
+    })
+}
+
+impl Filter<f64> {
     /// The two terms of (E10) for this filter from its steady state, motion capture only:
     /// `(max_t |e_r|, σ_r)` — the largest error of r̂ after d̈ switches to 1 m/s⁴ and stays
     /// there, and r̂'s standard deviation from the measurement noise alone — over
@@ -485,7 +575,7 @@ impl Filter<f64> {
         for _ in 0..periods {
             for _ in 0..self.period {
                 self.predict_covariance(&mut p);
-                self.propagate(&mut noise, &zero);
+                propagate(&self.taylor, &mut noise, &zero);
                 let t = &self.taylor;
                 let [e0, e1, e2, e3] = error;
                 error = [
@@ -526,54 +616,7 @@ impl Filter<f64> {
 impl<R: Real> Filter<R> {
     /// P ← Φ P Φᵀ + Q (E7), in place.
     fn predict_covariance(&self, p: &mut Matrix<R>) {
-        self.propagate(p, &self.process);
-    }
-
-    /// P ← Φ P Φᵀ + `process`, in place (no temporary matrix: the microcontroller's stack).
-    ///
-    /// Φ's row i is `t[0..4−i]` placed from column i, with `t[0] = 1`: that product is the
-    /// entry itself (exact), so it is not formed. First A = Φ P, upper triangle only (all that
-    /// A Φᵀ's upper triangle reads): row i of A reads rows l ≥ i of P, which later rows have not
-    /// yet overwritten (P's lower triangle, read here, is not written). Then A Φᵀ + `process`,
-    /// entry (i, j ≥ i) = `process_ij + Σ_{l ≥ j} A_il t[l − j]` in that order, which reads A_il
-    /// for l ≥ j only (so row i is written in place, j ascending); then mirrored. Bit for bit the
-    /// sums `Σ_l t[l − i] P_lc` from 0 and `process_ij + Σ_l A_il t[l − j]` of the full
-    /// products: without the leading `0 +` an A_ic may be −0 where they give +0, and a −0 and a +0
-    /// term add alike to a sum that starts from `process_ij` (positive, or +0 in
-    /// [`Filter::rate_error`]), which no sum of finite terms turns into −0.
-    fn propagate(&self, p: &mut Matrix<R>, process: &Matrix<R>) {
-        let t = &self.taylor;
-        for i in 0..4 {
-            for c in i..4 {
-                let mut s = p[i][c];
-                for l in i + 1..4 {
-                    s += t[l - i] * p[l][c];
-                }
-                p[i][c] = s;
-            }
-        }
-        for i in 0..4 {
-            for j in i..4 {
-                let mut s = process[i][j] + p[i][j];
-                for l in j + 1..4 {
-                    s += p[i][l] * t[l - j];
-                }
-                p[i][j] = s;
-            }
-        }
-        for i in 0..4 {
-            for j in i + 1..4 {
-                p[j][i] = p[i][j];
-            }
-        }
-    }
-
-    /// The covariance part of the fresh motion-capture update (E7).
-    fn measure_covariance(&self, p: &mut Matrix<R>) {
-        scalar_update_covariance(p, 0, self.position_variance);
-        if let Some(v) = self.velocity_variance {
-            scalar_update_covariance(p, 1, v);
-        }
+        propagate(&self.taylor, p, &self.process);
     }
 
     /// Controller samples per motion-capture sample (m of (E5)).
@@ -628,6 +671,49 @@ pub fn disturbance_density(
     let (_, coarse) = best(-12..=24, 4)?;
     let (_, fine) = best((coarse - 3).max(-12)..=(coarse + 3).min(24), 1)?;
     Some(libm::pow(10.0, f64::from(fine) / 4.0))
+}
+
+/// P ← Φ P Φᵀ + `process` for Φ's entries `t` ([`Filter`]'s `taylor`), in place.
+///
+/// Φ's row i is `t[0..4−i]` placed from column i, with `t[0] = 1`: that product is the
+/// entry itself (exact), so it is not formed. First A = Φ P, upper triangle only (all that
+/// A Φᵀ's upper triangle reads), column by column: A_ic reads P_lc for l ≥ i, which the
+/// column's later entries have not yet overwritten (P's lower triangle, read here, is not
+/// written). Then A Φᵀ + `process`, entry (i, j ≥ i) = `process_ij + Σ_{l ≥ j} A_il t[l − j]`
+/// in that order, which reads A_il for l ≥ j only (so row i is written in place, j ascending);
+/// then mirrored. Bit for bit the sums `Σ_l t[l − i] P_lc` from 0 and
+/// `process_ij + Σ_l A_il t[l − j]` of the full products: without the leading `0 +` an A_ic
+/// may be −0 where they give +0, and a −0 and a +0 term add alike to a sum that starts from
+/// `process_ij` (positive, or +0 in [`Filter::rate_error`]), which no sum of finite terms
+/// turns into −0.
+///
+/// No temporary matrix, and a column of P at a time (in software `f64` on the microcontroller,
+/// P∞'s recursion of [`Filter::new`] runs this at its deepest: 168 B of stack where row by row
+/// held 232 B, measured).
+fn propagate<R: Real>(t: &[R; 4], p: &mut Matrix<R>, process: &Matrix<R>) {
+    for c in 0..4 {
+        for i in 0..=c {
+            let mut s = p[i][c];
+            for l in i + 1..4 {
+                s += t[l - i] * p[l][c];
+            }
+            p[i][c] = s;
+        }
+    }
+    for i in 0..4 {
+        for j in i..4 {
+            let mut s = process[i][j] + p[i][j];
+            for l in j + 1..4 {
+                s += p[i][l] * t[l - j];
+            }
+            p[i][j] = s;
+        }
+    }
+    for i in 0..4 {
+        for j in i + 1..4 {
+            p[j][i] = p[i][j];
+        }
+    }
 }
 
 /// `P −= P e_i e_iᵀ P / (P_ii + variance)`, returning the gain `P e_i / (P_ii + variance)`.

@@ -125,7 +125,7 @@ fn wind(t: f64) -> [f64; 2] {
 /// by the disturbance's size (0.5 m/s², 1.6 m/s³) or twice it.
 #[test]
 fn follows_a_disturbance_and_its_rate_from_exact_measurements() {
-    let filter = Filter::new(&config(false, 10.0), H, G, 1.0, 0.0);
+    let filter = Filter::<f64>::new(&config(false, 10.0), H, G, 1.0, 0.0);
     let f = fly(&filter, wind, 10.0, [0.0, 0.0], 1);
     assert!(f.worst[0] < 0.01, "d̂ error {}", f.worst[0]);
     assert!(f.worst[1] < 0.26, "r̂ error {}", f.worst[1]);
@@ -137,7 +137,7 @@ fn follows_a_disturbance_and_its_rate_from_exact_measurements() {
 /// (~0.5 m/s²) fails.
 #[test]
 fn follows_a_disturbance_through_motion_capture_noise() {
-    let filter = Filter::new(&config(false, 10.0), H, G, 1.0, 0.0);
+    let filter = Filter::<f64>::new(&config(false, 10.0), H, G, 1.0, 0.0);
     let sigma = [5e-4 * libm::sqrt(500.0), 1e-3 * libm::sqrt(500.0)];
     let f = fly(&filter, wind, 10.0, sigma, 2);
     assert!(f.worst[0] < 0.25, "d̂ error {}", f.worst[0]);
@@ -149,7 +149,7 @@ fn follows_a_disturbance_through_motion_capture_noise() {
 /// 5 % after a second (exact measurements at the stated noise level before the step).
 #[test]
 fn a_disturbance_step_is_found_with_the_right_sign() {
-    let filter = Filter::new(&config(false, 10.0), H, G, 1.0, 0.0);
+    let filter = Filter::<f64>::new(&config(false, 10.0), H, G, 1.0, 0.0);
     let step = |t: f64| if t >= 1.0 { [0.7, 0.0] } else { [0.0, 0.0] };
     let f = fly(&filter, step, 3.0, [0.0, 0.0], 3);
     let d = f.estimator.axis(2)[2];
@@ -159,7 +159,7 @@ fn a_disturbance_step_is_found_with_the_right_sign() {
 /// (E3): the per-sample variances from the densities, by hand: σ = N √(f/2).
 #[test]
 fn noise_variances_from_the_densities() {
-    let filter = Filter::new(&config(true, 10.0), H, G, 1.0, 0.0);
+    let filter = Filter::<f64>::new(&config(true, 10.0), H, G, 1.0, 0.0);
     let by_hand = |n: f64, rate: f64| n * n * rate / 2.0;
     assert!((filter.position_variance - by_hand(5e-4, 1000.0)).abs() < 1e-18);
     assert!((filter.velocity_variance.unwrap() - 5e-4).abs() < 1e-15); // (1e-3)² · 500
@@ -168,7 +168,7 @@ fn noise_variances_from_the_densities() {
     // 100 Hz motion capture at 1 kHz: σ² from its own rate, a fresh sample every 10.
     let mut slow = config(false, 10.0);
     slow.sensors.measurement_rate = Some(100.0);
-    let filter = Filter::new(&slow, H, G, 1.0, 0.0);
+    let filter = Filter::<f64>::new(&slow, H, G, 1.0, 0.0);
     assert_eq!(filter.period(), 10);
     assert!((filter.position_variance - by_hand(5e-4, 100.0)).abs() < 1e-18);
 }
@@ -184,7 +184,7 @@ fn innovations_are_consistent_with_the_stated_noise() {
         let mut told = config(false, 10.0);
         told.sensors.position_noise_density *= factor;
         told.sensors.velocity_noise_density = Some(1e-3 * factor);
-        let filter = Filter::new(&told, H, G, 1.0, 0.0);
+        let filter = Filter::<f64>::new(&told, H, G, 1.0, 0.0);
         let sigma = [5e-4 * libm::sqrt(500.0), 1e-3 * libm::sqrt(500.0)];
         let mut rng = XorShift::new(7);
         let mut est = Estimator::reset(&filter, [0.0; 3], [0.0; 3], G);
@@ -254,7 +254,7 @@ fn the_accelerometer_measures_the_disturbance() {
 
 /// (d̂ − d)/d per axis after 50 ms of a constant disturbance, with or without accelerometer.
 fn after_50_ms(accelerometer: bool) -> [f64; 3] {
-    let filter = Filter::new(&config(true, 10.0), H, G, 1.0, 0.0);
+    let filter = Filter::<f64>::new(&config(true, 10.0), H, G, 1.0, 0.0);
     let (phi, theta, psi) = (0.2, -0.3, 0.7);
     let r = quadflat::model::rotation(phi, theta, psi);
     let thrust_axis = [r[0][2], r[1][2], r[2][2]];
@@ -294,7 +294,7 @@ fn after_50_ms(accelerometer: bool) -> [f64; 3] {
 fn the_thrust_lags_the_command_by_the_motor_time_constant() {
     let mut c = config(false, 10.0);
     c.motor_time_constant = 0.05;
-    let filter = Filter::new(&c, H, G, 1.0, 0.0);
+    let filter = Filter::<f64>::new(&c, H, G, 1.0, 0.0);
     let mut est = Estimator::reset(&filter, [0.0; 3], [0.0; 3], 5.0);
     let (xi0, rate) = (6.0, 2.0);
     for k in 0..200 {
@@ -320,7 +320,7 @@ fn the_thrust_lags_the_command_by_the_motor_time_constant() {
 /// with a Monte Carlo flight of the same filter (independent: random noise, no covariance).
 #[test]
 fn rate_error_agrees_with_a_monte_carlo_flight() {
-    let filter = Filter::new(&config(false, 10.0), H, G, 1.0, 0.0);
+    let filter = Filter::<f64>::new(&config(false, 10.0), H, G, 1.0, 0.0);
     let (lag, sigma) = filter.rate_error();
     // Noise only: the standard deviation of r̂ over 40 s of white measurement noise.
     let noise = [5e-4 * libm::sqrt(500.0), 1e-3 * libm::sqrt(500.0)];
@@ -379,7 +379,7 @@ fn the_disturbance_density_minimises_the_worst_rate_error() {
             disturbance_density: q,
             ..config(false, q)
         };
-        let (lag, sigma) = Filter::new(&c, H, G, 1.0, 0.0).rate_error();
+        let (lag, sigma) = Filter::<f64>::new(&c, H, G, 1.0, 0.0).rate_error();
         20.0 * lag + 3.0 * sigma
     };
     let step = libm::pow(10.0, 0.25);
@@ -399,7 +399,7 @@ fn the_disturbance_density_minimises_the_worst_rate_error() {
 fn a_held_measurement_is_used_once() {
     let mut slow = config(false, 10.0);
     slow.sensors.measurement_rate = Some(100.0);
-    let filter = Filter::new(&slow, H, G, 1.0, 0.0);
+    let filter = Filter::<f64>::new(&slow, H, G, 1.0, 0.0);
     let input = KnownInput {
         acceleration: [0.0; 3],
         jerk: [0.0; 3],
@@ -425,7 +425,7 @@ fn a_held_measurement_is_used_once() {
 /// validation names each field.
 #[test]
 fn reset_and_validation() {
-    let filter = Filter::new(&config(false, 10.0), H, G, 1.0, 0.0);
+    let filter = Filter::<f64>::new(&config(false, 10.0), H, G, 1.0, 0.0);
     let mut est = Estimator::reset(&filter, [1.0, 2.0, 3.0], [0.1, 0.2, 0.3], G);
     let before = est;
     est.advance(&filter, &[9.0; 3], &[9.0; 3]);
@@ -503,7 +503,7 @@ fn the_covariance_prediction_is_the_plain_products_bit_for_bit() {
     fn check<R: Real>(filter: &Filter<R>, p: &Matrix<R>, process: &Matrix<R>, what: &str) {
         let want = plain_prediction(&filter.taylor, p, process);
         let mut got = *p;
-        filter.propagate(&mut got, process);
+        propagate(&filter.taylor, &mut got, process);
         for i in 0..4 {
             for j in 0..4 {
                 assert_eq!(
@@ -516,8 +516,8 @@ fn the_covariance_prediction_is_the_plain_products_bit_for_bit() {
     }
     let mut c = config(true, 10.0);
     c.sensors.measurement_rate = Some(100.0);
-    let double = Filter::new(&c, H, G, 1.0, 0.0);
-    let single: Filter<f32> = double.to_scalar();
+    let double = Filter::<f64>::new(&c, H, G, 1.0, 0.0);
+    let single = Filter::<f32>::new(&c, H, G, 1.0, 0.0);
     let zero = [[0.0; 4]; 4];
     let mut rng = XorShift::new(11);
     let mut p = double.initial;
@@ -568,7 +568,7 @@ fn the_covariance_prediction_is_the_plain_products_bit_for_bit() {
 fn the_covariance_stays_symmetric_positive_definite() {
     let mut c = config(true, 10.0);
     c.sensors.measurement_rate = Some(100.0);
-    let filter = Filter::new(&c, H, G, 1.0, 0.0);
+    let filter = Filter::<f64>::new(&c, H, G, 1.0, 0.0);
     let mut rng = XorShift::new(5);
     let mut est = Estimator::reset(&filter, [0.0; 3], [0.0; 3], G);
     let input = KnownInput {
@@ -631,7 +631,7 @@ fn the_covariance_stays_symmetric_positive_definite() {
 /// estimate's sign is checked against the true one for both signs.
 #[test]
 fn a_constant_disturbance_is_found_with_its_sign() {
-    let filter = Filter::new(&config(false, 10.0), H, G, 1.0, 0.0);
+    let filter = Filter::<f64>::new(&config(false, 10.0), H, G, 1.0, 0.0);
     let sigma = [5e-4 * libm::sqrt(500.0), 1e-3 * libm::sqrt(500.0)];
     for delta in [0.8, -0.8] {
         let f = fly(&filter, |_| [delta, 0.0], 4.0, sigma, 13);
@@ -716,8 +716,8 @@ fn the_f32_covariance_recursion_stays_positive_definite_and_near_the_f64_one() {
                     if mocap == Some(rate) {
                         continue; // the same as every sample
                     }
-                    let double = Filter::new(&c, h, G, 1.0, 0.0);
-                    let single: Filter<f32> = double.to_scalar();
+                    let double = Filter::<f64>::new(&c, h, G, 1.0, 0.0);
+                    let single = Filter::<f32>::new(&c, h, G, 1.0, 0.0);
                     let scale = if floor { FLOOR } else { 1.0 };
                     let (mut p64, mut p32) = (double.initial, single.initial);
                     let (mut early, mut late, mut pivot) = (0.0f64, 0.0f64, f64::INFINITY);
@@ -781,8 +781,8 @@ fn the_f32_covariance_recursion_stays_positive_definite_and_near_the_f64_one() {
 /// sign-flipped `f32` recursion would be off by the disturbance itself.
 #[test]
 fn the_f32_estimator_follows_a_disturbance_as_the_f64_one() {
-    let double = Filter::new(&config(false, 10.0), H, G, 1.0, 0.0);
-    let single: Filter<f32> = double.to_scalar();
+    let double = Filter::<f64>::new(&config(false, 10.0), H, G, 1.0, 0.0);
+    let single = Filter::<f32>::new(&config(false, 10.0), H, G, 1.0, 0.0);
     let sigma = [5e-4 * libm::sqrt(500.0), 1e-3 * libm::sqrt(500.0)];
     let a = fly_in(&double, wind, 10.0, sigma, 2);
     let b = fly_in(&single, wind, 10.0, sigma, 2);
