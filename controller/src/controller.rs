@@ -680,7 +680,10 @@ impl<R: Real> Controller<R> {
             Derivatives::Estimator(filter, e) => {
                 let mut e = *e;
                 e.advance(filter, &POSITION.map(|i| chi[i]), &VELOCITY.map(|i| chi[i]));
-                finite("estimate", e.axes().as_flattened())?;
+                // Per axis, one sum of p̂, v̂, d̂, r̂: finite only if they are (or so large that
+                // the sum overflows, then reported as the overflow it nearly is): 3 checks for 12
+                // (60 instructions of the f32 step on the MCU).
+                finite("estimate", &e.axes().map(|[p, v, d, r]| p + v + d + r))?;
                 Some(e)
             }
             _ => None,
