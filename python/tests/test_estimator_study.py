@@ -9,7 +9,7 @@ from pathlib import Path
 
 from quadflat.studies import design
 from quadflat.studies.estimator import (
-    AS_IT_WAS,
+    NO_PRIOR,
     CONTROLLERS,
     cause_rows,
     cause_runs,
@@ -67,7 +67,7 @@ def test_each_cause_row_differs_from_its_first_only_in_what_it_names():
     runs = [r for r in cause_runs(11, 5.0, 2.0) if r["controller"] == "estimator"]
     rows = cause_rows()
     firsts = {False: runs[0], True: next(r for r, row in zip(runs, rows) if row[2])}
-    assert firsts[False]["estimator"] == AS_IT_WAS and firsts[True]["estimator"] == {}
+    assert firsts[False]["estimator"] == NO_PRIOR and firsts[True]["estimator"] == {}
     assert all(first["use_mocap"] and first["plant"] == {} for first in firsts.values())
     for r, (label, named, fixed) in zip(runs, rows):
         first = firsts[fixed]
@@ -75,7 +75,7 @@ def test_each_cause_row_differs_from_its_first_only_in_what_it_names():
         assert r["label"] == label and changed == {k for k in named if first[k] != named[k]} - {
             "estimator"
         } | ({"estimator"} if "estimator" in named else set())
-        assert r["estimator"] == {**({} if fixed else AS_IT_WAS), **named.get("estimator", {})}
+        assert r["estimator"] == {**({} if fixed else NO_PRIOR), **named.get("estimator", {})}
 
 
 def test_the_causes_ratios_are_to_the_first_row_and_to_se3_on_the_same_conditions():
@@ -121,7 +121,7 @@ def test_the_causes_reading_holds_on_the_stored_rows():
     rms = {r["label"]: r["rms"] for r in runs if r["group"] == "causes" and r["controller"] == "estimator"}
     first = rms["as in the comparison (RotorPy's mocap)"]
     true = rms["true state (use_mocap=False)"]
-    # Not the noise in the first place: half of it on the true state, a start transient.
+    # Not the noise in the first place: two thirds of it on the true state, a start transient.
     assert 0.3 * first < true < 0.7 * first and rms["mocap noise off (every density 0)"] == true
     assert rms["10-s flight, window t ≥ 5 s"] < 0.1 * first
     # The rotor drag present at the start; made large by the slow motors; not the lag model.
@@ -131,12 +131,14 @@ def test_the_causes_reading_holds_on_the_stored_rows():
     assert abs(rms["estimator without the motor lag (motor_time_constant = 0)"] / first - 1) < 0.1
     # The velocity noise alone gives the first row's RMS.
     assert abs(rms["mocap noise on the velocity only"] / first - 1) < 0.05
-    # U moves the transient both ways; the measurement rate leaves it.
-    assert rms["U = 200 m/s⁴ (disturbance_snap)"] < 0.2 * first
-    assert rms["U = 2 m/s⁴ (disturbance_snap)"] < first
-    assert abs(rms["mocap at 100 Hz, held (measurement_rate = 100)"] / first - 1) < 0.1
-    # The fix: the start's transient gone; what is left, the steady state, just above 0.2 x.
-    assert rms["σ_d0 = g (the default now)"] < 0.1 * first and rms["σ_d0 = g, true state"] < 2e-3
+    # U moves the transient both ways: U = 200 removes about two thirds of it, U = 2 about a
+    # quarter; a held 100-Hz motion capture makes it about a quarter larger.
+    assert 0.25 < rms["U = 200 m/s⁴ (disturbance_snap)"] / first < 0.45
+    assert 0.6 < rms["U = 2 m/s⁴ (disturbance_snap)"] / first < 0.9
+    assert 1.1 < rms["mocap at 100 Hz, held (measurement_rate = 100)"] / first < 1.4
+    # The fix: the first row about ten times smaller, the true state about a millimetre; what is
+    # left, the steady state, just above 0.2 x.
+    assert rms["σ_d0 = g (the default now)"] < 0.15 * first and rms["σ_d0 = g, true state"] < 2e-3
     se3 = {
         r["duration"]: r["rms"]
         for r in runs

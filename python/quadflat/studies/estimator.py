@@ -229,8 +229,9 @@ def runs(seed: int, duration: float, settle: float) -> list[dict[str, Any]]:
 #: The flight on which the causes are isolated: the comparison's Crazyflie circle without wind.
 CAUSE_FLIGHT = {"vehicle": "crazyflie", "trajectory": "circle", "wind": "none"}
 
-#: The estimator as it was before the reset's disturbance prior (σ_d0 = 0: P = P∞ at the reset).
-AS_IT_WAS = {"initial_disturbance": 0.0}
+#: The estimator without the reset's disturbance prior (σ_d0 = 0: the disturbance's block of P
+#: at the reset is P∞'s alone).
+NO_PRIOR = {"initial_disturbance": 0.0}
 
 
 #: Labels of the cause rows the summary sentence reads (:func:`cause_sentence`).
@@ -243,7 +244,7 @@ FIXED_LONG = "σ_d0 = g, 10-s flight, window t ≥ 5 s"
 
 def cause_rows() -> list[tuple[str, dict[str, Any], bool]]:
     """Each isolation (one thing changed from the first row) as (label, options of
-    :func:`base_run`, fixed): the estimator as it was (:data:`AS_IT_WAS`, its ``estimator`` keys
+    :func:`base_run`, fixed): the estimator without the prior (:data:`NO_PRIOR`, its ``estimator`` keys
     added to it) unless ``fixed`` (σ_d0 = g, the default: its ``estimator`` keys alone)."""
     zero = {q: 0.0 for q in ENVIRONMENT_MOCAP}
     names = {"x": "position", "v": "velocity", "q": "attitude", "w": "body rates"}
@@ -291,7 +292,7 @@ def cause_runs(seed: int, duration: float, settle: float) -> list[dict[str, Any]
     conditions (plant, motion capture, state fed, length), once per condition."""
     out, conditions = [], set()
     for label, kw, fixed in cause_rows():
-        estimator = {**({} if fixed else AS_IT_WAS), **kw.get("estimator", {})}
+        estimator = {**({} if fixed else NO_PRIOR), **kw.get("estimator", {})}
         run = base_run(
             seed, duration, settle, group="causes", label=label, controller="estimator", **CAUSE_FLIGHT
         )
@@ -391,7 +392,7 @@ def cause_sentence(ours: Mapping[str, Mapping[str, Any]], se3: Mapping[str, Mapp
 
     first, true = cause_rows()[0][0], cause_rows()[1][0]
     return (
-        f"As it was (σ_d0 = 0) the estimator option's RMS on this flight is {rms(first)} "
+        f"Without the reset's prior (σ_d0 = 0) the estimator option's RMS on this flight is {rms(first)} "
         f"({ratio(first)} SE3Control's), on the true state {rms(true)}, on the true state without "
         f"the plant's rotor drag {rms(TRUE_NO_DRAG)}; over t ≥ 5 s of a 10-s flight {rms(LONG)}. "
         f"With σ_d0 = g: {rms(FIXED)} ({ratio(FIXED)}), on the true state {rms(FIXED_TRUE)}, over "
