@@ -129,25 +129,51 @@
 //! Scalar updates in sequence are the joint update since the noises are independent.
 //!
 //! **Measurement noise estimated online** (covariance matching, Mehra 1972 / Sage–Husa): the
-//! innovation ν of a sensor has the variance `P⁻_ii + σ²` if σ² is its noise, so its running mean
-//! square (over the three axes, weight β = [`ADAPTATION`] per sample) gives
+//! innovation ν of a sensor has the variance `S = P⁻_ii + σ²` if σ² is its noise, so each
+//! sample's `ν² − P⁻_ii` (ν² averaged over the three axes) is an unbiased sample of σ² whatever
+//! P⁻ is at that sample, of variance 2S²/3; they are averaged with the weights w = (σ²/S)² (the
+//! information of a sample on σ², relative to a sample with P⁻ = 0, at the stated σ²: in (0, 1],
+//! and not a function of the estimate itself), forgotten at the rate β = [`ADAPTATION`]:
 //!
 //! ```text
-//! σ̂² = clamp(⟨ν²⟩ − P⁻_ii,  FLOOR σ²,  σ²)                                          (E11)
+//! W_k = (1 − β) W_{k−1} + w_k,   σ̃²_k = σ̃²_{k−1} + (w_k / W_k) (ν_k² − P⁻_ii − σ̃²_{k−1})
+//! σ̂² = clamp(σ̃²,  FLOOR σ²,  σ²)                                                      (E11)
 //! ```
 //!
-//! used in place of σ² in (E7): the stated density is an upper bound (the estimator never
+//! and at the reset σ̃² = σ², W = (σ²/(P∞_ii + σ²))²/β (the stated noise, worth 1/β samples of the
+//! stationary filter). With P⁻ constant (the steady state) the weights are equal and this is the
+//! running mean of ν² − P⁻_ii with weight β per sample. They matter when P⁻ is not stationary:
+//! after the reset's disturbance prior (E8) P⁻_ii is large for the first samples, and a mean of ν²
+//! over the past minus the current P⁻_ii (the form before, from a stationary ⟨ν²⟩) fell below zero
+//! there: σ̂² at the floor, the noisy measurement taken as exact (at 500 Hz with σ_d0 = g the first
+//! P⁻_vv holds h²g² = 3.8e-4 m²/s², above σ_v² = 2.5e-4: d̂ = 12 m/s² after the first sample, and
+//! the f32 closed-loop table's 500-Hz Crazyflie step 188 mm RMS in z). An unweighted mean of ν² −
+//! P⁻_ii, whose first samples (P⁻ holding the prior) count as much as the stationary ones, was
+//! measured too: 11.6 mm on that flight, but 29.7 and 219 mm with the 100-Hz motion capture without
+//! and with the accelerometer.
+//!
+//! σ̂² is used in place of σ² in (E7): the stated density is an upper bound (the estimator never
 //! assumes a sensor noisier than stated), and a sensor quieter than stated — the simulator's true
 //! state, the extreme case — is trusted accordingly, so the filter's bandwidth rises where the
 //! measurements allow it (on the true state to that of a differentiator of the exact states).
 //! β = 0.01 averages about 2/β · 3 = 600 squared innovations (relative accuracy of σ̂² ≈ 6 %).
 //! The process noise (E4) stays as derived. The
-//! **reset** is the first measurement: X = [y_p, y_v, 0, 0] with P = P∞, the posterior
-//! covariance of the recursion's periodic steady state without accelerometer (E8, computed in
-//! [`Filter::new`] by iterating (E7) from a diffuse prior), so the filter starts at its
-//! stationary gain (no start transient of the gain itself) and tightens when accelerometer
-//! samples come. The step at the reset's sample neither predicts nor updates (its measurement
-//! is the reset's).
+//! **reset** is the first measurement: X = [y_p, y_v, 0, 0] with P the covariance of that X's
+//! errors (E8): on p and v the measurement's noise σ_p², σ_v² (p̂ and v̂ are that measurement),
+//! uncorrelated with d and r, whose block is P∞'s with σ_d0² added to d's variance; P∞ the
+//! posterior covariance of the recursion's periodic steady state without accelerometer (computed in
+//! [`Filter::new`] by iterating (E7) from a diffuse prior), which the filter then approaches (a
+//! velocity not measured keeps P∞'s row). σ_d0 ([`EstimatorConfig::initial_disturbance`], default
+//! g) is the disturbance's uncertainty at the reset: d̂ = 0 there is a guess, not the stationary
+//! filter's estimate (a vehicle started at speed carries its rotor drag, 0.6 m/s² on the Crazyflie
+//! at 2.5 m/s; with σ_d0 = 0 the filter learns it at the bandwidth of |d̈| ≤ U, and its start error
+//! dominated the Crazyflie's RMS, docs/ESTIMATOR.md). With P∞ on p and v as well (the reset before
+//! this one; at 500 Hz P∞_pp = 2.5e-7 m² against σ_p² = 6.3e-5, P∞_vv = 1.5e-5 m²/s²
+//! against σ_v² = 2.5e-4) the filter, sure of p̂ and v̂ and unsure of d̂, read the noise between
+//! the first velocity samples as a disturbance: d̂'s errors 1.6 to 2.2 times its own σ over the
+//! first 0.2 s (tested), the f32 closed-loop table's 500-Hz Crazyflie step 11.5 mm RMS in z (3.5 mm
+//! with this reset, 7.0 with σ_d0 = 0). The step at the reset's sample neither predicts nor updates
+//! (its measurement is the reset's).
 //!
 //! `no_std`, no allocation, fixed cost per step (one 4 × 4 covariance recursion shared by the
 //! axes, three state vectors).
@@ -163,7 +189,7 @@
 //! decay, q itself (E10) — is computed in `f64` and rounded once ([`Filter::new`]), so the
 //! `f32` controller does no `f64` arithmetic and holds no `f64`
 //! field (on a Cortex-M4F every `f64` operation is a software routine): in `f32` its constants
-//! take 192 B and its state 196 B (half their `f64` sizes, 384 and 392 B), both in the storage
+//! take 196 B and its state 208 B (half their `f64` sizes, 392 and 416 B), both in the storage
 //! the controller's differentiators or observers take with the other sources (one derivative
 //! source at a time).
 //!
@@ -260,6 +286,8 @@ pub struct EstimatorConfig {
     pub disturbance_density: f64,
     /// τ_m \[s\]: the motors' first-order lag of the thrust behind the command ξ (E9); 0: none.
     pub motor_time_constant: f64,
+    /// σ_d0 \[m/s²\]: the disturbance's standard deviation at the reset (E8); 0: P∞'s alone.
+    pub initial_disturbance: f64,
 }
 
 impl EstimatorConfig {
@@ -313,6 +341,14 @@ impl EstimatorConfig {
             }
         }
         positive("estimator.disturbance_density", self.disturbance_density)?;
+        let sigma = self.initial_disturbance;
+        if !(sigma.is_finite() && sigma >= 0.0) {
+            return Err(ConfigError::InvalidValue {
+                field: "estimator.initial_disturbance",
+                value: sigma,
+                expected: "a finite value >= 0",
+            });
+        }
         let tau = self.motor_time_constant;
         if !(tau.is_finite() && tau >= 0.0) {
             return Err(ConfigError::InvalidValue {
@@ -359,8 +395,9 @@ pub struct Filter<R = f64> {
     accelerometer_variance: Option<R>,
     /// m of (E5).
     period: u32,
-    /// P∞ (E8): the covariance at a reset.
+    /// P∞ (E8), and σ_d0² added to its d entry at a reset.
     initial: Matrix<R>,
+    initial_disturbance_variance: R,
     /// g of (E6).
     gravity: R,
     /// m and d_xy of the model (E9).
@@ -430,6 +467,9 @@ impl<R: Real> Filter<R> {
                 .map(|a| R::from_f64(per_sample(a.noise_density, a.rate.unwrap_or(1.0 / h)))),
             period: recursion.period,
             initial: [[R::ZERO; 4]; 4],
+            initial_disturbance_variance: R::from_f64(
+                config.initial_disturbance * config.initial_disturbance,
+            ),
             gravity: R::from_f64(gravity),
             mass: R::from_f64(mass),
             drag_horizontal: R::from_f64(drag_horizontal),
@@ -652,6 +692,7 @@ pub fn disturbance_density(
             sensors,
             disturbance_density: libm::pow(10.0, f64::from(quarter) / 4.0),
             motor_time_constant: 0.0,
+            initial_disturbance: 0.0,
         };
         config.validate(sample_time).ok()?;
         let (lag, noise) = Filter::new(&config, sample_time, gravity, 1.0, 0.0).rate_error();
@@ -761,11 +802,13 @@ pub struct Estimator<R = f64> {
 
     /// A specific force \[m/s²\], body frame, measured at the previous sample, not yet used.
     accelerometer: Option<[R; 3]>,
-    /// (E11): the innovations' mean square per sensor (position, velocity, accelerometer).
-    innovation_variance: [R; 3],
+    /// (E11) per sensor (position, velocity, accelerometer): σ̃², the weighted mean of ν² − P⁻_ii,
+    /// and W, the sum of its weights.
+    noise_estimate: [R; 3],
+    noise_weight: [R; 3],
 }
 
-/// The sensors of (E11), by index of `Estimator::innovation_variance`.
+/// The sensors of (E11), by index of `Estimator::noise_estimate`.
 const POSITION: usize = 0;
 const VELOCITY: usize = 1;
 const ACCELEROMETER: usize = 2;
@@ -777,22 +820,51 @@ pub const ADAPTATION: f64 = 0.01;
 pub const FLOOR: f64 = 1e-6;
 
 impl<R: Real> Estimator<R> {
-    /// The reset (E8): the measured position and velocity, no disturbance, P = P∞, and the
-    /// thrust T̂ = ξ (the motors at the command).
+    /// The reset (E8): the measured position and velocity with the measurement's variances, no
+    /// disturbance with P∞'s d, r block and σ_d0² more on d, and the thrust T̂ = ξ (the motors at
+    /// the command).
     pub fn reset(filter: &Filter<R>, position: [R; 3], velocity: [R; 3], thrust: R) -> Self {
         Estimator {
             axes: core::array::from_fn(|c| [position[c], velocity[c], R::ZERO, R::ZERO]),
-            covariance: filter.initial,
+            covariance: {
+                // (E8): d̂ = 0 with σ_d0² more than P∞ gives it; p̂, v̂ are the measurement's,
+                // their errors its noise (σ², uncorrelated with the rest).
+                let mut p = filter.initial;
+                p[DISTURBANCE][DISTURBANCE] += filter.initial_disturbance_variance;
+                let measured = [Some(filter.position_variance), filter.velocity_variance];
+                for (i, variance) in measured.into_iter().enumerate() {
+                    if let Some(variance) = variance {
+                        for j in 0..4 {
+                            p[i][j] = R::ZERO;
+                            p[j][i] = R::ZERO;
+                        }
+                        p[i][i] = variance;
+                    }
+                }
+                p
+            },
             phase: 0,
             input: None,
             thrust,
             accelerometer: None,
-            // At the stated noise: ν² = P_ii + σ² in the steady state.
-            innovation_variance: [
-                filter.initial[0][0] + filter.position_variance,
-                filter.initial[1][1] + filter.velocity_variance.unwrap_or(R::ZERO),
-                filter.initial[2][2] + filter.accelerometer_variance.unwrap_or(R::ZERO),
+            // (E11) at the stated noise, worth 1/β samples of the stationary filter.
+            noise_estimate: [
+                filter.position_variance,
+                filter.velocity_variance.unwrap_or(R::ZERO),
+                filter.accelerometer_variance.unwrap_or(R::ZERO),
             ],
+            noise_weight: [
+                (0, Some(filter.position_variance)),
+                (1, filter.velocity_variance),
+                (DISTURBANCE, filter.accelerometer_variance),
+            ]
+            .map(|(i, variance)| match variance {
+                Some(v) => {
+                    let ratio = v / (filter.initial[i][i] + v);
+                    ratio * ratio / R::from_f64(ADAPTATION)
+                }
+                None => R::ZERO,
+            }),
         }
     }
 
@@ -912,10 +984,17 @@ impl<R: Real> Estimator<R> {
             + innovation[1] * innovation[1]
             + innovation[2] * innovation[2])
             / R::from_f64(3.0);
-        let mean = &mut self.innovation_variance[sensor];
-        *mean += R::from_f64(ADAPTATION) * (square - *mean);
-        let estimated =
-            (*mean - self.covariance[index][index]).clamp(R::from_f64(FLOOR) * variance, variance);
+        let (floor, prior) = (R::from_f64(FLOOR) * variance, self.covariance[index][index]);
+        let mean = &mut self.noise_estimate[sensor];
+        // The sample's weight (σ² / S)², S = P⁻_ii + σ² its innovation variance (E11).
+        let ratio = variance / (prior + variance);
+        let weight = ratio * ratio;
+        let total = &mut self.noise_weight[sensor];
+        *total = (R::ONE - R::from_f64(ADAPTATION)) * *total + weight;
+        if *total > R::ZERO {
+            *mean += weight / *total * (square - prior - *mean);
+        }
+        let estimated = (*mean).clamp(floor, variance);
         let gain = scalar_update_covariance(&mut self.covariance, index, estimated);
         for (axis, nu) in self.axes.iter_mut().zip(innovation) {
             for (x, k) in axis.iter_mut().zip(&gain) {

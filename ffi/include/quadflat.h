@@ -11,7 +11,7 @@
 
 // The version of the declarations of `quadflat.h` (types, their fields, functions and
 // constants); raised whenever one of them changes.
-#define QUADFLAT_ABI_VERSION 1
+#define QUADFLAT_ABI_VERSION 2
 
 // Rotors of the vehicle description (a quadrotor).
 #define QUADFLAT_ROTORS 4
@@ -329,6 +329,9 @@ typedef struct QuadflatEstimator {
   double disturbance_density;
   // τ_m \[s\]: the motors' lag of the thrust behind the command (0: none).
   double motor_time_constant;
+  // σ_d0 \[m/s²\]: the disturbance's standard deviation at the reset (0: the stationary
+  // filter's alone; the schema's default is the model's gravity).
+  double initial_disturbance;
 } QuadflatEstimator;
 
 // Rotor allocation and limits (`AllocationConfig`), read if `has_allocation`.

@@ -7,7 +7,7 @@
 
 /// The version of the declarations of `quadflat.h` (types, their fields, functions and
 /// constants); raised whenever one of them changes.
-pub const QUADFLAT_ABI_VERSION: u32 = 1;
+pub const QUADFLAT_ABI_VERSION: u32 = 2;
 
 /// [`QUADFLAT_ABI_VERSION`] of the library this program is linked with.
 #[no_mangle]

@@ -166,6 +166,9 @@ pub struct QuadflatEstimator {
     pub disturbance_density: f64,
     /// τ_m \[s\]: the motors' lag of the thrust behind the command (0: none).
     pub motor_time_constant: f64,
+    /// σ_d0 \[m/s²\]: the disturbance's standard deviation at the reset (0: the stationary
+    /// filter's alone; the schema's default is the model's gravity).
+    pub initial_disturbance: f64,
 }
 
 /// Rotor allocation and limits (`AllocationConfig`), read if `has_allocation`.
@@ -619,6 +622,7 @@ impl QuadflatEstimator {
         },
         disturbance_density: 0.0,
         motor_time_constant: 0.0,
+        initial_disturbance: 0.0,
     };
 
     /// The C form of `e`.
@@ -641,6 +645,7 @@ impl QuadflatEstimator {
             }),
             disturbance_density: e.disturbance_density,
             motor_time_constant: e.motor_time_constant,
+            initial_disturbance: e.initial_disturbance,
         }
     }
 
@@ -665,6 +670,7 @@ impl QuadflatEstimator {
             },
             disturbance_density: self.disturbance_density,
             motor_time_constant: self.motor_time_constant,
+            initial_disturbance: self.initial_disturbance,
         }
     }
 }

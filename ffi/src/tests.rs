@@ -94,6 +94,7 @@ fn with_estimator(accelerometer_rate: Option<Option<f64>>) -> ControllerConfig {
         sensors,
         disturbance_density: 5.6,
         motor_time_constant: 0.07,
+        initial_disturbance: 9.81,
     });
     c
 }

@@ -9,7 +9,7 @@ use std::path::Path;
 use quadflat_ffi::QUADFLAT_ABI_VERSION;
 
 /// (version, digest of its declarations), oldest first.
-const HISTORY: &[(u32, u64)] = &[(1, 0x2dd4_5ee9_3c09_b2df)];
+const HISTORY: &[(u32, u64)] = &[(1, 0x2dd4_5ee9_3c09_b2df), (2, 0x6bab_bfce_e029_1da3)];
 
 /// The header without its comments, one token run per line, blank lines dropped.
 fn declarations(header: &str) -> String {

@@ -17,6 +17,7 @@ fn config(accelerometer: bool, q: f64) -> EstimatorConfig {
         },
         disturbance_density: q,
         motor_time_constant: 0.0,
+        initial_disturbance: 0.0,
     }
 }
 
@@ -218,7 +219,7 @@ fn innovations_are_consistent_with_the_stated_noise() {
             });
         }
         let nis = nis / f64::from(n - 2000);
-        let estimated = (est.innovation_variance[POSITION] - est.covariance[0][0])
+        let estimated = est.noise_estimate[POSITION]
             .clamp(FLOOR * filter.position_variance, filter.position_variance)
             / (sigma[0] * sigma[0]);
         if consistent {
@@ -338,7 +339,7 @@ fn rate_error_agrees_with_a_monte_carlo_flight() {
         let p = core::array::from_fn(|_| noise[0] * normal(&mut rng));
         let v = core::array::from_fn(|_| noise[1] * normal(&mut rng));
         // Keep (E11) at the stated noise: this checks (E10), which assumes it.
-        est.innovation_variance = [1.0; 3];
+        est.noise_estimate = [1.0; 3];
         est.advance(&filter, &p, &v);
         est.set_input(input);
         if k > 5_000 {
@@ -353,14 +354,16 @@ fn rate_error_agrees_with_a_monte_carlo_flight() {
         (measured / sigma - 1.0).abs() < 0.05,
         "{measured} vs {sigma}"
     );
-    // The lag: d̈ = 1 from t = 0, exact measurements, (E11) held at the stated noise.
+    // The lag: d̈ = 1 from t = 0, exact measurements, (E11) held at the stated noise, from the
+    // stationary covariance P∞ (the recursion (E10) assumes; the reset's is wider on p, v).
     let mut est = Estimator::reset(&filter, [0.0; 3], [0.0; 3], G);
+    est.covariance = filter.initial;
     est.set_input(input);
     let mut worst: f64 = 0.0;
     for k in 1..=20_000 {
         let t = k as f64 * H;
         let (p, v) = (t.powi(4) / 24.0, t.powi(3) / 6.0);
-        est.innovation_variance = [1.0; 3];
+        est.noise_estimate = [1.0; 3];
         est.advance(&filter, &[p; 3], &[v; 3]);
         est.set_input(input);
         worst = worst.max((est.axis(0)[3] - t).abs());
@@ -462,6 +465,10 @@ fn reset_and_validation() {
     assert_eq!(
         field(|c| c.motor_time_constant = f64::INFINITY),
         "estimator.motor_time_constant"
+    );
+    assert_eq!(
+        field(|c| c.initial_disturbance = -1.0),
+        "estimator.initial_disturbance"
     );
     assert_eq!(config(true, 10.0).validate(H), Ok(()));
 }
@@ -645,6 +652,44 @@ fn a_constant_disturbance_is_found_with_its_sign() {
     }
 }
 
+/// A disturbance already there at the reset (0.6 m/s², the Crazyflie's rotor drag at 2.5 m/s),
+/// exact measurements of the motion it causes: how much of it the law misses over the first
+/// 0.1 s, the mean of d − d̂ (its integral is the velocity error left at the start). With
+/// σ_d0 = g (E8) the filter takes d from the measurements at once and misses under a tenth of
+/// it; with σ_d0 = 0 (P∞_dd: the stationary confidence in d̂ = 0, the estimator before (E8)'s
+/// prior) it learns d at the bandwidth its process noise q gives d (the time constant of the
+/// order of 0.1 s) and misses more than a quarter. A prior that is not used (σ_d0 ignored)
+/// fails the first bound, a frozen d̂ both.
+#[test]
+fn a_disturbance_present_at_the_reset_is_found_at_once() {
+    let d = 0.6;
+    let missed = |initial_disturbance: f64| {
+        let c = EstimatorConfig {
+            initial_disturbance,
+            ..config(false, 10.0)
+        };
+        let filter = Filter::new(&c, H, G, 1.0, 0.0);
+        let mut est = Estimator::reset(&filter, [0.0; 3], [0.0; 3], G);
+        let n = 100;
+        let mut sum = 0.0;
+        for k in 0..n {
+            let t = f64::from(k) * H;
+            est.advance(&filter, &[0.5 * d * t * t; 3], &[d * t; 3]);
+            sum += d - est.axis(0)[2];
+            est.set_input(KnownInput {
+                acceleration: [0.0; 3],
+                jerk: [0.0; 3],
+                attitude: [0.0; 3],
+                thrust: [G, 0.0],
+            });
+        }
+        sum / f64::from(n)
+    };
+    let (prior, stationary) = (missed(G), missed(0.0));
+    assert!(libm::fabs(prior) < 0.1 * d, "σ_d0 = g: mean d − d̂ {prior}");
+    assert!(stationary > 0.25 * d, "σ_d0 = 0: mean d − d̂ {stationary}");
+}
+
 /// The estimator's rotation is `quadflat::model::rotation` bit for bit in `f64` (the `f64`
 /// estimator computes what it did before it was generic), and in `f32` within a few `f32`
 /// rounding errors of it.
@@ -821,10 +866,128 @@ fn the_f32_estimator_holds_no_f64() {
     use core::mem::size_of;
     assert_eq!(
         [size_of::<Filter<f32>>(), size_of::<Estimator<f32>>()],
-        [192, 196]
+        [196, 208]
     );
     assert_eq!(
         [size_of::<Filter<f64>>(), size_of::<Estimator<f64>>()],
-        [384, 392]
+        [392, 416]
     );
+}
+
+/// (E11) after the reset's disturbance prior (E8): at 500 Hz with σ_d0 = g the first velocity
+/// update's P⁻_vv holds h² g² = 3.8e-4 m²/s², more than σ_v² = 2.5e-4 itself (RotorPy's motion
+/// capture, checked below), so the first innovations are mostly the prior's. Flown at rest on that
+/// noise, the posterior P_pp and P_vv stay above half their stationary values P∞ over the first
+/// second (measured ≥ 0.94), as they do when σ̂² stays near σ²; the mean square of the innovations
+/// minus the current P⁻_ii (this estimate's form before its weights) put σ̂_v² at the floor (10⁻⁶
+/// σ²) at the first update, P_vv at 1.5e-5 P∞_vv: the noisy velocity taken as exact. With the
+/// accelerometer, whose first update takes d̂ out of the prior before the velocity's, neither form
+/// collapses (P_vv above 0.05 P∞_vv, the mocap-only value the accelerometer tightens: measured
+/// 0.15).
+#[test]
+fn the_noise_estimate_holds_through_the_disturbance_prior() {
+    let h = 2e-3;
+    let mut lows = std::vec::Vec::new();
+    for accelerometer in [false, true] {
+        let c = EstimatorConfig {
+            initial_disturbance: G,
+            ..config(accelerometer, 10.0)
+        };
+        let filter = Filter::new(&c, h, G, 1.0, 0.0);
+        let sigma_v2 = filter.velocity_variance.unwrap();
+        assert!(h * h * G * G > sigma_v2, "{} vs {sigma_v2}", h * h * G * G);
+        let sigma = [
+            filter.position_variance,
+            sigma_v2,
+            filter.accelerometer_variance.unwrap_or(0.0),
+        ]
+        .map(libm::sqrt);
+        let mut rng = XorShift::new(23);
+        let mut est = Estimator::reset(&filter, [0.0; 3], [0.0; 3], G);
+        let input = KnownInput {
+            acceleration: [0.0; 3],
+            jerk: [0.0; 3],
+            attitude: [0.0; 3],
+            thrust: [G, 0.0],
+        };
+        est.set_input(input);
+        let mut low = [f64::INFINITY; 2];
+        for _ in 0..500 {
+            if accelerometer {
+                // At rest the specific force is g e3 (body = world frame here) plus its noise.
+                est.set_accelerometer(core::array::from_fn(|i| {
+                    sigma[2] * normal(&mut rng) + if i == 2 { G } else { 0.0 }
+                }));
+            }
+            let p = core::array::from_fn(|_| sigma[0] * normal(&mut rng));
+            let v = core::array::from_fn(|_| sigma[1] * normal(&mut rng));
+            est.advance(&filter, &p, &v);
+            est.set_input(input);
+            for (i, l) in low.iter_mut().enumerate() {
+                *l = l.min(est.covariance[i][i] / filter.initial[i][i]);
+            }
+        }
+        lows.push((accelerometer, low));
+    }
+    for (accelerometer, low) in lows {
+        // The accelerometer's updates tighten d, hence v, below the mocap-only P∞ (0.15).
+        let bound = if accelerometer {
+            [0.5, 0.05]
+        } else {
+            [0.5, 0.5]
+        };
+        assert!(
+            low[0] > bound[0] && low[1] > bound[1],
+            "accelerometer {accelerometer}: min P_ii / P∞_ii (p, v) {low:?}"
+        );
+    }
+}
+
+/// (E8) is consistent with the reset's errors: reset at one noisy motion-capture sample (RotorPy's
+/// noise, 1 kHz and 500 Hz, σ_d0 = g) and flown at rest, d̂'s error normalized by its own
+/// √P_dd has a mean square within [0.3, 1.5] over the first 0.2 s (20 seeds, three axes; 1 for
+/// a consistent filter, measured 0.62 and 0.69, below 1 as (E11) lowers σ̂² a little). With P∞
+/// on p and v (the reset before: 250 and 17 times too confident of the measurement at 500 Hz)
+/// the velocity noise between the first samples is read as a disturbance: 4.7 and 2.7.
+#[test]
+fn the_reset_covariance_is_that_of_its_errors() {
+    for h in [1e-3, 2e-3] {
+        let c = EstimatorConfig {
+            initial_disturbance: G,
+            ..config(false, 10.0)
+        };
+        let filter = Filter::new(&c, h, G, 1.0, 0.0);
+        let sigma = [filter.position_variance, filter.velocity_variance.unwrap()].map(libm::sqrt);
+        let input = KnownInput {
+            acceleration: [0.0; 3],
+            jerk: [0.0; 3],
+            attitude: [0.0; 3],
+            thrust: [G, 0.0],
+        };
+        let n = (0.2 / h) as usize;
+        let (mut sum, mut count) = (0.0, 0);
+        for seed in 1..=20 {
+            let mut rng = XorShift::new(seed);
+            let mut sample = || {
+                let p = core::array::from_fn(|_| sigma[0] * normal(&mut rng));
+                let v = core::array::from_fn(|_| sigma[1] * normal(&mut rng));
+                (p, v)
+            };
+            let (p, v) = sample();
+            let mut est = Estimator::reset(&filter, p, v, G);
+            est.set_input(input);
+            for _ in 0..n {
+                let (p, v) = sample();
+                est.advance(&filter, &p, &v);
+                est.set_input(input);
+                for c in 0..3 {
+                    let z = est.axis(c)[2] / libm::sqrt(est.covariance[2][2]);
+                    sum += z * z;
+                    count += 1;
+                }
+            }
+        }
+        let nees = sum / f64::from(count);
+        assert!((0.3..=1.5).contains(&nees), "h {h}: mean (d̂/σ_d)² {nees}");
+    }
 }

@@ -21,6 +21,7 @@ pub fn paper_configs() -> Vec<ControllerConfig> {
             )
             .expect("a positive bound"),
             motor_time_constant: 0.0,
+            initial_disturbance: paper.nominal.gravity,
         };
         for source in [
             DerivativeSource::Model,

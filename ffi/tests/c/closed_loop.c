@@ -85,7 +85,8 @@ static int check_errors(const float chi[QUADFLAT_STATE_LEN], const float jet[QUA
 /* The estimator on RotorPy's stated noise densities (its MotionCapture and Imu: position
  * 5e-4 m/sqrt(Hz), velocity 1e-3 m/s/sqrt(Hz), attitude 5e-4 rad/sqrt(Hz), accelerometer
  * 0.038^2 m/s^2/sqrt(Hz) as RotorPy writes it), the disturbance's q = 10^(3/4) (mcu/replay's
- * DISTURBANCE_DENSITY, derived there) and the vehicle's motor lag. */
+ * DISTURBANCE_DENSITY, derived there), the vehicle's motor lag and the disturbance's prior at
+ * the reset sigma_d0 = g (the schema's default). */
 static void use_estimator(QuadflatConfig *config, double motor_time_constant) {
   const QuadflatEstimator estimator = {
       .position_noise_density = 5e-4,
@@ -96,6 +97,7 @@ static void use_estimator(QuadflatConfig *config, double motor_time_constant) {
       .accelerometer = {.noise_density = 0.038 * 0.038},
       .disturbance_density = 5.623413251903491,
       .motor_time_constant = motor_time_constant,
+      .initial_disturbance = 9.81,
   };
   config->derivative_source = QUADFLAT_DERIVATIVE_SOURCE_ESTIMATOR;
   config->estimator = estimator;

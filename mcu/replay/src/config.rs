@@ -69,6 +69,7 @@ impl Setup {
                 sensors: SensorNoise::ROTORPY,
                 disturbance_density: DISTURBANCE_DENSITY,
                 motor_time_constant: CRAZYFLIE.motor_time_constant,
+                initial_disturbance: config.nominal.gravity,
             });
         }
         config.validate().map_err(Error::Controller)?;
