@@ -9,8 +9,8 @@ from pathlib import Path
 
 from quadflat.studies import design
 from quadflat.studies.estimator import (
-    NO_PRIOR,
     CONTROLLERS,
+    NO_PRIOR,
     cause_rows,
     cause_runs,
     cause_table,

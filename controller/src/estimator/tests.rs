@@ -4,6 +4,15 @@ use quadflat::testing::XorShift;
 const H: f64 = 1e-3;
 const G: f64 = 9.81;
 
+/// The known input of a vehicle hovering level: no model acceleration or jerk, the thrust g per
+/// unit mass.
+const HOVER: KnownInput = KnownInput {
+    acceleration: [0.0; 3],
+    jerk: [0.0; 3],
+    attitude: [0.0; 3],
+    thrust: [G, 0.0],
+};
+
 /// RotorPy's `Environment` sensors at 1 kHz, without accelerometer unless `accelerometer`.
 fn config(accelerometer: bool, q: f64) -> EstimatorConfig {
     EstimatorConfig {
@@ -189,12 +198,7 @@ fn innovations_are_consistent_with_the_stated_noise() {
         let sigma = [5e-4 * libm::sqrt(500.0), 1e-3 * libm::sqrt(500.0)];
         let mut rng = XorShift::new(7);
         let mut est = Estimator::reset(&filter, [0.0; 3], [0.0; 3], G);
-        est.set_input(KnownInput {
-            acceleration: [0.0; 3],
-            jerk: [0.0; 3],
-            attitude: [0.0; 3],
-            thrust: [G, 0.0],
-        });
+        est.set_input(HOVER);
         let mut nis = 0.0;
         let n = 20_000;
         for k in 0..n {
@@ -211,12 +215,7 @@ fn innovations_are_consistent_with_the_stated_noise() {
                 nis += nu * nu / (prior + filter.position_variance);
             }
             est.advance(&filter, &measured_p, &measured_v);
-            est.set_input(KnownInput {
-                acceleration: [0.0; 3],
-                jerk: [0.0; 3],
-                attitude: [0.0; 3],
-                thrust: [G, 0.0],
-            });
+            est.set_input(HOVER);
         }
         let nis = nis / f64::from(n - 2000);
         let estimated = est.noise_estimate[POSITION]
@@ -327,12 +326,7 @@ fn rate_error_agrees_with_a_monte_carlo_flight() {
     let noise = [5e-4 * libm::sqrt(500.0), 1e-3 * libm::sqrt(500.0)];
     let mut rng = XorShift::new(11);
     let mut est = Estimator::reset(&filter, [0.0; 3], [0.0; 3], G);
-    let input = KnownInput {
-        acceleration: [0.0; 3],
-        jerk: [0.0; 3],
-        attitude: [0.0; 3],
-        thrust: [G, 0.0],
-    };
+    let input = HOVER;
     est.set_input(input);
     let (mut sum, mut n) = (0.0, 0);
     for k in 0..40_000 {
@@ -403,12 +397,7 @@ fn a_held_measurement_is_used_once() {
     let mut slow = config(false, 10.0);
     slow.sensors.measurement_rate = Some(100.0);
     let filter = Filter::<f64>::new(&slow, H, G, 1.0, 0.0);
-    let input = KnownInput {
-        acceleration: [0.0; 3],
-        jerk: [0.0; 3],
-        attitude: [0.0; 3],
-        thrust: [G, 0.0],
-    };
+    let input = HOVER;
     let mut a = Estimator::reset(&filter, [0.0; 3], [0.0; 3], G);
     a.set_input(input);
     let mut b = a;
@@ -676,12 +665,7 @@ fn a_disturbance_present_at_the_reset_is_found_at_once() {
             let t = f64::from(k) * H;
             est.advance(&filter, &[0.5 * d * t * t; 3], &[d * t; 3]);
             sum += d - est.axis(0)[2];
-            est.set_input(KnownInput {
-                acceleration: [0.0; 3],
-                jerk: [0.0; 3],
-                attitude: [0.0; 3],
-                thrust: [G, 0.0],
-            });
+            est.set_input(HOVER);
         }
         sum / f64::from(n)
     };
@@ -904,12 +888,7 @@ fn the_noise_estimate_holds_through_the_disturbance_prior() {
         .map(libm::sqrt);
         let mut rng = XorShift::new(23);
         let mut est = Estimator::reset(&filter, [0.0; 3], [0.0; 3], G);
-        let input = KnownInput {
-            acceleration: [0.0; 3],
-            jerk: [0.0; 3],
-            attitude: [0.0; 3],
-            thrust: [G, 0.0],
-        };
+        let input = HOVER;
         est.set_input(input);
         let mut low = [f64::INFINITY; 2];
         for _ in 0..500 {
@@ -958,12 +937,7 @@ fn the_reset_covariance_is_that_of_its_errors() {
         };
         let filter = Filter::new(&c, h, G, 1.0, 0.0);
         let sigma = [filter.position_variance, filter.velocity_variance.unwrap()].map(libm::sqrt);
-        let input = KnownInput {
-            acceleration: [0.0; 3],
-            jerk: [0.0; 3],
-            attitude: [0.0; 3],
-            thrust: [G, 0.0],
-        };
+        let input = HOVER;
         let n = (0.2 / h) as usize;
         let (mut sum, mut count) = (0.0, 0);
         for seed in 1..=20 {

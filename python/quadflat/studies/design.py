@@ -654,6 +654,14 @@ def summary_table(results: list[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
+def verdict_cells(result: dict[str, Any], ratio: float) -> tuple[str, str, str]:
+    """A goal verdict's cells: our RMS ‖e‖ [mm], its ratio to SE3Control's, the share of the
+    time at a rotor limit; the divergence (and dashes) for a flight that diverged."""
+    if result.get("diverged_at") is not None:
+        return f"diverged {result['diverged_at']:.2f} s", "–", "–"
+    return f"{1000 * result['rms_norm']:.3g}", f"{ratio:.3g}", f"{100 * result['at_limit']:.1f} %"
+
+
 def goal_verdicts(results: list[dict[str, Any]]) -> list[tuple[dict[str, Any], dict[str, Any], float, bool]]:
     """Every goal flight of ours with a stored SE3Control flight of the same conditions: the
     flight, that SE3Control flight, the ratio of their RMS ‖e‖ (inf if ours diverged) and
@@ -709,10 +717,7 @@ def goal_table(results: list[dict[str, Any]]) -> str:
     for r, ref, q, met in sorted(goal_verdicts(results), key=key):
         run = r["run"]
         theirs = f"{1000 * ref['rms_norm']:.3g}"
-        if r.get("diverged_at") is not None:
-            ours, ratio, limit = f"diverged {r['diverged_at']:.2f} s", "–", "–"
-        else:
-            ours, ratio, limit = f"{1000 * r['rms_norm']:.3g}", f"{q:.3g}", f"{100 * r['at_limit']:.1f} %"
+        ours, ratio, limit = verdict_cells(r, q)
         lines.append(
             f"| {run['vehicle']} | {run['trajectory']} | {run['wind']} | {run['label']} | {theirs} "
             f"| {ours} | {ratio} | {limit} | {'met' if met else 'missed'} |"

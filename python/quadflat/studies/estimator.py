@@ -511,10 +511,7 @@ def grid_table(results: list[dict[str, Any]], default_results: list[dict[str, An
         if d is not None:
             count[g][2] += d[1]
             count[g][3] += 1
-        if r.get("diverged_at") is not None:
-            ours, ratio, limit = f"diverged {r['diverged_at']:.2f} s", "–", "–"
-        else:
-            ours, ratio, limit = f"{1000 * r['rms_norm']:.3g}", f"{q:.3g}", f"{100 * r['at_limit']:.1f} %"
+        ours, ratio, limit = design.verdict_cells(r, q)
         lines.append(
             f"| {g} | {run['vehicle']} | {run['trajectory']} | {run['wind']} | {1000 * ref['rms_norm']:.3g} "
             f"| {ours} | {ratio} | {limit} | {'met' if met else 'missed'} "
