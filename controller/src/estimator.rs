@@ -341,23 +341,19 @@ impl EstimatorConfig {
             }
         }
         positive("estimator.disturbance_density", self.disturbance_density)?;
-        let sigma = self.initial_disturbance;
-        if !(sigma.is_finite() && sigma >= 0.0) {
-            return Err(ConfigError::InvalidValue {
-                field: "estimator.initial_disturbance",
-                value: sigma,
-                expected: "a finite value >= 0",
-            });
-        }
-        let tau = self.motor_time_constant;
-        if !(tau.is_finite() && tau >= 0.0) {
-            return Err(ConfigError::InvalidValue {
-                field: "estimator.motor_time_constant",
-                value: tau,
-                expected: "a finite value >= 0",
-            });
-        }
-        Ok(())
+        let non_negative = |field: &'static str, value: f64| {
+            if value.is_finite() && value >= 0.0 {
+                Ok(())
+            } else {
+                Err(ConfigError::InvalidValue {
+                    field,
+                    value,
+                    expected: "a finite value >= 0",
+                })
+            }
+        };
+        non_negative("estimator.initial_disturbance", self.initial_disturbance)?;
+        non_negative("estimator.motor_time_constant", self.motor_time_constant)
     }
 }
 
